@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# One command: set up (if needed) and run the whole test suite.
+#   scripts/test.sh [pytest args...]
+# Exit status is pytest's, except that "no tests collected" (5) is a failure too.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$ROOT/scripts/setup.sh"
+set +u
+# shellcheck disable=SC1091
+source "$ROOT/env.sh"
+set -u
+cd "$ROOT"
+status=0
+python -m pytest "$@" || status=$?
+if [ "$status" -eq 5 ]; then
+  echo "test.sh: pytest collected no tests: failing" >&2
+  exit 1
+fi
+exit "$status"

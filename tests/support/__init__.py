@@ -1,0 +1,1 @@
+"""Test support: isolated ROS graphs (fresh domain id, localhost discovery, pid cleanup)."""
