@@ -89,4 +89,4 @@ def test_graph_is_isolated_by_domain(ros_graph, test_node):
         assert child.proc.poll() is None, child.log_tail()
         assert received == []
     finally:
-        other.stop_all()
+        other.stop_all(grace_s=3.0)

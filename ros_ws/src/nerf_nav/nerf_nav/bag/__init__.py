@@ -1,1 +1,1 @@
-"""bag package."""
+"""rosbag2 (MCAP storage) recording and reading via `rosbags`; no rclpy here."""

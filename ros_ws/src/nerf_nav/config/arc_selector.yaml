@@ -1,0 +1,35 @@
+# Arc selector (nerf_nav.planning.arcs.ArcSelectorConfig); defaults mirror the dataclass.
+arc_selector:
+  ros__parameters:
+    # forward speed of every candidate arc [m/s] (paper: 3.5)
+    v_m_s: 3.5
+    # largest turn rate of the arc fan [rad/s] (paper: 0.3)
+    omega_max_rad_s: 0.3
+    # number of arcs, omega evenly spaced in [-omega_max, omega_max] [count]; odd keeps a straight arc
+    n_arcs: 15
+    # duration of each arc [s]
+    arc_horizon_s: 5.0
+    # sample step along an arc [s]
+    dt_s: 0.1
+    # weight of |omega| [cost per rad/s]
+    w_steer: 1.0
+    # weight of the cost integral along the arc [per cost unit * m]
+    w_trav: 1.0
+    # weight of the arc-end to local-goal distance [per m]
+    w_goal: 1.0
+    # a sample with cost >= this makes the arc inadmissible [cost units]
+    lethal_cost: 10.0
+    # unknown samples: 'reject' (too many -> inadmissible), 'allow' (cost 0), 'cost' (unknown_cost)
+    unknown_policy: cost
+    # cost of an unknown sample under 'cost'/'reject' [cost units]
+    unknown_cost: 1.0
+    # 'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]
+    max_unknown_fraction: 0.5
+    # when no arc is admissible: 'turn' in place toward the goal, or 'stop'
+    no_arc_action: turn
+    # 'turn': bearing error below which the rover just stops [rad]
+    turn_in_place_tol_rad: 0.1
+    # distance along the global path of the local goal [m]
+    lookahead_m: 15.0
+    # the mission goal counts as reached within this distance [m] (paper: 10)
+    goal_tolerance_m: 10.0

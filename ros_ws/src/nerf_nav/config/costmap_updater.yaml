@@ -1,0 +1,48 @@
+# Global costmap updater (nerf_nav.planning.global_costmap.GlobalCostmapConfig; clusters.* = nerf_nav.planning.clusters.ClusterConfig); defaults mirror the dataclasses.
+costmap_updater:
+  ros__parameters:
+    # 'krr_nerf' (paper), 'none' (baseline), 'naive', 'krr_position', 'oracle'
+    method: krr_nerf
+    # ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)
+    lambda_: 1.0
+    # fit an unregularised bias per cluster (False = sklearn KernelRidge) [-]
+    fit_intercept: true
+    # prediction vs prior in a touched cluster: 'replace' (authors) or 'max'
+    merge_policy: replace
+    # bound of each cluster's sample history, newest cells kept [count]
+    max_samples_per_cluster: 20000
+    # a cluster with fewer history cells gets no prediction, only observed cells [count]
+    min_samples_to_fit: 5
+    # cost of a lethal cell [cost units]
+    lethal_cost: 10.0
+    # KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]
+    max_predicted_cost: 9.9
+    # cells with this cluster label never receive predictions [-]
+    ignore_label: -1
+    clusters:
+      # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
+      method: kmeans
+      # k-means classes [count]
+      n_clusters: 3
+      # Gaussian std of the local feature window [m]
+      feature_sigma_m: 5.0
+      # weight of the standardised albedo feature [-]
+      w_albedo: 1.0
+      # weight of the standardised texture (local grey std) feature [-]
+      w_texture: 1.0
+      # weight of the standardised slope feature [-]
+      w_slope: 0.5
+      # weight of the standardised height roughness feature [-]
+      w_rough: 1.0
+      # split every class into 8-connected components (spatial clusters) [-]
+      split_connected: true
+      # components smaller than this are merged into the nearest larger one [m^2]
+      min_cluster_area_m2: 200.0
+      # k-means Lloyd iterations [count]
+      kmeans_iters: 30
+      # k-means is fitted on at most this many random cells, then all are assigned [count]
+      kmeans_max_samples: 20000
+      # felzenszwalb scale (larger = bigger segments) [-]
+      felzenszwalb_scale: 1000.0
+      # seed of the k-means RNG [-]
+      seed: 0

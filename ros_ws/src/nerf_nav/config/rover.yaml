@@ -1,0 +1,18 @@
+# The rover's description shared by every node that needs it (`/**` = all nodes;
+# a node ignores what it does not declare). Stands in for the robot description
+# and /tf_static of a full ROS install (tf2 is not on PyPI).
+/**:
+  ros__parameters:
+    # Cost of an untraversable cell; the float cost <-> OccupancyGrid 0..100 scale
+    # of every costmap topic (planning/occupancy.py) [cost units].
+    lethal_cost: 10.0
+    # Stereo rig (nerf_nav.sim.camera.StereoRig): sim_node renders with it,
+    # stereo_costmap projects points with its mount.
+    stereo:
+      width: 320
+      height: 240
+      hfov_deg: 70.0
+      baseline_m: 1.0
+      mount_x_m: 0.4
+      mount_height_m: 1.5
+      pitch_down_rad: 0.25

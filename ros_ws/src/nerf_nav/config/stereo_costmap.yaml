@@ -1,0 +1,47 @@
+# Stereo local costmap (nerf_nav.planning.stereo_costmap.StereoCostmapConfig); defaults mirror the dataclass.
+stereo_costmap:
+  ros__parameters:
+    # edge of one local costmap cell [m]
+    cell_size_m: 1.0
+    # grid extent ahead of the rover; the grid is d_thresh ahead x 2*d_thresh across [m]
+    d_thresh_m: 20.0
+    # points with depth (optical z) beyond this are dropped [m]
+    max_depth_m: 25.0
+    # cells with fewer 3-D points are unknown (NaN) [count]
+    min_points: 10
+    # weight of the plane-fit slope (rise over run) [cost units per m/m]
+    w_slope: 1.0
+    # weight of the roughness (residual RMS about the plane) [cost units per m]
+    w_rough: 20.0
+    # weight of the step height (robust peak-to-peak residual) [cost units per m]
+    w_step: 10.0
+    # step height at or above which a cell is lethal (rover clearance) [m]
+    lethal_step_height_m: 0.2
+    # plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)
+    max_slope: 0.6
+    # cost of a lethal cell; also the clip limit of every cost [cost units]
+    lethal_cost: 10.0
+    # upper quantile of the residual for the step height; lower is 1-q [fraction]
+    step_quantile: 0.98
+    # StereoSGBM minDisparity [px]
+    sgbm_min_disparity: 0
+    # StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num
+    sgbm_num_disparities: 64
+    # StereoSGBM blockSize, odd [px]
+    sgbm_block_size: 5
+    # StereoSGBM P1 per channel per block pixel: P1 = sgbm_p1 * cn * block^2 [-]
+    sgbm_p1: 8
+    # StereoSGBM P2 per channel per block pixel: P2 = sgbm_p2 * cn * block^2 [-]
+    sgbm_p2: 32
+    # StereoSGBM uniquenessRatio [percent]
+    sgbm_uniqueness_ratio: 10
+    # StereoSGBM speckleWindowSize, 0 disables speckle filtering [px]
+    sgbm_speckle_window_size: 100
+    # StereoSGBM speckleRange (x16 internally) [px]
+    sgbm_speckle_range: 2
+    # StereoSGBM disp12MaxDiff, left-right check, <0 disables [px]
+    sgbm_disp12_max_diff: 1
+    # StereoSGBM preFilterCap [intensity]
+    sgbm_pre_filter_cap: 31
+    # StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'
+    sgbm_mode: hh

@@ -1,0 +1,54 @@
+"""The node-graph contract (shared/graph.md) as data: topic names, types, QoS.
+
+Plain data (no rclpy), so the recorder, replay, the launcher and the contract
+test all read the same table. `qos` names a profile of `nerf_nav.nodes.qos`
+(and, for bags, `nerf_nav.bag.writer.QOS_PROFILES`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One topic of the graph."""
+
+    name: str  #: absolute topic name
+    msg_type: str  #: ROS 2 type, e.g. "nav_msgs/msg/OccupancyGrid"
+    qos: str  #: profile name: sensor | reliable | local_costmap | latched | clock
+    publisher: str  #: node that publishes it
+
+
+TOPICS: tuple[TopicSpec, ...] = (
+    TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "clock", "sim_node"),
+    TopicSpec("/odom", "nav_msgs/msg/Odometry", "reliable", "sim_node"),
+    TopicSpec("/stereo/left/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node"),
+    TopicSpec("/stereo/right/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node"),
+    TopicSpec("/stereo/left/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node"),
+    TopicSpec("/stereo/right/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node"),
+    TopicSpec("/rover/status", "nerf_nav_msgs/msg/RoverStatus", "reliable", "sim_node"),
+    TopicSpec("/local_costmap", "nav_msgs/msg/OccupancyGrid", "local_costmap", "stereo_costmap"),
+    TopicSpec("/global_costmap", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
+    TopicSpec("/global_costmap/clusters", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
+    TopicSpec("/goal_pose", "geometry_msgs/msg/PoseStamped", "latched", "launcher"),
+    TopicSpec("/plan", "nav_msgs/msg/Path", "latched", "global_planner"),
+    TopicSpec("/cmd_vel", "geometry_msgs/msg/Twist", "reliable", "arc_selector"),
+    TopicSpec("/cmd_vel_stamped", "geometry_msgs/msg/TwistStamped", "reliable", "arc_selector"),
+)
+
+SERVICES: dict[str, str] = {
+    "/nerf/get_features": "nerf_nav_msgs/srv/GetTerrainFeatures",
+    "/nerf/render_top_down": "nerf_nav_msgs/srv/RenderTopDown",
+}
+
+#: Topics a sensor-replay re-run feeds into fresh planning nodes.
+SENSOR_TOPICS = ("/clock", "/odom", "/stereo/left/image_rect", "/stereo/right/image_rect",
+                 "/stereo/left/camera_info", "/stereo/right/camera_info", "/goal_pose", "/rover/status")
+
+
+def topic(name: str) -> TopicSpec:
+    """The spec of topic `name` (KeyError if it is not in the contract)."""
+    for spec in TOPICS:
+        if spec.name == name:
+            return spec
+    raise KeyError(f"{name} is not a topic of the graph contract")

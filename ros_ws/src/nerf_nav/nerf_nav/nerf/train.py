@@ -1,0 +1,327 @@
+"""Training of the terrain radiance field on an aerial capture (method.md section 2).
+
+Random rays from all training views, MSE on RGB (RGB only: the true depth of the
+capture is used for evaluation, never for training), fused Adam (a dense step over
+millions of grid values costs ~6 ms on 2 cores), exponential learning-rate decay, a
+coarse-to-fine schedule that switches the finer grid levels on progressively, an
+annealed surface sharpness s, and a small elevation smoothness term. Seeded and
+resumable: a checkpoint `<out_path>.ckpt` is written every `checkpoint_every` steps
+and picked up by the next call with `resume=True`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from nerf_nav.config_utils import doc_field, require
+from nerf_nav.errors import ConfigError
+from nerf_nav.nerf.capture import Capture, camera_rays, load_capture, pixel_directions_cam
+from nerf_nav.nerf.model import ModelConfig, TerrainField, select_device
+
+LOG = logging.getLogger(__name__)
+
+CKPT_VERSION = 1
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation schedule of `train_nerf`."""
+
+    model: ModelConfig = doc_field(ModelConfig(), "Radiance-field configuration.")
+    n_steps: int = doc_field(3000, "Optimisation steps [-].")
+    rays_per_step: int = doc_field(4096, "Rays per step [-].")
+    lr_color: float = doc_field(0.1, "Initial Adam learning rate of the colour grids (logit units) [-].")
+    lr_height: float = doc_field(0.05, "Initial Adam learning rate of the elevation grids [m].")
+    lr_final_factor: float = doc_field(0.1, "Learning rate at the last step / initial [-].")
+    sharpness_start: float = doc_field(1.0, "Surface sharpness s at step 0 [1/m].")
+    sharpness_end: float = doc_field(30.0, "Surface sharpness s after the anneal [1/m].")
+    sharpness_anneal_frac: float = doc_field(0.6, "Fraction of the steps over which s grows geometrically [-].")
+    coarse_to_fine_frac: float = doc_field(0.4, "Fraction of the steps after which all grid levels are on [-].")
+    height_tv_weight: float = doc_field(0.01, "Weight of the elevation smoothness term [1/m^2].")
+    auto_outer_margin: bool = doc_field(True, "Size the far-field margin from the camera frusta (replaces model.outer_margin_m).")
+    max_outer_margin_m: float = doc_field(600.0, "Upper bound of the automatic far-field margin [m].")
+    checkpoint_every: int = doc_field(500, "Steps between checkpoints (0: never) [-].")
+    time_budget_s: float = doc_field(0.0, "Stop early after this much training wall time (0: no limit) [s].")
+    device: str = doc_field("auto", "auto | cpu | cuda.")
+    seed: int = doc_field(0, "Seed of every RNG of the run [-].")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        require(self.n_steps >= 1, n, "n_steps", self.n_steps, "must be >= 1")
+        require(self.rays_per_step >= 1, n, "rays_per_step", self.rays_per_step, "must be >= 1")
+        require(self.lr_color > 0, n, "lr_color", self.lr_color, "must be > 0")
+        require(self.lr_height > 0, n, "lr_height", self.lr_height, "must be > 0")
+        require(0 < self.lr_final_factor <= 1, n, "lr_final_factor", self.lr_final_factor, "must be in (0, 1]")
+        require(self.sharpness_start > 0, n, "sharpness_start", self.sharpness_start, "must be > 0")
+        require(self.sharpness_end >= self.sharpness_start, n, "sharpness_end", self.sharpness_end, "must be >= sharpness_start")
+        require(0 < self.sharpness_anneal_frac <= 1, n, "sharpness_anneal_frac", self.sharpness_anneal_frac, "must be in (0, 1]")
+        require(0 <= self.coarse_to_fine_frac <= 1, n, "coarse_to_fine_frac", self.coarse_to_fine_frac, "must be in [0, 1]")
+        require(self.height_tv_weight >= 0, n, "height_tv_weight", self.height_tv_weight, "must be >= 0")
+        require(self.max_outer_margin_m >= 0, n, "max_outer_margin_m", self.max_outer_margin_m, "must be >= 0")
+        require(self.checkpoint_every >= 0, n, "checkpoint_every", self.checkpoint_every, "must be >= 0")
+        require(self.time_budget_s >= 0, n, "time_budget_s", self.time_budget_s, "must be >= 0")
+        require(self.device in ("auto", "cpu", "cuda"), n, "device", self.device, "must be auto|cpu|cuda")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> "TrainConfig":
+        values = dict(values)
+        model = ModelConfig(**values.pop("model", {}))
+        return cls(model=model, **values)
+
+
+PRESETS: dict[str, TrainConfig] = {
+    # Integration tests: a ~120 m x 80 m scenario in well under a minute on 2 cores.
+    "tiny": TrainConfig(
+        model=ModelConfig(color_cell_m=0.5, color_levels=6, height_cell_m=1.0, height_levels=6, n_search_samples=24, n_samples=8),
+        n_steps=300,
+        rays_per_step=2048,
+        sharpness_end=10.0,
+        checkpoint_every=0,
+        time_budget_s=45.0,
+    ),
+    # Benchmark: ~10 min on 2 cores for the ~600 m x 300 m default scenario.
+    "default": TrainConfig(n_steps=3000, rays_per_step=4096, time_budget_s=840.0),
+}
+
+
+def preset(name: str, **overrides: Any) -> TrainConfig:
+    """A named TrainConfig ("tiny" | "default"), fields optionally replaced."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r}; known: {sorted(PRESETS)}")
+    return dataclasses.replace(PRESETS[name], **overrides)
+
+
+@dataclasses.dataclass
+class RayBatchSource:
+    """Training rays of a capture: pixels (P, 3) float32 in [0, 1] and their rays.
+
+    `sample(n)` draws n random training pixels (with replacement) and returns
+    origins (n, 3), dirs (n, 3), rgb (n, 3), all on `device`.
+    """
+
+    images: torch.Tensor  # (N, H*W, 3) uint8
+    c2w: torch.Tensor  # (N, 4, 4) float32
+    dirs_cam: torch.Tensor  # (H*W, 3) float32
+    device: torch.device
+
+    @classmethod
+    def from_capture(cls, cap: Capture, indices: np.ndarray, device: torch.device) -> "RayBatchSource":
+        imgs = torch.from_numpy(cap.images[indices]).reshape(len(indices), -1, 3).to(device)
+        c2w = torch.from_numpy(cap.c2w[indices]).float().to(device)
+        dirs = torch.from_numpy(pixel_directions_cam(cap.width, cap.height, cap.intrinsics, cap.distortion))
+        return cls(imgs, c2w, dirs.reshape(-1, 3).float().to(device), device)
+
+    def sample(self, n: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        n_img, n_pix = self.images.shape[:2]
+        flat = torch.randint(0, n_img * n_pix, (n,), generator=generator, device=self.device)
+        img, pix = flat // n_pix, flat % n_pix
+        o, d = camera_rays(self.c2w[img], self.dirs_cam[pix])
+        rgb = self.images[img, pix].float() / 255.0
+        return o, d, rgb
+
+
+def frustum_margin_m(cap: Capture, max_margin_m: float) -> float:
+    """How far beyond the AABB footprint the views see the ground [m] (no depth used).
+
+    Every pixel ray of every frame (subsampled) is cut with the plane at the AABB's
+    mid height; the largest distance of those points outside the footprint, capped at
+    `max_margin_m` (rays at or above the horizon count as the cap).
+    """
+    step = max(1, min(cap.width, cap.height) // 16)
+    dirs = pixel_directions_cam(cap.width, cap.height, cap.intrinsics, cap.distortion)[::step, ::step].reshape(-1, 3)
+    z_mid = 0.5 * (cap.aabb[0, 2] + cap.aabb[1, 2])
+    lo, hi = cap.aabb[0, :2], cap.aabb[1, :2]
+    worst = 0.0
+    for c2w in cap.c2w:
+        d = dirs @ c2w[:3, :3].T
+        o = c2w[:3, 3]
+        down = d[:, 2] < -1e-6
+        if not down.all():
+            return max_margin_m
+        t = (z_mid - o[2]) / d[:, 2]
+        p = o[:2] + t[:, None] * d[:, :2]
+        out = np.maximum(np.maximum(lo - p, p - hi), 0.0).max()
+        worst = max(worst, float(out))
+    return min(max_margin_m, worst)
+
+
+def sharpness_at(cfg: TrainConfig, step: int) -> float:
+    """Annealed surface sharpness s [1/m] at `step` (geometric ramp, then constant)."""
+    frac = min(1.0, step / max(1.0, cfg.sharpness_anneal_frac * cfg.n_steps))
+    return cfg.sharpness_start * (cfg.sharpness_end / cfg.sharpness_start) ** frac
+
+
+def active_levels(n_levels: int, cfg: TrainConfig, step: int) -> int:
+    """Number of (coarsest-first) grid levels switched on at `step`."""
+    if cfg.coarse_to_fine_frac <= 0:
+        return n_levels
+    frac = min(1.0, step / (cfg.coarse_to_fine_frac * cfg.n_steps))
+    return max(1, min(n_levels, 1 + int(frac * (n_levels - 1) + 1e-9)))
+
+
+def _make_optimizer(model: TerrainField, cfg: TrainConfig) -> torch.optim.Optimizer:
+    groups = [
+        {"params": list(model.color_grids) + [model.background_logit], "lr": cfg.lr_color},
+        {"params": list(model.height_grids), "lr": cfg.lr_height},
+    ]
+    try:
+        return torch.optim.Adam(groups, betas=(0.9, 0.99), eps=1e-15, fused=True)
+    except (RuntimeError, TypeError):  # fused unsupported on this build/device
+        return torch.optim.Adam(groups, betas=(0.9, 0.99), eps=1e-15)
+
+
+def _config_key(cfg: TrainConfig) -> dict[str, Any]:
+    d = cfg.to_dict()
+    d.pop("time_budget_s")
+    d.pop("checkpoint_every")
+    d.pop("device")
+    return d
+
+
+def fit(
+    capture: Capture,
+    cfg: TrainConfig,
+    ckpt_path: Path | None = None,
+    resume: bool = True,
+    progress: bool = True,
+) -> tuple[TerrainField, dict[str, Any]]:
+    """Fit a TerrainField to the capture's training split; returns (model, metrics)."""
+    if cfg.auto_outer_margin:
+        margin = math.ceil(frustum_margin_m(capture, cfg.max_outer_margin_m))
+        cfg = dataclasses.replace(cfg, model=dataclasses.replace(cfg.model, outer_margin_m=float(margin)))
+        LOG.info("far-field margin %.0f m (from the camera frusta)", margin)
+    device = select_device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    gen = torch.Generator(device=device)
+    gen.manual_seed(cfg.seed)
+    model = TerrainField(capture.aabb, cfg.model).to(device)
+    opt = _make_optimizer(model, cfg)
+    train_idx = capture.indices("train")
+    if train_idx.size == 0:
+        raise ConfigError("capture has no 'train' frames")
+    source = RayBatchSource.from_capture(capture, train_idx, device)
+    start, elapsed = 0, 0.0
+    if resume and ckpt_path is not None and ckpt_path.is_file():
+        ck = torch.load(ckpt_path, map_location=device, weights_only=False)
+        if ck.get("version") == CKPT_VERSION and ck.get("config") == _config_key(cfg) and ck.get("capture_hash") == capture.meta.get("capture_hash"):
+            model.load_state_dict(ck["model"])
+            opt.load_state_dict(ck["optim"])
+            gen.set_state(ck["generator"])
+            start, elapsed = int(ck["step"]), float(ck["elapsed_s"])
+            LOG.info("resumed from %s at step %d", ckpt_path, start)
+        else:
+            LOG.warning("ignoring checkpoint %s (other config or capture)", ckpt_path)
+    lr0 = [cfg.lr_color, cfg.lr_height]
+    loss_ema = None
+    t_start = time.perf_counter() - elapsed
+    bar = tqdm(range(start, cfg.n_steps), initial=start, total=cfg.n_steps, disable=not progress, desc="nerf", unit="step")
+    step = start
+    for step in bar:
+        model.n_active_color = active_levels(len(model.color_grids), cfg, step)
+        model.n_active_height = active_levels(len(model.height_grids), cfg, step)
+        decay = cfg.lr_final_factor ** (step / max(1, cfg.n_steps - 1))
+        for g, l0 in zip(opt.param_groups, lr0):
+            g["lr"] = l0 * decay
+        s = sharpness_at(cfg, step)
+        o, d, rgb = source.sample(cfg.rays_per_step, gen)
+        out = model.render_rays(o, d, s, perturb=True, generator=gen)
+        mse = (out.rgb - rgb).square().mean()
+        loss = mse
+        if cfg.height_tv_weight > 0:
+            loss = loss + cfg.height_tv_weight * model.height_tv()
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        m = float(mse.detach())
+        loss_ema = m if loss_ema is None else 0.95 * loss_ema + 0.05 * m
+        if step % 20 == 0:
+            bar.set_postfix(psnr=f"{-10 * math.log10(max(loss_ema, 1e-10)):.2f}", s=f"{s:.1f}")
+        elapsed = time.perf_counter() - t_start
+        done = step + 1
+        if ckpt_path is not None and cfg.checkpoint_every and done % cfg.checkpoint_every == 0 and done < cfg.n_steps:
+            _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture)
+        if cfg.time_budget_s and elapsed > cfg.time_budget_s:
+            LOG.warning("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
+            break
+    bar.close()
+    model.n_active_color = len(model.color_grids)
+    model.n_active_height = len(model.height_grids)
+    metrics = {
+        "train_s": time.perf_counter() - t_start,
+        "steps": step + 1 if cfg.n_steps > start else start,
+        "train_psnr_db": -10 * math.log10(max(loss_ema or 1.0, 1e-10)),
+        "final_sharpness_per_m": sharpness_at(cfg, step),
+        "n_train_views": int(train_idx.size),
+        "n_params": model.n_params(),
+        "device": str(device),
+        "outer_margin_m": cfg.model.outer_margin_m,
+        "threads": torch.get_num_threads(),
+    }
+    return model, metrics
+
+
+def _save_ckpt(path: Path, model, opt, gen, step, elapsed, cfg, capture) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    torch.save(
+        {
+            "version": CKPT_VERSION,
+            "model": model.state_dict(),
+            "optim": opt.state_dict(),
+            "generator": gen.get_state(),
+            "step": step,
+            "elapsed_s": elapsed,
+            "config": _config_key(cfg),
+            "capture_hash": capture.meta.get("capture_hash"),
+        },
+        tmp,
+    )
+    tmp.replace(path)
+
+
+def train_nerf(
+    capture_dir: str | Path,
+    config: TrainConfig | None = None,
+    out_path: str | Path = "nerf.nerfmap",
+    resume: bool = True,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Train on a capture directory and save the map file at `out_path`.
+
+    Returns the training metrics (train_s, steps, train_psnr_db, n_params, ...).
+    The checkpoint `<out_path>.ckpt` is removed once the map is written.
+    """
+    from nerf_nav.nerf.map import NerfMap
+
+    config = config or TrainConfig()
+    out_path = Path(out_path)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    capture = load_capture(capture_dir, with_depth=False)
+    ckpt = out_path.with_suffix(out_path.suffix + ".ckpt")
+    model, metrics = fit(capture, config, ckpt, resume=resume, progress=progress)
+    nmap = NerfMap.from_model(model, metadata=_metadata(capture, config, metrics))
+    nmap.save(out_path)
+    ckpt.unlink(missing_ok=True)
+    metrics["map_path"] = str(out_path)
+    metrics["model_bytes"] = out_path.stat().st_size
+    return metrics
+
+
+def _metadata(capture: Capture, config: TrainConfig, metrics: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "scenario": capture.meta.get("scenario"),
+        "seed": capture.meta.get("seed"),
+        "capture_hash": capture.meta.get("capture_hash"),
+        "train_config": config.to_dict(),
+        "train_metrics": {k: v for k, v in metrics.items() if isinstance(v, (int, float, str))},
+    }

@@ -1,0 +1,120 @@
+"""arc_selector: /local_costmap + /plan + /odom + /goal_pose -> /cmd_vel (method.md section 5).
+
+For every local costmap (one per sensor frame) the core
+(`planning.arcs.ArcSelector`) scores the constant-curvature arcs against the
+local goal (the point of /plan at lookahead_m, or the goal when close) and this
+node publishes the chosen Twist on /cmd_vel and, with the sensor frame's stamp,
+on /cmd_vel_stamped (the simulator's lockstep handshake).
+
+Lockstep: the answer to frame t uses the /plan the planner computed from frame
+t's update (the planner stamps /plan with the costmap stamp), so a run is
+deterministic; if that plan is not there within plan_wait_s (wall) the latest
+plan is used and a warning says so. Within goal_tolerance_m of /goal_pose it
+commands zero velocity.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from rclpy.node import Node
+
+from nerf_nav.errors import NerfNavError
+from nerf_nav.nodes import qos
+from nerf_nav.nodes.conversions import occupancy_to_arrays, path_to_xy, pose2d_from_pose, stamp_key
+from nerf_nav.nodes.params import declare_config, describe_config
+from nerf_nav.nodes.runtime import run_node
+from nerf_nav.planning.arcs import ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.occupancy import occupancy_to_cost
+
+
+class ArcSelectorNode(Node):
+    def __init__(self):
+        super().__init__("arc_selector")
+        self.config = declare_config(self, ArcSelectorConfig)
+        self.lockstep = bool(self.declare_parameter("lockstep", True).value)
+        self.plan_wait_s = float(self.declare_parameter("plan_wait_s", 10.0).value)
+        self.core = ArcSelector(self.config)
+        self.goal_xy: tuple[float, float] | None = None
+        self.plan_xy = np.zeros((0, 2))
+        self.plan_stamp = None
+        self.odom: dict[tuple[int, int], tuple[float, float, float]] = {}
+        self.pending: tuple[OccupancyGrid, float] | None = None  # costmap waiting for its plan
+        self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", qos.RELIABLE)
+        self.stamped_pub = self.create_publisher(TwistStamped, "/cmd_vel_stamped", qos.RELIABLE)
+        self.create_subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP)
+        self.create_subscription(Path, "/plan", self.on_plan, qos.LATCHED)
+        self.create_subscription(Odometry, "/odom", self.on_odom, qos.RELIABLE)
+        self.create_subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED)
+        # Fallback for a plan that never comes (planner down): checked at 5 Hz, idle otherwise.
+        self.create_timer(0.2, self.check_pending)
+        self.get_logger().info(f"arc selector: lockstep={self.lockstep}; {describe_config(self.config)}")
+
+    def on_goal(self, msg: PoseStamped) -> None:
+        self.goal_xy = (msg.pose.position.x, msg.pose.position.y)
+
+    def on_odom(self, msg: Odometry) -> None:
+        self.odom[stamp_key(msg.header.stamp)] = pose2d_from_pose(msg.pose.pose)
+        while len(self.odom) > 20:
+            self.odom.pop(next(iter(self.odom)))
+
+    def on_plan(self, msg: Path) -> None:
+        try:
+            self.plan_xy = path_to_xy(msg)
+        except NerfNavError as exc:
+            self.get_logger().warning(f"plan ignored: {exc}", throttle_duration_sec=5.0)
+            return
+        self.plan_stamp = stamp_key(msg.header.stamp)
+        if self.pending is not None and stamp_key(self.pending[0].header.stamp) == self.plan_stamp:
+            self.answer(self.pending[0])
+
+    def on_costmap(self, msg: OccupancyGrid) -> None:
+        if self.lockstep and self.plan_stamp != stamp_key(msg.header.stamp):
+            self.pending = (msg, time.monotonic())  # wait for the plan of this frame
+            return
+        self.answer(msg)
+
+    def check_pending(self) -> None:
+        if self.pending is not None and time.monotonic() - self.pending[1] > self.plan_wait_s:
+            self.get_logger().warning(f"no /plan for this frame after {self.plan_wait_s:.0f} s: using the last plan",
+                                      throttle_duration_sec=10.0)
+            self.answer(self.pending[0])
+
+    def answer(self, msg: OccupancyGrid) -> None:
+        self.pending = None
+        cmd = Twist()
+        key = stamp_key(msg.header.stamp)
+        pose = self.odom.get(key) or (next(reversed(self.odom.values())) if self.odom else None)
+        if pose is None or self.goal_xy is None:
+            self.get_logger().warning("no odometry or goal yet: commanding stop", throttle_duration_sec=5.0)
+        elif goal_reached(pose, self.goal_xy, self.config.goal_tolerance_m):
+            self.get_logger().info("goal reached: stopping", once=True)
+        else:
+            try:
+                values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
+                grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
+                local_goal = local_goal_from_path(self.plan_xy, pose, self.config.lookahead_m, self.goal_xy)
+                choice = self.core.select(grid, pose, local_goal)
+            except NerfNavError as exc:
+                self.get_logger().warning(f"arc selection failed, stopping: {exc}", throttle_duration_sec=5.0)
+            else:
+                cmd.linear.x, cmd.angular.z = float(choice.v_m_s), float(choice.omega_rad_s)
+                if choice.reason:
+                    self.get_logger().warning(f"no admissible arc: {choice.reason}", throttle_duration_sec=5.0)
+        self.cmd_pub.publish(cmd)
+        stamped = TwistStamped()
+        stamped.header.stamp = msg.header.stamp
+        stamped.header.frame_id = "base_link"
+        stamped.twist = cmd
+        self.stamped_pub.publish(stamped)
+
+
+def main(args=None):
+    return run_node(ArcSelectorNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,214 @@
+"""Constant-curvature arc selection on the local costmap (method.md section 5, AutoNav).
+
+Candidate arcs: speed v [m/s] and turn rate omega_k = linspace(-omega_max, omega_max,
+n_arcs) [rad/s], sampled every dt_s for arc_horizon_s. The closed form of the unicycle
+x' = v cos(yaw), y' = v sin(yaw), yaw' = omega from (x0, y0, yaw0) is
+
+    omega != 0: x(t) = x0 + v/omega (sin(yaw0 + omega t) - sin(yaw0))
+                y(t) = y0 - v/omega (cos(yaw0 + omega t) - cos(yaw0))
+    omega == 0: x(t) = x0 + v t cos(yaw0),  y(t) = y0 + v t sin(yaw0)
+
+Score of arc k (lower is better):
+
+    J_k = w_steer |omega_k| + w_trav * sum_{t>0} c(p_k(t)) * v dt + w_goal * ||p_k(T) - g||
+
+with c the local cost [cost units] at each sample (nearest cell), so the traversability
+term is a path integral [cost units * m] independent of dt, and the goal term in metres.
+Admissibility: an arc with any sample whose cost >= lethal_cost is rejected. Unknown
+samples (NaN cells or outside the local grid) follow ``unknown_policy``:
+'allow' (cost 0), 'cost' (cost unknown_cost), 'reject' (the arc is rejected when more
+than max_unknown_fraction of its samples are unknown; the rest cost unknown_cost).
+When no arc is admissible the rover stops (v = 0) and, with no_arc_action='turn',
+turns in place at omega_max toward the local goal (if the goal bearing exceeds
+turn_in_place_tol_rad), else omega = 0; ``ArcChoice.reason`` says which.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from nerf_nav.config_utils import doc_field, require
+from nerf_nav.errors import InputError
+from nerf_nav.planning.grid import Grid2D
+
+_UNKNOWN_POLICIES = ("reject", "allow", "cost")
+
+
+@dataclasses.dataclass(frozen=True)
+class ArcSelectorConfig:
+    """Parameters of the arc selector (method.md section 5)."""
+
+    v_m_s: float = doc_field(3.5, "forward speed of every candidate arc [m/s] (paper: 3.5)")
+    omega_max_rad_s: float = doc_field(0.3, "largest turn rate of the arc fan [rad/s] (paper: 0.3)")
+    n_arcs: int = doc_field(15, "number of arcs, omega evenly spaced in [-omega_max, omega_max] [count]; odd keeps a straight arc")
+    arc_horizon_s: float = doc_field(5.0, "duration of each arc [s]")
+    dt_s: float = doc_field(0.1, "sample step along an arc [s]")
+    w_steer: float = doc_field(1.0, "weight of |omega| [cost per rad/s]")
+    w_trav: float = doc_field(1.0, "weight of the cost integral along the arc [per cost unit * m]")
+    w_goal: float = doc_field(1.0, "weight of the arc-end to local-goal distance [per m]")
+    lethal_cost: float = doc_field(10.0, "a sample with cost >= this makes the arc inadmissible [cost units]")
+    unknown_policy: str = doc_field("cost", "unknown samples: 'reject' (too many -> inadmissible), 'allow' (cost 0), 'cost' (unknown_cost)")
+    unknown_cost: float = doc_field(1.0, "cost of an unknown sample under 'cost'/'reject' [cost units]")
+    max_unknown_fraction: float = doc_field(0.5, "'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]")
+    no_arc_action: str = doc_field("turn", "when no arc is admissible: 'turn' in place toward the goal, or 'stop'")
+    turn_in_place_tol_rad: float = doc_field(0.1, "'turn': bearing error below which the rover just stops [rad]")
+    lookahead_m: float = doc_field(15.0, "distance along the global path of the local goal [m]")
+    goal_tolerance_m: float = doc_field(10.0, "the mission goal counts as reached within this distance [m] (paper: 10)")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        for f in ("v_m_s", "arc_horizon_s", "dt_s", "lethal_cost", "lookahead_m", "goal_tolerance_m"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
+        for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
+        require(isinstance(self.n_arcs, int) and self.n_arcs >= 1, n, "n_arcs", self.n_arcs, "must be an int >= 1")
+        require(self.dt_s <= self.arc_horizon_s, n, "dt_s", self.dt_s, "must be <= arc_horizon_s")
+        require(self.unknown_policy in _UNKNOWN_POLICIES, n, "unknown_policy", self.unknown_policy,
+                f"one of {_UNKNOWN_POLICIES}")
+        require(0.0 <= self.max_unknown_fraction <= 1.0, n, "max_unknown_fraction", self.max_unknown_fraction, "in [0, 1]")
+        require(self.no_arc_action in ("turn", "stop"), n, "no_arc_action", self.no_arc_action, "'turn' or 'stop'")
+
+
+@dataclasses.dataclass(frozen=True)
+class ArcChoice:
+    """Result of one arc selection.
+
+    Attributes:
+        v_m_s: commanded forward speed [m/s] (0 when no arc is admissible).
+        omega_rad_s: commanded turn rate [rad/s].
+        index: chosen arc index, or -1 when none is admissible.
+        omegas_rad_s: (K,) turn rate of every candidate [rad/s].
+        scores: (K,) total score J_k (inf where inadmissible).
+        trav_costs: (K,) traversability integral [cost units * m].
+        goal_dists_m: (K,) arc end to local goal [m].
+        admissible: (K,) bool.
+        arcs_xy: (K, T, 2) arc polylines in the costmap frame (map) [m], t = dt..horizon.
+        reason: '' when an arc was chosen; otherwise why not and what was done.
+    """
+
+    v_m_s: float
+    omega_rad_s: float
+    index: int
+    omegas_rad_s: np.ndarray
+    scores: np.ndarray
+    trav_costs: np.ndarray
+    goal_dists_m: np.ndarray
+    admissible: np.ndarray
+    arcs_xy: np.ndarray
+    reason: str = ""
+
+
+def arc_points(v: float, omega, horizon: float, dt: float, x: float, y: float, yaw: float) -> np.ndarray:
+    """Closed-form unicycle arc samples at t = dt, 2 dt, ..., horizon.
+
+    Args:
+        v: speed [m/s]; omega: turn rate [rad/s], scalar or (K,) array; horizon, dt [s];
+        x, y [m], yaw [rad]: start pose.
+    Returns:
+        (T, 2) for scalar omega, (K, T, 2) for an array [m].
+    """
+    n = int(round(horizon / dt))
+    t = dt * np.arange(1, n + 1)
+    om = np.atleast_1d(np.asarray(omega, dtype=np.float64))[:, None]
+    small = np.abs(om) < 1e-9
+    om_safe = np.where(small, 1.0, om)
+    th = yaw + om * t
+    xs = np.where(small, x + v * t * math.cos(yaw), x + v / om_safe * (np.sin(th) - math.sin(yaw)))
+    ys = np.where(small, y + v * t * math.sin(yaw), y - v / om_safe * (np.cos(th) - math.cos(yaw)))
+    out = np.stack([xs, ys], axis=-1)
+    return out[0] if np.ndim(omega) == 0 else out
+
+
+def goal_reached(pose, goal, tol: float) -> bool:
+    """True when the planar distance between pose (x, y, ...) and goal (x, y) is <= tol [m]."""
+    return math.hypot(float(pose[0]) - float(goal[0]), float(pose[1]) - float(goal[1])) <= tol
+
+
+def local_goal_from_path(path_xy: np.ndarray, pose, lookahead_m: float, final_goal_xy) -> tuple[float, float]:
+    """The point ``lookahead_m`` along the path past the path point nearest the rover.
+
+    Returns the final goal when it is within lookahead_m of the rover, when the path
+    is empty, or when the path ends before the look-ahead distance.
+    """
+    g = (float(final_goal_xy[0]), float(final_goal_xy[1]))
+    p = np.asarray(path_xy, dtype=np.float64).reshape(-1, 2)
+    px, py = float(pose[0]), float(pose[1])
+    if p.shape[0] == 0 or math.hypot(g[0] - px, g[1] - py) <= lookahead_m:
+        return g
+    if not np.all(np.isfinite(p)):
+        raise InputError("path_xy holds NaN/inf")
+    k0 = int(np.argmin(np.hypot(p[:, 0] - px, p[:, 1] - py)))
+    seg = np.diff(p[k0:], axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    if cum[-1] < lookahead_m:
+        return g
+    k = int(np.searchsorted(cum, lookahead_m))  # cum[k-1] < L <= cum[k]
+    k = max(k, 1)
+    f = (lookahead_m - cum[k - 1]) / max(seg_len[k - 1], 1e-12)
+    q = p[k0 + k - 1] + f * seg[k - 1]
+    return float(q[0]), float(q[1])
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class ArcSelector:
+    """Scores the arc fan on a map-frame local costmap and picks the cheapest admissible arc."""
+
+    def __init__(self, config: ArcSelectorConfig | None = None) -> None:
+        self.config = config or ArcSelectorConfig()
+        c = self.config
+        self.omegas_rad_s = (np.linspace(-c.omega_max_rad_s, c.omega_max_rad_s, c.n_arcs)
+                             if c.n_arcs > 1 else np.zeros(1))
+
+    def select(self, local_costmap: Grid2D, pose, local_goal) -> ArcChoice:
+        """Choose an arc.
+
+        Args:
+            local_costmap: Grid2D in map (NaN unknown).
+            pose: (x [m], y [m], yaw [rad]) of the rover in map.
+            local_goal: (x, y) in map [m].
+        Raises:
+            InputError: non-finite pose or goal.
+        """
+        c = self.config
+        x, y, yaw = (float(v) for v in pose[:3])
+        gx, gy = float(local_goal[0]), float(local_goal[1])
+        if not all(math.isfinite(v) for v in (x, y, yaw, gx, gy)):
+            raise InputError(f"pose {pose} / goal {local_goal} must be finite")
+        arcs = arc_points(c.v_m_s, self.omegas_rad_s, c.arc_horizon_s, c.dt_s, x, y, yaw)  # (K, T, 2)
+        cost = local_costmap.sample(arcs).astype(np.float64)  # (K, T), NaN unknown/outside
+        unknown = np.isnan(cost)
+        with np.errstate(invalid="ignore"):
+            lethal = np.any(cost >= c.lethal_cost, axis=1)
+        fill = 0.0 if c.unknown_policy == "allow" else c.unknown_cost
+        cost = np.where(unknown, fill, cost)
+        admissible = ~lethal
+        if c.unknown_policy == "reject":
+            admissible &= unknown.mean(axis=1) <= c.max_unknown_fraction
+        ds = c.v_m_s * c.dt_s
+        trav = cost.sum(axis=1) * ds
+        end = arcs[:, -1, :]
+        dist = np.hypot(end[:, 0] - gx, end[:, 1] - gy)
+        scores = c.w_steer * np.abs(self.omegas_rad_s) + c.w_trav * trav + c.w_goal * dist
+        scores = np.where(admissible, scores, np.inf)
+        if np.any(admissible):
+            k = int(np.argmin(scores))
+            return ArcChoice(c.v_m_s, float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(), scores, trav, dist,
+                             admissible, arcs, "")
+        n_leth = int(lethal.sum())
+        why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
+        bearing = _wrap(math.atan2(gy - y, gx - x) - yaw)
+        omega = 0.0
+        if c.no_arc_action == "turn" and abs(bearing) > c.turn_in_place_tol_rad:
+            omega = math.copysign(c.omega_max_rad_s, bearing)
+            why += f"; turning in place toward the goal (bearing {bearing:+.2f} rad)"
+        else:
+            why += "; stopping"
+        return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why)

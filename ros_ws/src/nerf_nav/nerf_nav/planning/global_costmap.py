@@ -1,0 +1,248 @@
+"""Local-to-global costmap update with per-cluster linear KRR (method.md section 7).
+
+Given the prior global costmap C_prior (a Grid2D in map), per-cell cluster labels and
+the per-cell feature raster Phi (H, W, D) (the NeRF features of every cell centre,
+computed once per map), each ``update(samples_xy, costs)``:
+
+1. maps the samples (map metres) to global cells (samples outside the grid or with a
+   non-finite cost are ignored); several samples in one cell in one batch are averaged;
+2. records them as observed: the observed raster keeps the newest value per cell;
+3. for every touched cluster k (a cluster holding a new sample): appends the samples
+   to that cluster's history (newest value per cell wins; at most
+   max_samples_per_cluster cells, the oldest dropped), fits ``LinearKRR(lambda_)`` on
+   (Phi(cell), cost) of the history and predicts c_hat = w^T Phi + b for every cell of
+   the cluster, clipped to [0, max_predicted_cost];
+4. merges: 'replace' writes c_hat over the prior in the cluster (authors' code),
+   'max' writes max(C_prior, c_hat) (never lowers the prior);
+5. finally every observed cell takes its observed cost.
+
+Cells of untouched clusters keep their current value (the cluster restriction).
+
+Methods (the experiment's switch): 'krr_nerf' (the paper: NeRF features),
+'krr_position' (the same KRR on features (x, y) of the cell centre in map metres,
+i.e. a plane per cluster; no NeRF), 'naive' (only step 5: observed cells),
+'none' (baseline: the prior, never changed), 'oracle' (the true cost from the start).
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+
+import numpy as np
+
+from nerf_nav.config_utils import doc_field, require
+from nerf_nav.errors import InputError
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.krr import LinearKRR
+
+logger = logging.getLogger(__name__)
+
+METHODS = ("krr_nerf", "none", "naive", "krr_position", "oracle")
+
+
+@dataclasses.dataclass(frozen=True)
+class GlobalCostmapConfig:
+    """Parameters of the global costmap updater (method.md section 7)."""
+
+    method: str = doc_field("krr_nerf", "'krr_nerf' (paper), 'none' (baseline), 'naive', 'krr_position', 'oracle'")
+    lambda_: float = doc_field(1.0, "ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)")
+    fit_intercept: bool = doc_field(True, "fit an unregularised bias per cluster (False = sklearn KernelRidge) [-]")
+    merge_policy: str = doc_field("replace", "prediction vs prior in a touched cluster: 'replace' (authors) or 'max'")
+    max_samples_per_cluster: int = doc_field(20000, "bound of each cluster's sample history, newest cells kept [count]")
+    min_samples_to_fit: int = doc_field(5, "a cluster with fewer history cells gets no prediction, only observed cells [count]")
+    lethal_cost: float = doc_field(10.0, "cost of a lethal cell [cost units]")
+    max_predicted_cost: float = doc_field(9.9, "KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]")
+    ignore_label: int = doc_field(-1, "cells with this cluster label never receive predictions [-]")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        require(self.method in METHODS, n, "method", self.method, f"one of {METHODS}")
+        require(isinstance(self.lambda_, (int, float)) and math.isfinite(self.lambda_) and self.lambda_ > 0, n,
+                "lambda_", self.lambda_, "must be finite and > 0")
+        require(self.merge_policy in ("replace", "max"), n, "merge_policy", self.merge_policy, "'replace' or 'max'")
+        require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
+                "max_samples_per_cluster", self.max_samples_per_cluster, "int >= 1")
+        require(isinstance(self.min_samples_to_fit, int) and self.min_samples_to_fit >= 1, n,
+                "min_samples_to_fit", self.min_samples_to_fit, "int >= 1")
+        require(math.isfinite(self.lethal_cost) and self.lethal_cost > 0, n, "lethal_cost", self.lethal_cost, "> 0")
+        require(math.isfinite(self.max_predicted_cost) and 0 <= self.max_predicted_cost <= self.lethal_cost, n,
+                "max_predicted_cost", self.max_predicted_cost, "must be in [0, lethal_cost]")
+
+
+@dataclasses.dataclass(frozen=True)
+class UpdateResult:
+    """Result of one update.
+
+    Attributes:
+        costmap: the updated global Grid2D (map frame; a copy, safe to keep).
+        touched_clusters: labels of the clusters refitted in this update.
+        n_samples: samples used (inside the grid, finite cost).
+    """
+
+    costmap: Grid2D
+    touched_clusters: tuple[int, ...]
+    n_samples: int
+
+
+def initial_costmap_from_top_down(rgb: np.ndarray, resolution_m: float, origin_x_m: float = 0.0,
+                                  origin_y_m: float = 0.0, origin_yaw_rad: float = 0.0, scale: float = 0.1,
+                                  row0_is_max_y: bool = False) -> Grid2D:
+    """The paper's basic strategy: cost = scale * mean(RGB) per cell (code: 0.1 * mean(RGB) / 255).
+
+    Args:
+        rgb: (H, W, 3) uint8 (0..255) or float in [0, 1], one pixel per cell.
+        row0_is_max_y: True for an image whose first row is the north (max y) edge;
+            it is flipped to grid layout (row 0 = min y).
+    """
+    a = np.asarray(rgb)
+    if a.ndim != 3 or a.shape[2] != 3:
+        raise InputError(f"rgb must be (H, W, 3), got {a.shape}")
+    a = a.astype(np.float64) / 255.0 if a.dtype == np.uint8 else a.astype(np.float64)
+    if not np.all(np.isfinite(a)):
+        raise InputError("rgb holds NaN/inf")
+    if row0_is_max_y:
+        a = a[::-1]
+    return Grid2D((scale * a.mean(axis=2)).astype(np.float32), resolution_m, origin_x_m, origin_y_m, origin_yaw_rad)
+
+
+class GlobalCostmapUpdater:
+    """Pushes local observations into the global costmap (see module docstring).
+
+    Args:
+        config: GlobalCostmapConfig.
+        prior: the initial global costmap (map frame).
+        labels: (H, W) int cluster label per cell.
+        features: (H, W, D) float32 features per cell ('krr_nerf'; may be None otherwise).
+        oracle_cost: (H, W) true cost ('oracle' only).
+    """
+
+    def __init__(self, config: GlobalCostmapConfig, prior: Grid2D, labels: np.ndarray,
+                 features: np.ndarray | None = None, oracle_cost: np.ndarray | None = None) -> None:
+        self.config = config
+        self.prior = prior
+        h, w = prior.shape
+        labels = np.asarray(labels)
+        if labels.shape != (h, w) or not np.issubdtype(labels.dtype, np.integer):
+            raise InputError(f"labels must be an (H, W)={(h, w)} int array, got {labels.shape} {labels.dtype}")
+        self.labels = labels.astype(np.int64)
+        m = config.method
+        if m == "krr_nerf":
+            if features is None:
+                raise InputError("method 'krr_nerf' needs the feature raster")
+            f = np.asarray(features, dtype=np.float32)
+            if f.ndim != 3 or f.shape[:2] != (h, w):
+                raise InputError(f"features must be (H, W, D) with (H, W)={(h, w)}, got {f.shape}")
+            if not np.all(np.isfinite(f)):
+                raise InputError("features hold NaN/inf")
+        elif m == "krr_position":
+            f = prior.cell_centers_map().astype(np.float32)
+        else:
+            f = None
+        if m == "oracle":
+            if oracle_cost is None or np.shape(oracle_cost) != (h, w):
+                raise InputError(f"method 'oracle' needs oracle_cost of shape {(h, w)}")
+            self._oracle = np.asarray(oracle_cost, dtype=np.float32).copy()
+        flat_labels = self.labels.ravel()
+        self._order = np.argsort(flat_labels, kind="stable")
+        self._uniq, starts, counts = np.unique(flat_labels[self._order], return_index=True, return_counts=True)
+        self._starts = starts
+        self._ends = starts + counts
+        # features of each cluster stored contiguously: a cluster's rows are a view
+        self._feat_sorted = None if f is None else np.ascontiguousarray(f.reshape(h * w, -1)[self._order])
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every observation: back to the prior (or the oracle)."""
+        h, w = self.prior.shape
+        base = self._oracle if self.config.method == "oracle" else self.prior.data
+        self._current = np.array(base, dtype=np.float32).ravel()
+        self._observed = np.full(h * w, np.nan, np.float32)
+        self._history: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._batch = 0
+
+    @property
+    def costmap(self) -> Grid2D:
+        """The current global costmap (a copy)."""
+        return self.prior.with_data(self._current.reshape(self.prior.shape).copy())
+
+    @property
+    def observed(self) -> np.ndarray:
+        """(H, W) float32 newest observed cost per cell, NaN where never observed."""
+        return self._observed.reshape(self.prior.shape).copy()
+
+    def update(self, samples_xy: np.ndarray, costs: np.ndarray) -> UpdateResult:
+        """Add local observations (N, 2) map metres with costs (N,) and return the new costmap.
+
+        Raises:
+            InputError: wrong shapes or non-finite sample positions.
+        """
+        xy = np.asarray(samples_xy, dtype=np.float64)
+        c = np.asarray(costs, dtype=np.float64)
+        if xy.ndim != 2 or xy.shape[1] != 2 or c.shape != (xy.shape[0],):
+            raise InputError(f"update: need samples_xy (N, 2) and costs (N,), got {xy.shape} and {c.shape}")
+        if not np.all(np.isfinite(xy)):
+            raise InputError("update: samples_xy holds NaN/inf")
+        m = self.config.method
+        i, j, inside = self.prior.world_to_cell(xy)
+        keep = inside & np.isfinite(c)
+        w = self.prior.shape[1]
+        cells_all = (i * w + j)[keep]
+        n_used = int(cells_all.size)
+        if n_used == 0 or m in ("none", "oracle"):
+            return UpdateResult(self.costmap, (), n_used)
+        cells, inv = np.unique(cells_all, return_inverse=True)
+        vals = np.bincount(inv, c[keep]) / np.bincount(inv)
+        self._observed[cells] = vals
+        self._batch += 1
+        touched: list[int] = []
+        if m in ("krr_nerf", "krr_position"):
+            labs = self.labels.ravel()[cells]
+            for lab in np.unique(labs):
+                if lab == self.config.ignore_label:
+                    continue
+                sel = labs == lab
+                if self._refit(int(lab), cells[sel], vals[sel]):
+                    touched.append(int(lab))
+        obs = np.isfinite(self._observed)
+        self._current[obs] = self._observed[obs]
+        logger.debug("update: %d samples, %d cells, clusters %s", n_used, cells.size, touched)
+        return UpdateResult(self.costmap, tuple(touched), n_used)
+
+    def _refit(self, lab: int, cells: np.ndarray, vals: np.ndarray) -> bool:
+        cfg = self.config
+        old = self._history.get(lab)
+        batch = np.full(cells.size, self._batch, np.int64)
+        if old is not None:
+            cells = np.concatenate([cells, old[0]])
+            vals = np.concatenate([vals, old[1]])
+            batch = np.concatenate([batch, old[2]])
+            # newest first already (new batch concatenated in front); unique keeps the first occurrence
+            _, first = np.unique(cells, return_index=True)
+            first.sort()
+            cells, vals, batch = cells[first], vals[first], batch[first]
+        if cells.size > cfg.max_samples_per_cluster:
+            newest = np.argsort(-batch, kind="stable")[: cfg.max_samples_per_cluster]
+            newest.sort()
+            cells, vals, batch = cells[newest], vals[newest], batch[newest]
+        self._history[lab] = (cells, vals, batch)
+        if cells.size < cfg.min_samples_to_fit:
+            return False
+        k = int(np.searchsorted(self._uniq, lab))
+        s, e = self._starts[k], self._ends[k]
+        # rows of the sorted feature table for the history cells: position of each cell in _order
+        pos = self._rank_of(cells)
+        model = LinearKRR(cfg.lambda_, cfg.fit_intercept).fit(self._feat_sorted[pos], vals)
+        pred = np.clip(model.predict(self._feat_sorted[s:e]), 0.0, cfg.max_predicted_cost).astype(np.float32)
+        idx = self._order[s:e]
+        if cfg.merge_policy == "replace":
+            self._current[idx] = pred
+        else:
+            self._current[idx] = np.maximum(self.prior.data.ravel()[idx], pred)
+        return True
+
+    def _rank_of(self, cells: np.ndarray) -> np.ndarray:
+        if not hasattr(self, "_rank"):
+            self._rank = np.empty(self._order.size, np.int64)
+            self._rank[self._order] = np.arange(self._order.size)
+        return self._rank[cells]

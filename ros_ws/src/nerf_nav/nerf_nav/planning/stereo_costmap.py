@@ -1,0 +1,333 @@
+"""Stereo pair -> local traversability costmap (method.md section 4, AutoNav/GESTALT style).
+
+Pipeline (all vectorised, no Python loop over cells or pixels):
+
+1. ``disparity``: OpenCV StereoSGBM on the rectified pair -> float32 disparity [px]
+   (<= 0 means invalid).
+2. ``points_from_disparity``: depth Z = fx * B / d [m] (pinhole, rectified pair), then
+   X = (u - cx) Z / fx, Y = (v - cy) Z / fy in the left camera's optical frame
+   (x right, y down, z forward), then ``T_base_cam`` (4x4, optical -> base_link) gives
+   points in base_link (x forward, y left, z up). Pixels with d <= 0 or Z > max_depth_m
+   are dropped.
+3. ``grid_from_points``: a grid of ``cell_size_m`` cells, ``d_thresh_m`` ahead by
+   ``2 d_thresh_m`` across, rover at the middle of the near edge: grid origin
+   (0, -d_thresh_m) in base_link, yaw 0. Per cell with n >= min_points points, a
+   least-squares plane z = a x + b y + c is fitted in metres (coordinates centred on the
+   cell's point mean for conditioning):
+       slope      = sqrt(a^2 + b^2)                [m/m, rise over run, = tan(incline)]
+       roughness  = sqrt(mean((z - plane)^2))      [m, residual RMS about the plane]
+       step       = q_hi(z - plane) - q_lo(z - plane)   [m, robust peak-to-peak residual]
+       cost       = w_slope * slope + w_rough * roughness + w_step * step     [cost units]
+   and cost = lethal_cost when step >= lethal_step_height_m (a rock taller than the
+   rover's clearance) or slope >= max_slope (too steep). Costs are clipped to
+   [0, lethal_cost]. Cells with fewer than min_points points, or whose points are
+   degenerate for a plane fit (collinear), are NaN (unknown).
+4. ``grid_to_map``: the same grid re-posed in ``map`` with the rover pose.
+
+The authors' code used cell indices as metres for the gradient; here every quantity is
+in metres and the slope is dimensionless.
+"""
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+
+import cv2
+import numpy as np
+
+from nerf_nav.config_utils import doc_field, require
+from nerf_nav.errors import InputError
+from nerf_nav.planning.grid import Grid2D
+
+logger = logging.getLogger(__name__)
+
+
+@dataclasses.dataclass(frozen=True)
+class StereoCostmapConfig:
+    """Parameters of the stereo local costmap (method.md section 4)."""
+
+    cell_size_m: float = doc_field(1.0, "edge of one local costmap cell [m]")
+    d_thresh_m: float = doc_field(20.0, "grid extent ahead of the rover; the grid is d_thresh ahead x 2*d_thresh across [m]")
+    max_depth_m: float = doc_field(25.0, "points with depth (optical z) beyond this are dropped [m]")
+    min_points: int = doc_field(10, "cells with fewer 3-D points are unknown (NaN) [count]")
+    w_slope: float = doc_field(1.0, "weight of the plane-fit slope (rise over run) [cost units per m/m]")
+    w_rough: float = doc_field(20.0, "weight of the roughness (residual RMS about the plane) [cost units per m]")
+    w_step: float = doc_field(10.0, "weight of the step height (robust peak-to-peak residual) [cost units per m]")
+    lethal_step_height_m: float = doc_field(0.2, "step height at or above which a cell is lethal (rover clearance) [m]")
+    max_slope: float = doc_field(0.6, "plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)")
+    lethal_cost: float = doc_field(10.0, "cost of a lethal cell; also the clip limit of every cost [cost units]")
+    step_quantile: float = doc_field(0.98, "upper quantile of the residual for the step height; lower is 1-q [fraction]")
+    sgbm_min_disparity: int = doc_field(0, "StereoSGBM minDisparity [px]")
+    sgbm_num_disparities: int = doc_field(64, "StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num")
+    sgbm_block_size: int = doc_field(5, "StereoSGBM blockSize, odd [px]")
+    sgbm_p1: int = doc_field(8, "StereoSGBM P1 per channel per block pixel: P1 = sgbm_p1 * cn * block^2 [-]")
+    sgbm_p2: int = doc_field(32, "StereoSGBM P2 per channel per block pixel: P2 = sgbm_p2 * cn * block^2 [-]")
+    sgbm_uniqueness_ratio: int = doc_field(10, "StereoSGBM uniquenessRatio [percent]")
+    sgbm_speckle_window_size: int = doc_field(100, "StereoSGBM speckleWindowSize, 0 disables speckle filtering [px]")
+    sgbm_speckle_range: int = doc_field(2, "StereoSGBM speckleRange (x16 internally) [px]")
+    sgbm_disp12_max_diff: int = doc_field(1, "StereoSGBM disp12MaxDiff, left-right check, <0 disables [px]")
+    sgbm_pre_filter_cap: int = doc_field(31, "StereoSGBM preFilterCap [intensity]")
+    sgbm_mode: str = doc_field("hh", "StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        for f in ("cell_size_m", "d_thresh_m", "max_depth_m", "lethal_step_height_m", "max_slope", "lethal_cost"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
+        for f in ("w_slope", "w_rough", "w_step"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
+        require(self.d_thresh_m / self.cell_size_m >= 1, n, "d_thresh_m", self.d_thresh_m, "must be >= cell_size_m")
+        require(abs(self.d_thresh_m / self.cell_size_m - round(self.d_thresh_m / self.cell_size_m)) < 1e-6,
+                n, "d_thresh_m", self.d_thresh_m, "must be a whole number of cells")
+        require(isinstance(self.min_points, int) and self.min_points >= 3, n, "min_points", self.min_points,
+                "must be an int >= 3 (a plane needs 3 points)")
+        require(0.5 < self.step_quantile <= 1.0, n, "step_quantile", self.step_quantile, "must be in (0.5, 1]")
+        require(isinstance(self.sgbm_num_disparities, int) and self.sgbm_num_disparities > 0
+                and self.sgbm_num_disparities % 16 == 0, n, "sgbm_num_disparities", self.sgbm_num_disparities,
+                "must be a positive multiple of 16")
+        require(isinstance(self.sgbm_block_size, int) and self.sgbm_block_size >= 1 and self.sgbm_block_size % 2 == 1,
+                n, "sgbm_block_size", self.sgbm_block_size, "must be an odd int >= 1")
+        require(0 <= self.sgbm_p1 < self.sgbm_p2, n, "sgbm_p1", self.sgbm_p1, "need 0 <= sgbm_p1 < sgbm_p2")
+        require(self.sgbm_min_disparity >= 0, n, "sgbm_min_disparity", self.sgbm_min_disparity, "must be >= 0")
+        require(0 <= self.sgbm_uniqueness_ratio <= 100, n, "sgbm_uniqueness_ratio", self.sgbm_uniqueness_ratio, "0..100")
+        require(self.sgbm_speckle_window_size >= 0, n, "sgbm_speckle_window_size", self.sgbm_speckle_window_size, ">= 0")
+        require(self.sgbm_speckle_range >= 0, n, "sgbm_speckle_range", self.sgbm_speckle_range, ">= 0")
+        require(1 <= self.sgbm_pre_filter_cap <= 63, n, "sgbm_pre_filter_cap", self.sgbm_pre_filter_cap, "1..63")
+        require(self.sgbm_mode in _SGBM_MODES, n, "sgbm_mode", self.sgbm_mode, f"one of {sorted(_SGBM_MODES)}")
+
+
+_SGBM_MODES = {
+    "sgbm": cv2.STEREO_SGBM_MODE_SGBM,
+    "hh": cv2.STEREO_SGBM_MODE_HH,
+    "3way": cv2.STEREO_SGBM_MODE_SGBM_3WAY,
+    "hh4": cv2.STEREO_SGBM_MODE_HH4,
+}
+
+
+def _to_gray_u8(img: np.ndarray, name: str) -> np.ndarray:
+    a = np.asarray(img)
+    if a.ndim == 3 and a.shape[2] == 1:
+        a = a[:, :, 0]
+    if a.ndim == 3 and a.shape[2] == 3:
+        if a.dtype != np.uint8:
+            a = _float_to_u8(a, name)
+        return cv2.cvtColor(np.ascontiguousarray(a), cv2.COLOR_RGB2GRAY)
+    if a.ndim == 2:
+        if a.dtype != np.uint8:
+            a = _float_to_u8(a, name)
+        return np.ascontiguousarray(a)
+    raise InputError(f"{name}: expected (H, W) mono8 or (H, W, 3) rgb8, got shape {a.shape} dtype {a.dtype}")
+
+
+def _float_to_u8(a: np.ndarray, name: str) -> np.ndarray:
+    if not np.issubdtype(a.dtype, np.floating):
+        raise InputError(f"{name}: unsupported dtype {a.dtype} (uint8 or float in [0, 1])")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name}: image holds NaN/inf")
+    return np.clip(np.rint(a * 255.0), 0, 255).astype(np.uint8)
+
+
+def _check_k(k: np.ndarray) -> np.ndarray:
+    k = np.asarray(k, dtype=np.float64)
+    if k.shape != (3, 3) or not np.all(np.isfinite(k)):
+        raise InputError(f"K must be a finite 3x3 matrix, got shape {k.shape}")
+    if not (k[0, 0] > 0 and k[1, 1] > 0):
+        raise InputError(f"K: fx={k[0, 0]} and fy={k[1, 1]} must be > 0")
+    if not np.allclose(k[2], [0.0, 0.0, 1.0]):
+        raise InputError(f"K: last row must be [0, 0, 1], got {k[2].tolist()}")
+    return k
+
+
+def _check_transform(t: np.ndarray) -> np.ndarray:
+    t = np.asarray(t, dtype=np.float64)
+    if t.shape != (4, 4) or not np.all(np.isfinite(t)):
+        raise InputError(f"T_base_cam must be a finite 4x4 matrix, got shape {t.shape}")
+    r = t[:3, :3]
+    if not np.allclose(r @ r.T, np.eye(3), atol=1e-6) or not np.allclose(t[3], [0, 0, 0, 1]):
+        raise InputError("T_base_cam: rotation block not orthonormal or last row not [0, 0, 0, 1]")
+    return t
+
+
+def optical_to_base_transform(x_m: float, y_m: float, z_m: float, pitch_down_rad: float = 0.0) -> np.ndarray:
+    """4x4 T_base_cam of a forward-looking camera at (x, y, z) in base_link, pitched down.
+
+    The optical frame is x right, y down, z forward (REP-103 ``*_optical``).
+    """
+    # optical -> body axes for a level camera: z_opt -> x_b, x_opt -> -y_b, y_opt -> -z_b
+    r_level = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    cp, sp = math.cos(pitch_down_rad), math.sin(pitch_down_rad)
+    r_pitch = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])  # rotation about +y_b (nose down)
+    t = np.eye(4)
+    t[:3, :3] = r_pitch @ r_level
+    t[:3, 3] = [x_m, y_m, z_m]
+    return t
+
+
+def grid_to_map(grid_base: Grid2D, rover_x: float, rover_y: float, rover_yaw: float) -> Grid2D:
+    """Re-pose a base_link grid in ``map`` given the rover pose (x, y [m], yaw [rad]).
+
+    The returned origin is the grid corner in map, with yaw = rover_yaw + grid yaw.
+    """
+    c, s = math.cos(rover_yaw), math.sin(rover_yaw)
+    ox = rover_x + c * grid_base.origin_x_m - s * grid_base.origin_y_m
+    oy = rover_y + s * grid_base.origin_x_m + c * grid_base.origin_y_m
+    yaw = math.atan2(math.sin(rover_yaw + grid_base.origin_yaw_rad), math.cos(rover_yaw + grid_base.origin_yaw_rad))
+    return Grid2D(grid_base.data, grid_base.resolution_m, ox, oy, yaw)
+
+
+class StereoCostmap:
+    """Stereo -> local costmap in base_link (see module docstring for the formulas)."""
+
+    def __init__(self, config: StereoCostmapConfig | None = None) -> None:
+        self.config = config or StereoCostmapConfig()
+        c = self.config
+        self._n_ahead = int(round(c.d_thresh_m / c.cell_size_m))
+        self._matchers: dict[int, cv2.StereoSGBM] = {}
+
+    def _matcher(self, channels: int) -> cv2.StereoSGBM:
+        if channels not in self._matchers:
+            c = self.config
+            area = channels * c.sgbm_block_size ** 2
+            self._matchers[channels] = cv2.StereoSGBM_create(
+                minDisparity=c.sgbm_min_disparity,
+                numDisparities=c.sgbm_num_disparities,
+                blockSize=c.sgbm_block_size,
+                P1=c.sgbm_p1 * area,
+                P2=c.sgbm_p2 * area,
+                disp12MaxDiff=c.sgbm_disp12_max_diff,
+                preFilterCap=c.sgbm_pre_filter_cap,
+                uniquenessRatio=c.sgbm_uniqueness_ratio,
+                speckleWindowSize=c.sgbm_speckle_window_size,
+                speckleRange=c.sgbm_speckle_range,
+                mode=_SGBM_MODES[c.sgbm_mode],
+            )
+        return self._matchers[channels]
+
+    def disparity(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+        """Rectified pair (H, W) mono8 or (H, W, 3) rgb8 (or float [0, 1]) -> (H, W) float32 disparity [px].
+
+        Matching runs on the grey image. Invalid pixels get a value <= 0.
+
+        Raises:
+            InputError: sizes differ, unsupported layout/dtype, NaN in a float image.
+        """
+        lg = _to_gray_u8(left, "left")
+        rg = _to_gray_u8(right, "right")
+        if lg.shape != rg.shape:
+            raise InputError(f"left {lg.shape} and right {rg.shape} images differ in size")
+        if min(lg.shape) < self.config.sgbm_block_size or lg.shape[1] <= self.config.sgbm_num_disparities:
+            raise InputError(f"image {lg.shape} too small for block {self.config.sgbm_block_size} "
+                             f"and {self.config.sgbm_num_disparities} disparities")
+        d16 = self._matcher(1).compute(lg, rg)
+        return d16.astype(np.float32) * np.float32(1.0 / 16.0)
+
+    def points_from_disparity(self, disp: np.ndarray, K: np.ndarray, baseline_m: float,
+                              T_base_cam: np.ndarray) -> np.ndarray:
+        """(H, W) disparity [px] -> (N, 3) float64 points in base_link [m].
+
+        Depth Z = fx * baseline_m / d; pixels with d <= 0 (or NaN) or Z > max_depth_m dropped.
+
+        Raises:
+            InputError: bad K, baseline, transform or disparity shape.
+        """
+        k = _check_k(K)
+        t = _check_transform(T_base_cam)
+        if not (math.isfinite(baseline_m) and baseline_m > 0):
+            raise InputError(f"baseline_m={baseline_m!r}: must be finite and > 0")
+        d = np.asarray(disp, dtype=np.float32)
+        if d.ndim != 2:
+            raise InputError(f"disparity must be (H, W), got {d.shape}")
+        fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
+        min_d = fx * baseline_m / self.config.max_depth_m
+        with np.errstate(invalid="ignore"):
+            valid = d > max(min_d, 0.0)
+        v, u = np.nonzero(valid)
+        dv = d[v, u].astype(np.float64)
+        z = fx * baseline_m / dv
+        x = (u - cx) * z / fx
+        y = (v - cy) * z / fy
+        p = np.stack([x, y, z], axis=1)
+        return p @ t[:3, :3].T + t[:3, 3]
+
+    def grid_from_points(self, points: np.ndarray) -> Grid2D:
+        """(N, 3) base_link points [m] -> Grid2D in base_link (origin (0, -d_thresh), yaw 0).
+
+        Raises:
+            InputError: wrong shape or NaN/inf in points.
+        """
+        c = self.config
+        p = np.asarray(points, dtype=np.float64)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise InputError(f"points must be (N, 3), got {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise InputError("points hold NaN/inf")
+        n_ahead = self._n_ahead
+        h, w = 2 * n_ahead, n_ahead
+        res = c.cell_size_m
+        j = np.floor(p[:, 0] / res)
+        i = np.floor((p[:, 1] + c.d_thresh_m) / res)
+        keep = (j >= 0) & (j < w) & (i >= 0) & (i < h)
+        p = p[keep]
+        cell = (i[keep] * w + j[keep]).astype(np.int64)
+        data = _plane_fit_costs(p, cell, h * w, c).reshape(h, w).astype(np.float32)
+        return Grid2D(data, res, 0.0, -c.d_thresh_m, 0.0)
+
+    def compute(self, left: np.ndarray, right: np.ndarray, K: np.ndarray, baseline_m: float,
+                T_base_cam: np.ndarray) -> Grid2D:
+        """Whole pipeline: rectified pair + calibration -> base_link Grid2D."""
+        disp = self.disparity(left, right)
+        pts = self.points_from_disparity(disp, K, baseline_m, T_base_cam)
+        return self.grid_from_points(pts)
+
+
+def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, n_cells: int, c: StereoCostmapConfig) -> np.ndarray:
+    """Per-cell plane fit -> cost (flat array of n_cells, NaN unknown). See module docstring."""
+    out = np.full(n_cells, np.nan)
+    if p.shape[0] == 0:
+        return out
+    n = np.bincount(cell, minlength=n_cells).astype(np.float64)
+    ok_n = n >= c.min_points
+    nz = np.maximum(n, 1.0)
+    mx = np.bincount(cell, p[:, 0], n_cells) / nz
+    my = np.bincount(cell, p[:, 1], n_cells) / nz
+    mz = np.bincount(cell, p[:, 2], n_cells) / nz
+    dx = p[:, 0] - mx[cell]
+    dy = p[:, 1] - my[cell]
+    dz = p[:, 2] - mz[cell]
+    sxx = np.bincount(cell, dx * dx, n_cells)
+    sxy = np.bincount(cell, dx * dy, n_cells)
+    syy = np.bincount(cell, dy * dy, n_cells)
+    sxz = np.bincount(cell, dx * dz, n_cells)
+    syz = np.bincount(cell, dy * dz, n_cells)
+    det = sxx * syy - sxy * sxy
+    # Degenerate (collinear) point sets: det tiny relative to the spread.
+    scale = (sxx + syy) ** 2
+    ok = ok_n & (det > 1e-9 * np.maximum(scale, 1e-30)) & (scale > 0)
+    safe = np.where(ok, det, 1.0)
+    a = np.where(ok, (syy * sxz - sxy * syz) / safe, 0.0)
+    b = np.where(ok, (sxx * syz - sxy * sxz) / safe, 0.0)
+    r = dz - a[cell] * dx - b[cell] * dy  # residual about the plane [m]
+    rough = np.sqrt(np.bincount(cell, r * r, n_cells) / nz)
+    slope = np.hypot(a, b)
+    step = _robust_range(r, cell, n, c.step_quantile)
+    cost = c.w_slope * slope + c.w_rough * rough + c.w_step * step
+    lethal = (step >= c.lethal_step_height_m) | (slope >= c.max_slope)
+    cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
+    out[ok] = cost[ok]
+    return out
+
+
+def _robust_range(r: np.ndarray, cell: np.ndarray, n: np.ndarray, q: float) -> np.ndarray:
+    """Per cell q-quantile minus (1-q)-quantile of r (nearest-rank), vectorised by one sort."""
+    order = np.lexsort((r, cell))
+    rs = r[order]
+    counts = n.astype(np.int64)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    has = counts > 0
+    hi_idx = starts + np.floor(q * (counts - 1)).astype(np.int64)
+    lo_idx = starts + np.ceil((1.0 - q) * (counts - 1)).astype(np.int64)
+    out = np.zeros(n.shape[0])
+    out[has] = rs[hi_idx[has]] - rs[lo_idx[has]]
+    return out

@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""Benchmarks of the planning cores on one CPU core (issues 5 and 6).
+
+Prints markdown tables: stereo costmap ms/frame (320x240) and SGBM depth accuracy on a
+rendered rocky scene, KRR update ms (2000 samples, 50k-cell cluster, D = 100), A* ms
+on 550x270 and 1000x1000 grids against the heapq reference and scikit-image's
+MCP_Geometric, and the cluster IoU of the segmentation methods on synthetic rock fields.
+
+Usage: python scripts/bench_planning.py [--quick]
+"""
+from __future__ import annotations
+
+import os
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy import ndimage  # noqa: E402
+
+from nerf_nav.planning import astar  # noqa: E402
+from nerf_nav.planning.clusters import ClusterConfig, best_cluster_iou, segment_terrain  # noqa: E402
+from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater  # noqa: E402
+from nerf_nav.planning.grid import Grid2D  # noqa: E402
+from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig  # noqa: E402
+from nerf_nav.planning.synthetic import Terrain, add_rocks, random_texture, render_stereo, rock_field_scene  # noqa: E402
+
+cv2.setNumThreads(1)
+
+
+def _best_ms(fn, repeat: int) -> tuple[float, object]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best * 1e3, out
+
+
+def rocky_terrain(rng: np.random.Generator) -> tuple[Terrain, np.ndarray]:
+    res = 0.05
+    n = 1000  # 50 m x 50 m
+    base = ndimage.gaussian_filter(rng.standard_normal((n, n)), 100) * 20.0
+    field = np.zeros((n, n), bool)
+    field[:, 500:] = True  # rocks from 0 m ahead onward... everywhere ahead of the rover
+    hgt = add_rocks(base, rng, res, field, 150, (0.1, 0.4), (0.2, 0.5))
+    return Terrain(hgt, random_texture(rng, (n, n), 1.0), res, -25.0, -25.0), hgt - base
+
+
+def bench_stereo(repeat: int) -> None:
+    rng = np.random.default_rng(0)
+    terrain, rock_h = rocky_terrain(rng)
+    s = render_stereo(terrain, (0.0, 0.0, 0.0), step_m=0.05)
+    print("\n## Stereo costmap (320x240 rendered rocky regolith, one core)\n")
+    print("| SGBM setting | disparity ms | points ms | grid ms | total ms | valid px | median rel depth err | p95 |")
+    print("|---|---|---|---|---|---|---|---|")
+    true = s["depth_left"]
+    for label, kw in [("default (hh, block 5)", {}), ("mode sgbm (5 paths)", dict(sgbm_mode="sgbm")), ("block 3", dict(sgbm_block_size=3)),
+                      ("block 9", dict(sgbm_block_size=9)), ("mode 3way", dict(sgbm_mode="3way")),
+                      ("no speckle filter", dict(sgbm_speckle_window_size=0)),
+                      ("uniqueness 0", dict(sgbm_uniqueness_ratio=0))]:
+        sc = StereoCostmap(StereoCostmapConfig(**kw))
+        t_d, d = _best_ms(lambda: sc.disparity(s["left"], s["right"]), repeat)
+        t_p, pts = _best_ms(lambda: sc.points_from_disparity(d, s["K"], s["baseline_m"], s["T_base_cam"]), repeat)
+        t_g, _ = _best_ms(lambda: sc.grid_from_points(pts), repeat)
+        t_all, _ = _best_ms(lambda: sc.compute(s["left"], s["right"], s["K"], s["baseline_m"], s["T_base_cam"]), repeat)
+        ok = (d > 0) & np.isfinite(true) & (true < sc.config.max_depth_m)
+        ok[:, : sc.config.sgbm_num_disparities] = False
+        rel = np.abs(s["K"][0, 0] * s["baseline_m"] / d[ok] - true[ok]) / true[ok]
+        frac = ok.sum() / max(1, (np.isfinite(true) & (true < sc.config.max_depth_m))[:, 64:].sum())
+        print(f"| {label} | {t_d:.1f} | {t_p:.1f} | {t_g:.1f} | {t_all:.1f} | {frac:.2f} | {np.median(rel):.4f} | "
+              f"{np.percentile(rel, 95):.4f} |")
+
+
+def bench_krr(repeat: int) -> None:
+    rng = np.random.default_rng(1)
+    h, w, d = 270, 550, 100
+    labels = np.zeros((h, w), np.int32)
+    labels[:, 180:] = 1  # cluster 1: 270 x 370 = 99,900 cells; cluster 0: 48,600
+    labels[:, 365:] = 2  # cluster 1 is now 270 x 185 = 49,950 cells (~50k)
+    feats = rng.uniform(0, 1, (h, w, d)).astype(np.float32)
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    n_cells = int((labels == 1).sum())
+
+    def one():
+        ii = rng.integers(0, h, 2000)
+        jj = rng.integers(180, 365, 2000)
+        xy = np.stack([jj + 0.5, ii + 0.5], 1)
+        return up.update(xy, rng.uniform(0, 5, 2000))
+
+    one()
+    t, r = _best_ms(one, repeat)
+    hist = up._history[1][0].size
+    print("\n## KRR global update (one core)\n")
+    print("| samples | cluster cells | D | history cells | update ms |")
+    print("|---|---|---|---|---|")
+    print(f"| 2000 | {n_cells} | {d} | {hist} | {t:.1f} |")
+
+
+def _astar_case(kind: str, shape: tuple[int, int], rng: np.random.Generator):
+    h, w = shape
+    if kind == "paper":
+        # smooth intensity prior in [0, 0.1] and an updated rock-field blob of cost 5, start/goal on the mid line
+        d = ndimage.gaussian_filter(rng.random(shape), 3)
+        d = 0.1 * (d - d.min()) / (d.max() - d.min())
+        yy, xx = np.mgrid[0:h, 0:w]
+        d[((xx - w / 2) / (0.12 * w)) ** 2 + ((yy - h / 2) / (0.2 * h)) ** 2 < 1] = 5.0
+        s, g = (0.15 * w, h / 2 + 0.5), (0.85 * w, h / 2 + 0.5)
+    else:
+        d = 0.1 * rng.random(shape)
+        d[rng.random(shape) < 0.02] = 10.0
+        d[2, 2] = d[h - 3, w - 3] = 0.0
+        s, g = (2.5, 2.5), (w - 2.5, h - 2.5)
+    return Grid2D(d.astype(np.float32), 1.0), s, g
+
+
+def bench_astar(repeat: int, reference: bool) -> None:
+    from skimage.graph import MCP_Geometric
+
+    astar.warmup()
+    rng = np.random.default_rng(2)
+    print("\n## A* (one core)\n")
+    print("| grid | scenario | conn | expanded | numba A* ms | heapq A* ms | ratio | MCP_Geometric ms | costs equal |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for shape in [(270, 550), (1000, 1000)]:
+        for kind in ("paper", "worst"):
+            grid, s, g = _astar_case(kind, shape, rng)
+            for conn in (4, 8):
+                cfg = astar.AStarConfig(connectivity=conn)
+                t_fast, r = _best_ms(lambda: astar.plan(grid, s, g, cfg), repeat)
+                if reference:
+                    t_ref, rr = _best_ms(lambda: astar.plan_reference(grid, s, g, cfg), 1)
+                    ref_s, ratio = f"{t_ref:.0f}", f"{t_ref / t_fast:.0f}x"
+                    same = abs(rr.cost - r.cost) <= 1e-9 * r.cost
+                else:
+                    ref_s, ratio, same = "-", "-", True
+                node = astar.node_costs(grid.data, cfg) + cfg.base_cost
+                (si, sj), (gi, gj) = [tuple(np.floor(np.array(p)[::-1]).astype(int)) for p in (s, g)]
+
+                def mcp():
+                    m = MCP_Geometric(node, fully_connected=(conn == 8))
+                    cum, _ = m.find_costs([(si, sj)], [(gi, gj)])
+                    return cum[gi, gj]
+
+                t_mcp, c_mcp = _best_ms(mcp, max(1, repeat // 2))
+                same = same and abs(c_mcp - r.cost) <= 1e-6 * r.cost
+                print(f"| {shape[1]}x{shape[0]} | {kind} | {conn} | {r.expanded} | {t_fast:.1f} | {ref_s} | {ratio} | "
+                      f"{t_mcp:.1f} | {same} |")
+
+
+def bench_clusters() -> None:
+    print("\n## Cluster IoU with the rock-field mask (synthetic 550x270 m scenes, 2 m cells)\n")
+    scenes = [("medium rocks seed 0", rock_field_scene(np.random.default_rng(0))),
+              ("medium rocks seed 1", rock_field_scene(np.random.default_rng(1))),
+              ("medium rocks seed 2", rock_field_scene(np.random.default_rng(2))),
+              ("small rocks seed 3", rock_field_scene(np.random.default_rng(3), rock_h_m=(0.1, 0.2)))]
+    cfgs = [("kmeans k=3 sigma 5 m (default)", ClusterConfig()),
+            ("kmeans k=2 sigma 5 m", ClusterConfig(n_clusters=2)),
+            ("kmeans k=4 sigma 5 m", ClusterConfig(n_clusters=4)),
+            ("kmeans k=3 sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
+            ("kmeans k=3 no split", ClusterConfig(split_connected=False)),
+            ("felzenszwalb scale 1000 sigma 3 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0)),
+            ("felzenszwalb scale 1000 sigma 5 m", ClusterConfig(method="felzenszwalb")),
+            ("felzenszwalb scale 200 sigma 3 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0,
+                                                              felzenszwalb_scale=200.0))]
+    print("| method | " + " | ".join(n for n, _ in scenes) + " | min | ms |")
+    print("|---|" + "---|" * (len(scenes) + 2))
+    for name, cfg in cfgs:
+        ious, t = [], 0.0
+        for _, sc in scenes:
+            t0 = time.perf_counter()
+            lab = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cfg)
+            t += time.perf_counter() - t0
+            ious.append(best_cluster_iou(lab, sc.rock_mask))
+        print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in ious) + f" | {min(ious):.3f} | {t / len(scenes) * 1e3:.0f} |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, no heapq reference on 1000x1000")
+    ap.add_argument("--skip", nargs="*", default=[], choices=["stereo", "krr", "astar", "clusters"])
+    args = ap.parse_args()
+    repeat = 3 if args.quick else 10
+    if "stereo" not in args.skip:
+        bench_stereo(repeat)
+    if "krr" not in args.skip:
+        bench_krr(repeat)
+    if "astar" not in args.skip:
+        bench_astar(repeat, reference=not args.quick)
+    if "clusters" not in args.skip:
+        bench_clusters()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,199 @@
+#!/usr/bin/env python3
+"""Build the NeRF map of a scenario in one command (issue 4; method.md section 2).
+
+    scripts/build_map.py --scenario ros_ws/src/nerf_nav/config/scenarios/small_rocks.yaml \
+        [--out data/maps/small_rocks.nerfmap] [--preset tiny|default] [--poses known|sfm] [--seed N]
+
+Steps: aerial capture from the simulator (nerf_nav.sim.aerial) -> (optional pycolmap
+SfM poses) -> training -> evaluation on the held-out views -> map file, metrics JSON
+(`<map>.metrics.json`) and a held-out comparison PNG (`<map>_heldout.png`) next to the
+map; prints a table. `--publish` also writes docs/results/nerf_metrics.json and
+docs/images/nerf_heldout.png. Run long builds with `nice`.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import logging
+import shutil
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+#: Capture settings per preset: images, width, height [px].
+CAPTURE = {"tiny": (80, 160, 120), "default": (200, 320, 240)}
+#: Targets of issue 4 (required, aim).
+TARGETS = {"psnr_db": (28.0, 30.0), "ssim": (0.85, 0.90), "model_mb": (32.0, 16.0), "train_min": (15.0, 10.0)}
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenario", required=True, help="scenario YAML (ros_ws/src/nerf_nav/config/scenarios/<name>.yaml)")
+    p.add_argument("--out", default=None, help="map file (default data/maps/<name>.nerfmap)")
+    p.add_argument("--preset", default="default", choices=["tiny", "default"], help="training preset")
+    p.add_argument("--poses", default="known", choices=["known", "sfm"], help="capture poses or pycolmap SfM")
+    p.add_argument("--seed", type=int, default=None, help="scenario seed override and training seed")
+    p.add_argument("--capture-dir", default=None, help="capture directory (default data/captures/<name>_<preset>)")
+    p.add_argument("--recapture", action="store_true", help="re-render the capture even if it exists")
+    p.add_argument("--n-images", type=int, default=None, help="aerial images (preset default)")
+    p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
+    p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
+    p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
+    p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
+    p.add_argument("--no-resume", action="store_true", help="ignore an existing training checkpoint")
+    p.add_argument("--publish", action="store_true", help="also write docs/results/nerf_metrics.json + docs/images/nerf_heldout.png")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p.parse_args(argv)
+
+
+def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int, width: int, height: int,
+            recapture: bool) -> float:
+    """Render the aerial capture with the simulator unless a matching one exists; returns seconds."""
+    meta_path = out_dir / "transforms.json"
+    if meta_path.is_file() and not recapture:
+        meta = json.loads(meta_path.read_text())
+        if len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height):
+            logging.info("reusing capture %s", out_dir)
+            return 0.0
+    from nerf_nav.sim.aerial import capture_aerial
+    from nerf_nav.sim.scenario import load_scenario
+    from nerf_nav.sim.world import World
+
+    t0 = time.perf_counter()
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    world = World.from_scenario(load_scenario(scenario_path, seed=seed))
+    capture_aerial(world, out_dir, n_images=n_images, width=width, height=height)
+    return time.perf_counter() - t0
+
+
+def status(value: float, required: float, aim: float, higher_better: bool = True) -> str:
+    ok = value >= required if higher_better else value <= required
+    great = value >= aim if higher_better else value <= aim
+    return "aim met" if great else ("met" if ok else "MISSED")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    import numpy as np
+    import torch
+
+    from nerf_nav.nerf.capture import load_capture
+    from nerf_nav.nerf.evaluate import comparison_figure, cpu_name, evaluate_map, json_ready
+    from nerf_nav.nerf.map import NerfMap
+    from nerf_nav.nerf.train import preset, train_nerf
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    scenario_path = Path(args.scenario)
+    name = scenario_path.stem
+    out = Path(args.out) if args.out else REPO / "data" / "maps" / f"{name}.nerfmap"
+    n_img, w, h = CAPTURE[args.preset]
+    n_img, w, h = args.n_images or n_img, args.width or w, args.height or h
+    cap_dir = Path(args.capture_dir) if args.capture_dir else REPO / "data" / "captures" / f"{name}_{args.preset}"
+    capture_s = capture(scenario_path, args.seed, cap_dir, n_img, w, h, args.recapture)
+
+    sfm_stats = None
+    train_dir = cap_dir
+    if args.poses == "sfm":
+        from nerf_nav.nerf.sfm import estimate_poses
+
+        train_dir = cap_dir.parent / f"{cap_dir.name}_sfm"
+        sfm_stats = estimate_poses(cap_dir, train_dir)
+
+    overrides = {}
+    if args.seed is not None:
+        overrides["seed"] = args.seed
+    if args.steps:
+        overrides["n_steps"] = args.steps
+    cfg = preset(args.preset, **overrides)
+    train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet)
+
+    nmap = NerfMap.load(out)
+    cap = load_capture(train_dir)
+    t0 = time.perf_counter()
+    ev = evaluate_map(nmap, cap, split="test")
+    eval_s = time.perf_counter() - t0
+    a = nmap.aabb
+    t0 = time.perf_counter()
+    phi = nmap.feature_raster(a[0, 0], a[0, 1], a[1, 0], a[1, 1], 1.0)
+    features_s = time.perf_counter() - t0
+
+    metrics = {
+        "scenario": name,
+        "preset": args.preset,
+        "poses": args.poses,
+        "psnr_db": ev["psnr_db"],
+        "ssim": ev["ssim"],
+        "lpips": ev["lpips"],
+        "depth_mae_m": ev.get("depth_mae_m"),
+        "depth_median_ae_m": ev.get("depth_median_ae_m"),
+        "depth_rel_mae": ev.get("depth_rel_mae"),
+        "depth_mae_all_pixels_m": ev.get("depth_mae_all_pixels_m"),
+        "model_bytes": out.stat().st_size,
+        "train_s": train_metrics["train_s"],
+        "train_steps": train_metrics["steps"],
+        "cpu": cpu_name(),
+        "device": train_metrics["device"],
+        "torch": torch.__version__,
+        "n_train_views": train_metrics["n_train_views"],
+        "n_test_views": ev["n_views"],
+        "image_size": [w, h],
+        "capture_s": capture_s,
+        "eval_s": eval_s,
+        "features_region_1m_s": features_s,
+        "features_region_cells": int(phi.shape[0] * phi.shape[1]),
+        "feature_config": dataclasses.asdict(nmap.feature_config),
+        "map_hash": nmap.map_hash,
+        "capture_hash": nmap.metadata.get("capture_hash"),
+        "outer_margin_m": train_metrics.get("outer_margin_m"),
+        "n_params": train_metrics["n_params"],
+        "finest_color_cell_m": nmap.model.finest_color_cell_m,
+        "finest_height_cell_m": nmap.model.finest_height_cell_m,
+        "per_view": ev["per_view"],
+    }
+    if sfm_stats is not None:
+        metrics["sfm"] = sfm_stats
+    stem = out.with_suffix("")
+    metrics_path = Path(f"{stem}.metrics.json")
+    png_path = Path(f"{stem}_heldout.png")
+    metrics_path.write_text(json.dumps(json_ready(metrics), indent=1))
+    title = (f"{name} ({args.preset}, {args.poses} poses): held-out PSNR {metrics['psnr_db']:.2f} dB, "
+             f"SSIM {metrics['ssim']:.3f}, depth MAE {metrics['depth_mae_m'] or float('nan'):.2f} m")
+    comparison_figure(cap, ev["renders"], png_path, n_views=3, title=title)
+    if args.publish:
+        (REPO / "docs" / "results").mkdir(parents=True, exist_ok=True)
+        (REPO / "docs" / "images").mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(metrics_path, REPO / "docs" / "results" / "nerf_metrics.json")
+        shutil.copyfile(png_path, REPO / "docs" / "images" / "nerf_heldout.png")
+
+    rows = [
+        ("held-out PSNR [dB]", f"{metrics['psnr_db']:.2f}", ">= 28 (aim 30)", status(metrics["psnr_db"], *TARGETS["psnr_db"])),
+        ("held-out SSIM", f"{metrics['ssim']:.3f}", ">= 0.85 (aim 0.90)", status(metrics["ssim"], *TARGETS["ssim"])),
+        ("LPIPS", "n/a", "", "not computable offline"),
+        ("depth MAE in map [m]", f"{metrics['depth_mae_m'] or float('nan'):.3f}", "", ""),
+        ("depth median AE [m]", f"{metrics['depth_median_ae_m'] or float('nan'):.3f}", "", ""),
+        ("map file [MB]", f"{metrics['model_bytes'] / 1e6:.1f}", "<= 32 (aim 16)",
+         status(metrics["model_bytes"] / 1e6, *TARGETS["model_mb"], higher_better=False)),
+        ("training [min]", f"{metrics['train_s'] / 60:.1f}", "<= 15 (aim 10)",
+         status(metrics["train_s"] / 60, *TARGETS["train_min"], higher_better=False)),
+        ("features, 1 m cells [s]", f"{features_s:.1f}", f"{metrics['features_region_cells']} cells", ""),
+    ]
+    if sfm_stats is not None:
+        rows.append(("SfM registered", f"{sfm_stats['registered']}/{sfm_stats['n_images']}", "", ""))
+        rows.append(("SfM centre RMSE [m]", f"{sfm_stats['center_rmse_m']:.3f}", "after similarity", ""))
+        rows.append(("SfM time [s]", f"{sfm_stats['total_s']:.0f}", "", ""))
+    width = max(len(r[0]) for r in rows)
+    print(f"\nNeRF map {out} ({metrics['cpu']})")
+    for r in rows:
+        print(f"  {r[0]:<{width}}  {r[1]:>10}  {r[2]:<20} {r[3]}")
+    print(f"metrics: {metrics_path}\nfigure:  {png_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""The whole graph, closed loop, on the tiny scenario (issue 7's end-to-end test).
+
+One launcher run (lockstep, method krr_nerf) is shared by the checks below:
+the rover reaches the goal, the plan was re-routed after the hazard was seen,
+the bag is complete and zero-loss, the topic contract holds while it runs, and a
+sensor re-run of the bag reproduces /cmd_vel.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from nerf_nav.bag.reader import iter_messages, summarize
+from support.ros_graph import next_domain_id
+
+pytestmark = pytest.mark.system
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory, repo_root):
+    out = tmp_path_factory.mktemp("tiny_run")
+    bag = out / "bag"
+    cmd = [sys.executable, str(repo_root / "scripts" / "launch.py"), "--scenario", "tiny.yaml",
+           "--method", "krr_nerf", "--record", str(bag), "--run-dir", str(out / "run"),
+           "--domain-id", str(next_domain_id()), "--timeout-s", "600", "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=1500)
+    summary_file = out / "run" / "summary.json"
+    assert proc.returncode == 0, f"launcher failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    return {"summary": json.loads(summary_file.read_text()), "bag": bag, "stdout": proc.stdout, "out": out}
+
+
+def test_closed_loop_reaches_goal_without_collisions(tiny_run):
+    s = tiny_run["summary"]
+    assert s["outcome"] == "reached", s["message"]
+    assert s["reached"] and not s["stuck"]
+    assert s["collisions"] == 0
+    assert s["distance_m"] > 30.0
+    assert "REACHED" in tiny_run["stdout"]
+
+
+def test_closed_loop_replans_after_seeing_the_hazard(tiny_run):
+    """The plan changed shape during the run (the prior plan crossed the rock field)."""
+    plans = [m for _, _, m in iter_messages(tiny_run["bag"], ["/plan"]) if m.poses]
+    assert len(plans) >= 2
+    first = [(p.pose.position.x, p.pose.position.y) for p in plans[0].poses]
+    changed = [p for p in plans[1:] if [(q.pose.position.x, q.pose.position.y) for q in p.poses][-1] == first[-1]
+               and len(p.poses) != len(first)]
+    assert changed, "the global plan never changed"
+    assert tiny_run["summary"]["replans"] >= 1
+
+
+def test_closed_loop_bag_is_complete_and_zero_loss(tiny_run):
+    s = summarize(tiny_run["bag"])
+    counts = {t.name: t.count for t in s.topics}
+    frames = tiny_run["summary"]["frames"]
+    assert frames > 3
+    for topic in ("/stereo/left/image_rect", "/stereo/right/image_rect", "/odom", "/local_costmap",
+                  "/cmd_vel_stamped"):
+        assert counts[topic] >= frames, f"{topic}: {counts[topic]} recorded, {frames} frames published"
+    statuses = [m for _, _, m in iter_messages(tiny_run["bag"], ["/rover/status"])]
+    assert statuses[-1].frames == frames
+    assert counts["/goal_pose"] == 1 and counts["/global_costmap/clusters"] >= 1
+    info = json.loads((tiny_run["bag"] / "nerf_nav_run.json").read_text())
+    assert info["method"] == "krr_nerf"
+
+
+def test_closed_loop_bag_info_and_rerun_reproduce_commands(tiny_run, repo_root):
+    info = subprocess.run([sys.executable, str(repo_root / "scripts" / "bag_info.py"), str(tiny_run["bag"])],
+                          capture_output=True, text=True, timeout=60)
+    assert info.returncode == 0 and "/cmd_vel_stamped" in info.stdout
+    rerun = subprocess.run([sys.executable, str(repo_root / "scripts" / "replay.py"), str(tiny_run["bag"]),
+                            "--rerun", "--domain-id", str(next_domain_id()),
+                            "--log-dir", str(tiny_run["out"] / "rerun")],
+                           capture_output=True, text=True, timeout=900)
+    assert rerun.returncode == 0, rerun.stdout[-2000:] + rerun.stderr[-2000:]
+    assert "MATCH" in rerun.stdout

@@ -1,0 +1,65 @@
+"""Core hygiene and the metric helpers."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from nerf_nav.errors import InputError
+from nerf_nav.nerf.capture import load_capture
+from nerf_nav.nerf.evaluate import psnr, ssim
+from nerf_nav.nerf.model import ModelConfig, TerrainField, level_shapes, select_device
+
+
+def test_core_does_not_import_rclpy():
+    code = (
+        "import sys\n"
+        "import nerf_nav.nerf.model, nerf_nav.nerf.train, nerf_nav.nerf.map, nerf_nav.nerf.evaluate\n"
+        "import nerf_nav.nerf.capture, nerf_nav.nerf.synthetic\n"
+        "assert 'rclpy' not in sys.modules, 'rclpy imported by the NeRF core'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_psnr_and_ssim_known_values():
+    rng = np.random.default_rng(0)
+    gt = rng.uniform(0.2, 0.8, (32, 32, 3))
+    # a uniform error of 0.1 -> MSE 0.01 -> PSNR 20 dB
+    assert psnr(gt + 0.1, gt) == pytest.approx(20.0, abs=1e-9)
+    assert ssim(gt, gt) == pytest.approx(1.0, abs=1e-6)
+    assert ssim(np.clip(gt + rng.normal(0, 0.1, gt.shape), 0, 1), gt) < 0.9
+
+
+def test_select_device_cpu():
+    assert select_device("cpu").type == "cpu"
+    expected = "cuda" if torch.cuda.is_available() else "cpu"
+    assert select_device().type == expected
+
+
+def test_level_shapes_respect_budget():
+    shapes = level_shapes(600.0, 300.0, 0.1, 8, 1_000_000, 3)
+    assert sum(a * b for a, b in shapes) * 3 <= 1_000_000
+    assert shapes[0][1] > shapes[-1][1]  # finest first
+
+
+def test_far_field_levels_cover_margin():
+    aabb = np.array([[0.0, 0.0, -1.0], [40.0, 20.0, 1.0]])
+    field = TerrainField(aabb, ModelConfig(outer_margin_m=100.0, outer_cell_m=4.0, outer_levels=2,
+                                           color_cell_m=1.0, height_cell_m=1.0))
+    assert 1 in field.color_bounds and 0 in field.color_bounds
+    inside = field.inside_xy(torch.tensor([[-90.0, 110.0], [20.0, 10.0], [-110.0, 0.0]]))
+    assert inside.tolist() == [True, True, False]
+    # a ray from far outside the AABB meets the (flat, initial) far-field terrain
+    o = torch.tensor([[-80.0, 10.0, 20.0]])
+    d = torch.tensor([[0.3, 0.0, -1.0]])
+    with torch.no_grad():
+        out = field.render_rays(o, d, sharpness=50.0)
+    assert bool(out.hit[0]) and float(out.depth[0]) == pytest.approx(20.0, abs=0.1)
+
+
+def test_load_capture_errors(tmp_path):
+    with pytest.raises(InputError, match="transforms.json"):
+        load_capture(tmp_path)

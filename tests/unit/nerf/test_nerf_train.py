@@ -1,0 +1,81 @@
+"""Training: a flat textured plane is recovered; checkpoints resume bit-exactly."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from nerf_nav.errors import ConfigError
+from nerf_nav.nerf.capture import load_capture
+from nerf_nav.nerf.evaluate import evaluate_map
+from nerf_nav.nerf.map import NerfMap
+from nerf_nav.nerf.model import ModelConfig
+from nerf_nav.nerf.train import TrainConfig, active_levels, fit, preset, sharpness_at, train_nerf
+
+SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, height_levels=5,
+                          n_search_samples=16, n_samples=8)
+
+
+def test_flat_plane_depth_recovered(flat_capture_dir):
+    cap = load_capture(flat_capture_dir)
+    # Start the elevation 0.5 m off the truth (base = mid of z range = -0.5 m; plane at 0).
+    cap.aabb = cap.aabb + np.array([[0, 0, -3.0], [0, 0, 2.0]])
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=150, rays_per_step=2048, sharpness_end=10.0,
+                      checkpoint_every=0, device="cpu", seed=0)
+    model, metrics = fit(cap, cfg, progress=False)
+    nmap = NerfMap.from_model(model, metrics["final_sharpness_per_m"])
+    ev = evaluate_map(nmap, cap)
+    # held-out views 10-20 m away: depth within 0.15 m (median), colours close
+    assert ev["depth_median_ae_m"] < 0.15, ev
+    assert ev["psnr_db"] > 20.0, ev
+    _, z = nmap.surface(np.array([[0.0, 0.0], [5.0, -4.0], [-8.0, 6.0]]))
+    np.testing.assert_allclose(z, 0.0, atol=0.15)
+
+
+def test_resume_from_checkpoint_is_exact(terrain_capture_dir, tmp_path):
+    cap = load_capture(terrain_capture_dir, with_depth=False)
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=12, rays_per_step=256, checkpoint_every=6, device="cpu", seed=3)
+    ckpt = tmp_path / "run.ckpt"
+    full, _ = fit(cap, cfg, ckpt, resume=False, progress=False)
+    assert ckpt.is_file()  # written at step 6
+    resumed, m = fit(cap, cfg, ckpt, resume=True, progress=False)
+    assert m["steps"] == 12
+    for a, b in zip(full.state_dict().values(), resumed.state_dict().values()):
+        torch.testing.assert_close(a, b)
+
+
+def test_train_nerf_writes_loadable_map(terrain_capture_dir, tmp_path):
+    cfg = preset("tiny", n_steps=20, rays_per_step=512, device="cpu")
+    out = tmp_path / "maps" / "t.nerfmap"
+    metrics = train_nerf(terrain_capture_dir, cfg, out, progress=False)
+    assert out.is_file() and not out.with_suffix(".nerfmap.ckpt").exists()
+    assert metrics["model_bytes"] == out.stat().st_size and metrics["steps"] == 20
+    nmap = NerfMap.load(out)
+    assert nmap.metadata["scenario"] == "synthetic"
+    assert nmap.metadata["train_config"]["n_steps"] == 20
+    assert TrainConfig.from_dict(nmap.metadata["train_config"]) == cfg
+    assert len(nmap.metadata["capture_hash"]) == 16
+
+
+def test_schedules():
+    cfg = TrainConfig(n_steps=100, sharpness_start=1.0, sharpness_end=16.0, sharpness_anneal_frac=0.5,
+                      coarse_to_fine_frac=0.5)
+    assert sharpness_at(cfg, 0) == pytest.approx(1.0)
+    assert sharpness_at(cfg, 25) == pytest.approx(4.0)  # geometric: half way -> sqrt(16)
+    assert sharpness_at(cfg, 90) == pytest.approx(16.0)
+    assert active_levels(5, cfg, 0) == 1
+    assert active_levels(5, cfg, 50) == 5
+    assert [active_levels(5, cfg, s) for s in range(0, 60, 5)] == sorted(active_levels(5, cfg, s) for s in range(0, 60, 5))
+
+
+def test_config_validation_names_field():
+    with pytest.raises(ConfigError, match="rays_per_step"):
+        TrainConfig(rays_per_step=0)
+    with pytest.raises(ConfigError, match="n_samples"):
+        ModelConfig(n_samples=1)
+    with pytest.raises(ConfigError, match="unknown preset"):
+        preset("huge")
+    assert dataclasses.replace(preset("default"), seed=5).seed == 5

@@ -1,0 +1,128 @@
+"""Arc geometry and arc selection."""
+import math
+
+import numpy as np
+import pytest
+
+from nerf_nav.errors import ConfigError, InputError
+from nerf_nav.planning.arcs import (ArcSelector, ArcSelectorConfig, arc_points, goal_reached,
+                                    local_goal_from_path)
+from nerf_nav.planning.grid import Grid2D
+
+
+def _euler(v, omega, horizon, dt, x, y, yaw, sub=1000):
+    h = dt / sub
+    out = []
+    for _ in range(int(round(horizon / dt))):
+        for _ in range(sub):
+            # midpoint (RK2) step of x' = v cos(yaw), y' = v sin(yaw), yaw' = omega
+            ym = yaw + 0.5 * h * omega
+            x += h * v * math.cos(ym)
+            y += h * v * math.sin(ym)
+            yaw += h * omega
+        out.append((x, y))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("omega", [-0.3, -0.05, 0.0, 1e-12, 0.2])
+def test_arc_points_closed_form_matches_integration(omega):
+    p = arc_points(3.5, omega, 5.0, 0.1, 1.0, -2.0, 0.4)
+    ref = _euler(3.5, omega, 5.0, 0.1, 1.0, -2.0, 0.4, sub=50)
+    assert p.shape == (50, 2)
+    assert np.max(np.abs(p - ref)) < 1e-6
+
+
+def test_arc_points_batched_matches_scalar():
+    om = np.linspace(-0.3, 0.3, 7)
+    batch = arc_points(2.0, om, 3.0, 0.5, 0.0, 0.0, 1.0)
+    for k, o in enumerate(om):
+        assert np.allclose(batch[k], arc_points(2.0, float(o), 3.0, 0.5, 0.0, 0.0, 1.0))
+
+
+def _local_map(pose, cost=0.1):
+    """A 40 x 40 m map-frame local grid around the pose with uniform cost."""
+    return Grid2D(np.full((40, 40), cost, np.float32), 1.0, pose[0] - 20.0, pose[1] - 20.0, 0.0)
+
+
+def test_arc_selector_goes_straight_to_a_goal_ahead():
+    sel = ArcSelector()
+    ch = sel.select(_local_map((0, 0)), (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert ch.index == 7 and ch.omega_rad_s == pytest.approx(0.0) and ch.v_m_s == 3.5 and ch.reason == ""
+
+
+def test_arc_selector_turns_toward_off_axis_goal():
+    sel = ArcSelector()
+    ch = sel.select(_local_map((0, 0)), (0.0, 0.0, 0.0), (10.0, 10.0))
+    assert ch.omega_rad_s > 0.1  # left turn (counter-clockwise) toward +y
+    ch = sel.select(_local_map((0, 0)), (0.0, 0.0, 0.0), (10.0, -10.0))
+    assert ch.omega_rad_s < -0.1
+
+
+def test_arc_selector_avoids_lethal_cell_ahead():
+    cfg = ArcSelectorConfig()
+    m = _local_map((0, 0))
+    d = m.data.copy()
+    # lethal block x in [6, 9) m ahead, y in [-1, 1) m (rows 19..20 = y -1..1, cols 26..28 = x 6..9)
+    d[19:21, 26:29] = cfg.lethal_cost
+    m = m.with_data(d)
+    ch = ArcSelector(cfg).select(m, (0.0, 0.0, 0.0), (17.5, 0.0))
+    straight = cfg.n_arcs // 2
+    assert not ch.admissible[straight]
+    assert ch.index != straight and ch.v_m_s > 0
+    chosen = ch.arcs_xy[ch.index]
+    assert np.all(m.sample(chosen) < cfg.lethal_cost)
+
+
+def test_arc_selector_none_admissible_turns_in_place():
+    cfg = ArcSelectorConfig()
+    m = _local_map((0, 0), cost=cfg.lethal_cost)
+    ch = ArcSelector(cfg).select(m, (0.0, 0.0, 0.0), (0.0, 10.0))
+    assert ch.index == -1 and ch.v_m_s == 0.0
+    assert ch.omega_rad_s == pytest.approx(cfg.omega_max_rad_s)
+    assert "no admissible arc" in ch.reason and "turning" in ch.reason
+    stop = ArcSelector(ArcSelectorConfig(no_arc_action="stop")).select(m, (0.0, 0.0, 0.0), (0.0, 10.0))
+    assert stop.omega_rad_s == 0.0 and "stopping" in stop.reason
+
+
+def test_arc_selector_unknown_policies():
+    m = _local_map((0, 0))
+    d = m.data.copy()
+    d[:, 21:] = np.nan  # everything ahead unknown
+    m = m.with_data(d)
+    rej = ArcSelector(ArcSelectorConfig(unknown_policy="reject")).select(m, (0.5, 0.5, 0.0), (17.5, 0.0))
+    assert rej.index == -1
+    allow = ArcSelector(ArcSelectorConfig(unknown_policy="allow")).select(m, (0.5, 0.5, 0.0), (17.5, 0.0))
+    assert allow.index >= 0 and np.all(allow.trav_costs < 0.2)
+    cost = ArcSelector(ArcSelectorConfig(unknown_policy="cost", unknown_cost=2.0)).select(m, (0.5, 0.5, 0.0), (17.5, 0.0))
+    assert cost.index >= 0 and cost.trav_costs[7] > 2.0 * 3.5 * 0.1 * 40
+
+
+def test_arc_selector_score_formula():
+    cfg = ArcSelectorConfig(n_arcs=3, w_steer=2.0, w_trav=0.5, w_goal=1.5)
+    ch = ArcSelector(cfg).select(_local_map((0, 0), cost=0.2), (0.0, 0.0, 0.0), (5.0, 5.0))
+    # trav = sum of 50 samples of 0.2 * v dt = 50 * 0.2 * 0.35 = 3.5
+    assert ch.trav_costs == pytest.approx([3.5, 3.5, 3.5])
+    end = ch.arcs_xy[:, -1]
+    expect = 2.0 * np.abs(ch.omegas_rad_s) + 0.5 * 3.5 + 1.5 * np.hypot(end[:, 0] - 5, end[:, 1] - 5)
+    assert ch.scores == pytest.approx(expect)
+
+
+def test_local_goal_from_path_lookahead_and_final():
+    path = np.stack([np.linspace(0, 100, 101), np.zeros(101)], 1)
+    assert local_goal_from_path(path, (10.2, 1.0, 0.0), 15.0, (100.0, 0.0)) == pytest.approx((25.0, 0.0))
+    assert local_goal_from_path(path, (90.0, 0.0, 0.0), 15.0, (100.0, 0.0)) == (100.0, 0.0)
+    assert local_goal_from_path(np.zeros((0, 2)), (0.0, 0.0, 0.0), 15.0, (50.0, 0.0)) == (50.0, 0.0)
+
+
+def test_goal_reached_tolerance():
+    assert goal_reached((0.0, 0.0, 1.0), (6.0, 8.0), 10.0)
+    assert not goal_reached((0.0, 0.0, 1.0), (6.0, 8.1), 10.0)
+
+
+def test_arc_selector_bad_input_and_config():
+    with pytest.raises(InputError):
+        ArcSelector().select(_local_map((0, 0)), (np.nan, 0.0, 0.0), (1.0, 0.0))
+    with pytest.raises(ConfigError, match="unknown_policy"):
+        ArcSelectorConfig(unknown_policy="maybe")
+    with pytest.raises(ConfigError, match="v_m_s"):
+        ArcSelectorConfig(v_m_s=0.0)

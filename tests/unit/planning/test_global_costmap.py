@@ -1,0 +1,147 @@
+"""Global costmap updater: cluster restriction, rock-field raise, methods, history."""
+import numpy as np
+import pytest
+
+from nerf_nav.errors import ConfigError, InputError
+from nerf_nav.planning.clusters import segment_terrain
+from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,
+                                              initial_costmap_from_top_down)
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.synthetic import rock_field_scene
+
+
+def _toy(h=20, w=30, d=3, seed=0):
+    """Three vertical-band clusters; cost is linear in the features inside each cluster."""
+    rng = np.random.default_rng(seed)
+    labels = np.zeros((h, w), np.int32)
+    labels[:, 10:20] = 1
+    labels[:, 20:] = 2
+    feats = rng.uniform(0, 1, (h, w, d)).astype(np.float32)
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 100.0, 200.0, 0.0)
+    return prior, labels, feats
+
+
+def _xy(prior, ii, jj):
+    return prior.cell_centers_map()[ii, jj].reshape(-1, 2)
+
+
+def test_global_costmap_cluster_restriction():
+    prior, labels, feats = _toy()
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    ii, jj = np.mgrid[5:10, 12:16]  # inside cluster 1 only
+    r = up.update(_xy(prior, ii, jj), np.full(ii.size, 4.0))
+    assert r.touched_clusters == (1,) and r.n_samples == ii.size
+    out = labels != 1
+    assert np.array_equal(r.costmap.data[out], prior.data[out])
+    assert np.allclose(r.costmap.data[labels == 1], 4.0, atol=1e-5)  # constant targets -> constant fit
+
+
+def test_global_costmap_recovers_linear_cost_in_cluster():
+    prior, labels, feats = _toy(d=4, seed=1)
+    w = np.array([1.0, -2.0, 0.5, 3.0])
+    truth = feats @ w + 2.0
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(lambda_=1e-6, max_predicted_cost=10.0), prior, labels, feats)
+    ii, jj = np.mgrid[0:20:2, 20:30:3]  # sparse samples in cluster 2
+    r = up.update(_xy(prior, ii, jj), truth[ii, jj].ravel())
+    assert np.allclose(r.costmap.data[labels == 2], np.clip(truth[labels == 2], 0, 10), atol=1e-3)
+
+
+def test_global_costmap_raises_whole_rock_cluster_after_seeing_its_edge():
+    sc = rock_field_scene(np.random.default_rng(0), shape=(80, 160), resolution_m=2.0, sub=6)
+    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m)
+    prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, sc.features)
+    # a local-costmap footprint (40 x 20 m) on the west edge of the field
+    cols = np.nonzero(sc.rock_mask.any(axis=0))[0]
+    ii, jj = np.mgrid[30:50, cols.min() - 5: cols.min() + 5]
+    r = up.update(_xy(prior, ii, jj), sc.true_cost[ii, jj].ravel())
+    seen = np.zeros_like(sc.rock_mask)
+    seen[ii, jj] = True
+    far_field = sc.rock_mask & ~seen
+    assert far_field.sum() > 3 * (sc.rock_mask & seen).sum()  # most of the field is unseen
+    # the unseen bulk of the field is raised well above the prior and the outside stays low
+    assert r.costmap.data[far_field].mean() > 0.5 * sc.true_cost[sc.rock_mask].mean()
+    assert r.costmap.data[far_field].mean() > 20 * prior.data[far_field].mean()
+    outside = ~sc.rock_mask & ~seen
+    assert np.median(r.costmap.data[outside]) < 1.0
+
+
+def test_global_costmap_methods_none_naive_oracle():
+    prior, labels, feats = _toy()
+    ii, jj = np.mgrid[5:7, 12:14]
+    xy, c = _xy(prior, ii, jj), np.full(4, 3.0)
+    none = GlobalCostmapUpdater(GlobalCostmapConfig(method="none"), prior, labels, feats).update(xy, c)
+    assert np.array_equal(none.costmap.data, prior.data)
+    naive = GlobalCostmapUpdater(GlobalCostmapConfig(method="naive"), prior, labels).update(xy, c)
+    changed = naive.costmap.data != prior.data
+    assert changed.sum() == 4 and np.all(naive.costmap.data[ii, jj] == 3.0)
+    oracle = np.full(prior.shape, 7.0, np.float32)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="oracle"), prior, labels, oracle_cost=oracle)
+    assert np.all(up.costmap.data == 7.0) and np.all(up.update(xy, c).costmap.data == 7.0)
+
+
+def test_global_costmap_krr_position_fits_plane():
+    prior, labels, _ = _toy()
+    centers = prior.cell_centers_map()
+    truth = 0.1 * (centers[..., 0] - 100.0) + 0.05 * (centers[..., 1] - 200.0)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="krr_position", lambda_=1e-6), prior, labels)
+    ii, jj = np.mgrid[0:20:4, 0:10:3]
+    r = up.update(_xy(prior, ii, jj), truth[ii, jj].ravel())
+    assert np.allclose(r.costmap.data[labels == 0], truth[labels == 0], atol=1e-3)
+
+
+def test_global_costmap_newest_sample_wins_and_history_bound():
+    prior, labels, feats = _toy()
+    cfg = GlobalCostmapConfig(max_samples_per_cluster=6, min_samples_to_fit=1)
+    up = GlobalCostmapUpdater(cfg, prior, labels, feats)
+    ii, jj = np.mgrid[0:2, 0:4]
+    up.update(_xy(prior, ii, jj), np.full(8, 1.0))
+    r = up.update(_xy(prior, ii[:, :2], jj[:, :2]), np.full(4, 5.0))
+    assert np.all(r.costmap.data[ii[:, :2], jj[:, :2]] == 5.0)  # observed cells take the newest cost
+    cells, vals, _ = up._history[0]
+    assert cells.size == 6 and np.sum(vals == 5.0) == 4
+
+
+def test_global_costmap_max_policy_never_lowers_prior():
+    prior, labels, feats = _toy()
+    prior = prior.with_data(np.full(prior.shape, 2.0, np.float32))
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(merge_policy="max"), prior, labels, feats)
+    ii, jj = np.mgrid[0:5, 0:5]
+    r = up.update(_xy(prior, ii, jj), np.full(25, 0.5))
+    unobserved = (labels == 0)
+    unobserved[ii, jj] = False
+    assert np.all(r.costmap.data[unobserved] == 2.0)
+
+
+def test_global_costmap_ignores_outside_and_nan_samples():
+    prior, labels, feats = _toy()
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    r = up.update(np.array([[0.0, 0.0], [105.5, 205.5]]), np.array([3.0, np.nan]))
+    assert r.n_samples == 0 and r.touched_clusters == ()
+
+
+def test_global_costmap_bad_input():
+    prior, labels, feats = _toy()
+    with pytest.raises(InputError):
+        GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels[:, :5], feats)
+    with pytest.raises(InputError):
+        GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, None)
+    with pytest.raises(InputError):
+        GlobalCostmapUpdater(GlobalCostmapConfig(method="oracle"), prior, labels)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    with pytest.raises(InputError):
+        up.update(np.zeros((3, 3)), np.zeros(3))
+    with pytest.raises(ConfigError, match="merge_policy"):
+        GlobalCostmapConfig(merge_policy="min")
+
+
+def test_initial_costmap_from_top_down_intensity():
+    rgb = np.zeros((2, 3, 3), np.uint8)
+    rgb[0, 0] = 255
+    rgb[1, 2] = [51, 102, 153]
+    g = initial_costmap_from_top_down(rgb, 2.0, 5.0, 6.0)
+    # 0.1 * mean(RGB) / 255: white -> 0.1, (51, 102, 153) -> 0.1 * 102 / 255 = 0.04
+    assert g.data[0, 0] == pytest.approx(0.1) and g.data[1, 2] == pytest.approx(0.04)
+    assert (g.resolution_m, g.origin_x_m, g.origin_y_m) == (2.0, 5.0, 6.0)
+    flipped = initial_costmap_from_top_down(rgb, 2.0, row0_is_max_y=True)
+    assert flipped.data[1, 0] == pytest.approx(0.1)

@@ -1,0 +1,174 @@
+"""Stereo costmap: plane slope, a rock's cell, SGBM depth on a warped plane, validation."""
+import dataclasses
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from nerf_nav.errors import ConfigError, InputError
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.stereo_costmap import (StereoCostmap, StereoCostmapConfig, grid_to_map,
+                                              optical_to_base_transform)
+from nerf_nav.planning.synthetic import random_texture
+
+
+def _plane_points(rng, slope_x, slope_y, n=40000, d=20.0, noise=0.0):
+    x = rng.uniform(0, d, n)
+    y = rng.uniform(-d, d, n)
+    z = slope_x * x + slope_y * y + 0.3 + noise * rng.standard_normal(n)
+    return np.stack([x, y, z], 1)
+
+
+def test_stereo_costmap_plane_gives_slope_cost():
+    rng = np.random.default_rng(0)
+    cfg = StereoCostmapConfig(w_slope=1.0, w_rough=0.0, w_step=0.0)
+    g = StereoCostmap(cfg).grid_from_points(_plane_points(rng, 0.2, -0.1))
+    # rise over run of z = 0.2 x - 0.1 y is sqrt(0.2^2 + 0.1^2) = 0.2236 [m/m], in every cell
+    assert g.data.shape == (40, 20)
+    assert np.all(np.isfinite(g.data))
+    assert np.allclose(g.data, math.hypot(0.2, 0.1), atol=1e-6)
+
+
+def test_stereo_costmap_slope_is_independent_of_cell_size():
+    rng = np.random.default_rng(1)
+    p = _plane_points(rng, 0.3, 0.0)
+    for cell in (0.5, 1.0, 2.0):
+        cfg = StereoCostmapConfig(cell_size_m=cell, w_rough=0.0, w_step=0.0)
+        g = StereoCostmap(cfg).grid_from_points(p)
+        assert np.nanmax(np.abs(g.data - 0.3)) < 1e-6, cell
+
+
+def test_stereo_costmap_rock_is_lethal_in_its_cell():
+    rng = np.random.default_rng(2)
+    p = _plane_points(rng, 0.0, 0.0, noise=0.005)
+    # a 0.3 m rock of radius 0.3 m centred at x = 7.5 m, y = 2.5 m (base_link)
+    r = np.hypot(p[:, 0] - 7.5, p[:, 1] - 2.5)
+    p[:, 2] += np.where(r < 0.3, 0.3 * np.sqrt(np.clip(1 - (r / 0.3) ** 2, 0, None)), 0.0)
+    cfg = StereoCostmapConfig()
+    g = StereoCostmap(cfg).grid_from_points(p)
+    # the cell holding (7.5, 2.5): column floor(7.5 / 1) = 7, row floor((2.5 + 20) / 1) = 22
+    i, j, inside = g.world_to_cell(np.array([[7.5, 2.5]]))
+    assert inside[0] and (i[0], j[0]) == (22, 7)
+    assert g.data[22, 7] == cfg.lethal_cost
+    others = np.delete(g.data.ravel(), 22 * 20 + 7)
+    assert np.nanmax(others) < 1.0
+
+
+def test_stereo_costmap_too_few_points_unknown():
+    p = np.array([[0.5, 0.5, 0.0], [0.6, 0.5, 0.0], [0.5, 0.7, 0.1]])
+    g = StereoCostmap().grid_from_points(p)
+    assert np.all(np.isnan(g.data))
+
+
+def test_stereo_costmap_vectorised_matches_loop_reference():
+    rng = np.random.default_rng(3)
+    p = _plane_points(rng, 0.1, 0.05, n=3000, noise=0.05)
+    cfg = StereoCostmapConfig(step_quantile=1.0)
+    g = StereoCostmap(cfg).grid_from_points(p)
+    # slow reference: lstsq per cell, step = max - min residual
+    j = np.floor(p[:, 0]).astype(int)
+    i = np.floor(p[:, 1] + 20).astype(int)
+    for ci in range(40):
+        for cj in range(20):
+            q = p[(i == ci) & (j == cj)]
+            if len(q) < cfg.min_points:
+                assert np.isnan(g.data[ci, cj])
+                continue
+            a = np.c_[q[:, 0], q[:, 1], np.ones(len(q))]
+            coef, *_ = np.linalg.lstsq(a, q[:, 2], rcond=None)
+            res = q[:, 2] - a @ coef
+            step = res.max() - res.min()
+            cost = cfg.w_slope * math.hypot(coef[0], coef[1]) + cfg.w_rough * np.sqrt(np.mean(res ** 2)) + cfg.w_step * step
+            if step >= cfg.lethal_step_height_m:
+                cost = cfg.lethal_cost
+            assert g.data[ci, cj] == pytest.approx(min(cost, cfg.lethal_cost), rel=1e-4, abs=1e-5)
+
+
+def _warped_plane_pair(rng, fx=277.0, size=(240, 320), baseline=0.3, cam_h=1.5, pitch=0.3):
+    """Left = random texture; right(u, v) = left(u + d(v), v) with d the analytic disparity of z_base = 0."""
+    h, w = size
+    k = np.array([[fx, 0, w / 2], [0, fx, h / 2], [0, 0, 1.0]])
+    t = optical_to_base_transform(0.0, 0.0, cam_h, pitch)
+    v = np.arange(h, dtype=np.float64)
+    ybar = (v - k[1, 2]) / fx
+    # ground: cam_h + Z * (R[2, :] . [xbar, ybar, 1]) = 0, R[2, 0] = 0 (no roll)
+    denom = t[2, 1] * ybar + t[2, 2]
+    with np.errstate(divide="ignore"):
+        depth = np.where(denom < 0, -cam_h / denom, np.inf)
+    disp = np.where(np.isfinite(depth), fx * baseline / depth, 0.0)
+    left = (random_texture(rng, size, 0.7) * 255).astype(np.float32)
+    uu, vv = np.meshgrid(np.arange(w, dtype=np.float32), v.astype(np.float32))
+    right = cv2.remap(left, uu + disp[:, None].astype(np.float32), vv, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+    return left.astype(np.uint8), right.astype(np.uint8), k, t, baseline, depth
+
+
+def test_stereo_costmap_sgbm_depth_on_warped_plane():
+    rng = np.random.default_rng(4)
+    left, right, k, t, b, depth = _warped_plane_pair(rng)
+    sc = StereoCostmap()
+    d = sc.disparity(left, right)
+    z_true = np.broadcast_to(depth[:, None], d.shape)
+    ok = (d > 0) & (z_true < 20.0)
+    ok[:, : sc.config.sgbm_num_disparities] = False  # left border has no match
+    assert ok.sum() > 0.8 * (z_true[:, 64:] < 20.0).sum()
+    z = k[0, 0] * b / d[ok]
+    rel = np.abs(z - z_true[ok]) / z_true[ok]
+    # stated tolerance (docs/planning.md): median relative depth error < 1 %, 95th percentile < 4 %
+    assert np.median(rel) < 0.01
+    assert np.percentile(rel, 95) < 0.04
+
+
+def test_stereo_costmap_compute_flat_ground_is_cheap():
+    rng = np.random.default_rng(5)
+    left, right, k, t, b, _ = _warped_plane_pair(rng)
+    g = StereoCostmap().compute(np.dstack([left] * 3), np.dstack([right] * 3), k, b, t)
+    known = g.data[np.isfinite(g.data)]
+    assert known.size > 50
+    assert np.median(known) < 1.0 and np.all(known < StereoCostmapConfig().lethal_cost)
+
+
+def test_stereo_costmap_points_in_base_link():
+    # one pixel on the optical axis with disparity 10 px: Z = fx B / d = 277 * 0.3 / 10 = 8.31 m ahead
+    k = np.array([[277.0, 0, 2.0], [0, 277.0, 2.0], [0, 0, 1]])
+    d = np.zeros((5, 5), np.float32)
+    d[2, 2] = 10.0
+    t = optical_to_base_transform(0.5, 0.0, 1.5, 0.0)
+    p = StereoCostmap().points_from_disparity(d, k, 0.3, t)
+    assert p.shape == (1, 3)
+    assert np.allclose(p[0], [0.5 + 8.31, 0.0, 1.5])
+
+
+def test_stereo_costmap_rejects_bad_input():
+    sc = StereoCostmap()
+    a = np.zeros((100, 200), np.uint8)
+    with pytest.raises(InputError):
+        sc.disparity(a, np.zeros((100, 201), np.uint8))
+    with pytest.raises(InputError):
+        sc.disparity(np.full((100, 200), np.nan), a)
+    with pytest.raises(InputError):
+        sc.disparity(np.zeros((100, 200, 4), np.uint8), np.zeros((100, 200, 4), np.uint8))
+    t = np.eye(4)
+    with pytest.raises(InputError):
+        sc.points_from_disparity(np.zeros((5, 5)), np.eye(2), 0.3, t)
+    with pytest.raises(InputError):
+        sc.points_from_disparity(np.zeros((5, 5)), np.diag([-1.0, 1.0, 1.0]), 0.3, t)
+    with pytest.raises(InputError):
+        sc.points_from_disparity(np.zeros((5, 5)), np.eye(3), 0.0, t)
+    with pytest.raises(InputError):
+        sc.grid_from_points(np.array([[np.nan, 0.0, 0.0]]))
+    with pytest.raises(ConfigError, match="sgbm_num_disparities"):
+        StereoCostmapConfig(sgbm_num_disparities=50)
+    with pytest.raises(ConfigError, match="cell_size_m"):
+        StereoCostmapConfig(cell_size_m=-1.0)
+
+
+def test_stereo_costmap_grid_to_map_origin():
+    g = Grid2D(np.zeros((40, 20), np.float32), 1.0, 0.0, -20.0, 0.0)
+    m = grid_to_map(g, 100.0, 50.0, math.pi / 2)
+    # rover facing +y: base (0, -20) -> map (100 + 20, 50)
+    assert (m.origin_x_m, m.origin_y_m) == pytest.approx((120.0, 50.0))
+    assert m.origin_yaw_rad == pytest.approx(math.pi / 2)
+    # the cell 5 m ahead of the rover, on the centre line (base (5.5, 0.5)) is at map (99.5, 55.5)
+    i, j, inside = m.world_to_cell(np.array([[99.5, 55.5]]))
+    assert inside[0] and (i[0], j[0]) == (20, 5)
