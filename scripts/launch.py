@@ -10,7 +10,8 @@ until every node is up, the NeRF services answer and the first global costmap is
 out, then publishes /goal_pose from the scenario; it follows /rover/status and
 ends with a summary line and <run-dir>/summary.json. Ctrl-C or a crashed node
 ends everything cleanly (children stopped by pid, bag closed); exit status 0 for
-a completed mission (reached, stuck or timeout), 2 if a node crashed, 3 if the
+a completed mission (reached, stuck or timeout), 2 if a node crashed (the NeRF
+server's death after start-up is reported but the run goes on), 3 if the
 graph never became ready, 130 on Ctrl-C.
 """
 from __future__ import annotations
@@ -29,6 +30,9 @@ from nerf_nav.launch.graph import ALL_NODES, graph_params, node_argv
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
 METHODS = ("krr_nerf", "none", "naive", "krr_position", "oracle")
+# Nodes whose death after start-up does not end the run: the updater holds the
+# NeRF features it needs in memory, so the mission goes on "on the last map".
+NON_CRITICAL = ("nerf_server",)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -99,14 +103,15 @@ def main(argv=None) -> int:
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
-    monitor = RunMonitor(goal_xy=(scenario.goal[0], scenario.goal[1]))  # type: ignore[call-arg]
+    monitor = RunMonitor(goal_xy=(scenario.goal[0], scenario.goal[1]), context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     status = 0
     outcome = None
+    failed: list[str] = []  # non-critical nodes that died
     try:
         for name in names:
-            group.start_python(name, node_argv(name, per_node[name], args.params))
+            group.start_python(name, node_argv(name, per_node[name], run_dir / "params", args.params))
         # 1) the graph comes up
         deadline = time.monotonic() + args.startup_timeout_s
         lacking = monitor.missing(names)
@@ -130,9 +135,15 @@ def main(argv=None) -> int:
             while not monitor.finished:
                 executor.spin_once(timeout_sec=0.1)
                 for child in group.dead():
+                    if child.name in failed:
+                        continue
                     if args.respawn and child.name != "recorder":
                         print(f"[launch] {child.name} died (exit {child.proc.returncode}); respawning", flush=True)
                         group.restart(child)
+                    elif child.name in NON_CRITICAL:
+                        failed.append(child.name)
+                        print(f"[launch] {child.name} died (exit {child.proc.returncode}) at t={monitor.result.time_s:.1f} s;"
+                              f" the run continues on the last map; last log lines:\n{child.log_tail(10)}", flush=True)
                     else:
                         raise ChildCrashed(child)
                 if time.monotonic() > mission_deadline:
@@ -154,12 +165,16 @@ def main(argv=None) -> int:
     finally:
         codes = group.stop_all(grace_s=8.0)
         result = monitor.finalize(outcome)
+        if failed:
+            result.message = (result.message + "; " if result.message else "") + f"died during the run: {failed}"
+            status = status or 2
         executor.shutdown()
         monitor.destroy_node()
         rclpy.try_shutdown(context=context)
     summary = {"run": run_name, "scenario": scenario.name, "scenario_file": str(scenario_file),
                "method": args.method, "seed": args.seed, "lockstep": args.lockstep, "map": str(map_path),
-               "bag": str(bag_path) if bag_path else None, "exit_codes": codes, **result.as_dict()}
+               "bag": str(bag_path) if bag_path else None, "exit_codes": codes, "node_failures": failed,
+               **result.as_dict()}
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     if bag_path is not None and (bag_path / "metadata.yaml").exists():
         # How the bag was made, for `replay.py --rerun` (rosbag2 ignores extra files).

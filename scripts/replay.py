@@ -156,7 +156,7 @@ def rerun(args) -> int:
     compared = 0
     try:
         for name in PLANNING_NODES:
-            group.start_python(name, node_argv(name, params[name]))
+            group.start_python(name, node_argv(name, params[name], log_dir / "params"))
         wait_until(lambda: bool(ready) or (group.assert_alive() or False), 180.0, spin, "the planning nodes")
         if run.goal is not None:
             pubs["/goal_pose"].publish(run.goal)

@@ -61,24 +61,31 @@ def test_stereo_costmap_too_few_points_unknown():
     assert np.all(np.isnan(g.data))
 
 
-def test_stereo_costmap_vectorised_matches_loop_reference():
+@pytest.mark.parametrize("window", [1, 3, 5])
+def test_stereo_costmap_vectorised_matches_loop_reference(window):
     rng = np.random.default_rng(3)
     p = _plane_points(rng, 0.1, 0.05, n=3000, noise=0.05)
-    cfg = StereoCostmapConfig(step_quantile=1.0)
+    cfg = StereoCostmapConfig(step_quantile=1.0, ground_window_cells=window)
     g = StereoCostmap(cfg).grid_from_points(p)
-    # slow reference: lstsq per cell, step = max - min residual
+    # slow reference: lstsq per cell (slope, roughness) and per k x k window (ground for the step)
     j = np.floor(p[:, 0]).astype(int)
     i = np.floor(p[:, 1] + 20).astype(int)
+    half = window // 2
     for ci in range(40):
         for cj in range(20):
-            q = p[(i == ci) & (j == cj)]
+            own = (i == ci) & (j == cj)
+            q = p[own]
             if len(q) < cfg.min_points:
                 assert np.isnan(g.data[ci, cj])
                 continue
             a = np.c_[q[:, 0], q[:, 1], np.ones(len(q))]
             coef, *_ = np.linalg.lstsq(a, q[:, 2], rcond=None)
             res = q[:, 2] - a @ coef
-            step = res.max() - res.min()
+            win = p[(np.abs(i - ci) <= half) & (np.abs(j - cj) <= half)]
+            aw = np.c_[win[:, 0], win[:, 1], np.ones(len(win))]
+            coef_w, *_ = np.linalg.lstsq(aw, win[:, 2], rcond=None)
+            res_g = q[:, 2] - a @ coef_w
+            step = max(res_g.max(), -res_g.min())
             cost = cfg.w_slope * math.hypot(coef[0], coef[1]) + cfg.w_rough * np.sqrt(np.mean(res ** 2)) + cfg.w_step * step
             if step >= cfg.lethal_step_height_m:
                 cost = cfg.lethal_cost

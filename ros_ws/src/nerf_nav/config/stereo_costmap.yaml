@@ -15,14 +15,16 @@ stereo_costmap:
     w_rough: 20.0
     # weight of the step height (robust peak-to-peak residual) [cost units per m]
     w_step: 10.0
-    # step height at or above which a cell is lethal (rover clearance) [m]
-    lethal_step_height_m: 0.2
+    # step height at or above which a cell is lethal [m] (0.2 m clearance less SGBM smoothing)
+    lethal_step_height_m: 0.15
     # plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)
     max_slope: 0.6
     # cost of a lethal cell; also the clip limit of every cost [cost units]
     lethal_cost: 10.0
-    # upper quantile of the residual for the step height; lower is 1-q [fraction]
-    step_quantile: 0.98
+    # quantile of the height above (and 1-q below) the local ground plane for the step [fraction]
+    step_quantile: 0.95
+    # the local ground plane for the step is fitted on this k x k window of cells, odd [cells]
+    ground_window_cells: 5
     # StereoSGBM minDisparity [px]
     sgbm_min_disparity: 0
     # StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num

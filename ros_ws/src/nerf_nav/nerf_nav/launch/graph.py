@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import yaml
+
 from nerf_nav.paths import config_dir, node_params
 
 MODULES = {
@@ -26,16 +28,22 @@ ALL_NODES = ("recorder", "nerf_server", "costmap_updater", "global_planner", "ar
 PLANNING_NODES = ("nerf_server", "costmap_updater", "global_planner", "arc_selector", "stereo_costmap")
 
 
-def node_argv(name: str, params: dict, extra_params_file: Path | None = None) -> list[str]:
-    """`python` arguments that run node `name`: module, config/rover.yaml (shared rig and
-    limits), config/<name>.yaml, the user's override file, then `-p key:=value`."""
+def node_argv(name: str, params: dict, params_dir: Path, extra_params_file: Path | None = None) -> list[str]:
+    """`python` arguments that run node `name` with, in increasing precedence:
+    config/rover.yaml (shared rig and limits), config/<name>.yaml, the user's
+    override file, and this run's `params` (written to params_dir/<name>.yaml).
+
+    The run's values go into a file under the node's own name rather than `-p`
+    because rcl lets a node-name section of a params file win over `-p` (a `/**`
+    rule), whatever the order.
+    """
+    params_dir.mkdir(parents=True, exist_ok=True)
+    run_file = params_dir / f"{name}.yaml"
+    run_file.write_text(yaml.safe_dump({name: {"ros__parameters": params}}, sort_keys=True))
     argv = ["-m", MODULES[name], "--ros-args"]
-    for params_file in (config_dir() / "rover.yaml", node_params(name), extra_params_file):
+    for params_file in (config_dir() / "rover.yaml", node_params(name), extra_params_file, run_file):
         if params_file is not None and Path(params_file).exists():
             argv += ["--params-file", str(params_file)]
-    for key, value in params.items():
-        value = str(value).lower() if isinstance(value, bool) else value
-        argv += ["-p", f"{key}:={value}"]
     return argv
 
 
@@ -45,7 +53,8 @@ def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: boo
     seed_param = {} if seed is None else {"seed": seed}
     sim_time = {"use_sim_time": True}
     return {
-        "sim_node": {**sim_time, "scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param},
+        # sim_node is the clock source: it runs on the wall clock.
+        "sim_node": {"scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param},
         "nerf_server": {**sim_time, "map_path": str(map_path)},
         "costmap_updater": {**sim_time, "method": method, "scenario_path": str(scenario_file), **seed_param},
         "global_planner": dict(sim_time),

@@ -44,8 +44,8 @@ class RunResult:
 
 
 class RunMonitor(Node):
-    def __init__(self, goal_xy: tuple[float, float]):
-        super().__init__("launcher")
+    def __init__(self, goal_xy: tuple[float, float], context=None):
+        super().__init__("launcher", context=context)
         self.goal_xy = goal_xy
         self.goal_pub = self.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
         from nerf_nav_msgs.msg import RoverStatus

@@ -78,6 +78,27 @@ class FeatureConfig:
         return np.stack([ox.ravel(), oy.ravel()], -1)
 
 
+@dataclasses.dataclass(frozen=True)
+class NerfServerConfig:
+    """Settings of a process serving a NeRF map (the `nerf_server` node reads these)."""
+
+    map_path: str = doc_field("data/maps/small_rocks.nerfmap", "Map file; relative paths are under $NERF_NAV_ROOT.")
+    n_rays: int = doc_field(9, "Rays per feature patch (square number) [-].")
+    patch_size_m: float = doc_field(1.0, "Side of the feature patch [m].")
+    device: str = doc_field("cpu", "auto | cpu | cuda.")
+    cache_dir: str = doc_field("data/cache/features", "Feature raster cache; empty string disables it.")
+    max_points: int = doc_field(500_000, "Largest feature request [points].")
+    max_render_cells: int = doc_field(4_000_000, "Largest top-down render [cells].")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        require(bool(self.map_path), n, "map_path", self.map_path, "must not be empty")
+        FeatureConfig(n_rays=self.n_rays, patch_size_m=self.patch_size_m)  # validates both
+        require(self.device in ("auto", "cpu", "cuda"), n, "device", self.device, "must be auto|cpu|cuda")
+        require(self.max_points >= 1, n, "max_points", self.max_points, "must be >= 1")
+        require(self.max_render_cells >= 1, n, "max_render_cells", self.max_render_cells, "must be >= 1")
+
+
 def default_camera_z(aabb: np.ndarray) -> float:
     """Feature camera height: 10 m above the AABB top, rounded up to a metre."""
     return float(math.ceil(float(aabb[1][2]) + 10.0))

@@ -25,7 +25,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import occupancy_to_arrays, path_to_xy, pose2d_from_pose, stamp_key
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import run_node
+from nerf_nav.nodes.runtime import run_node, wall_timer
 from nerf_nav.planning.arcs import ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import occupancy_to_cost
@@ -50,7 +50,7 @@ class ArcSelectorNode(Node):
         self.create_subscription(Odometry, "/odom", self.on_odom, qos.RELIABLE)
         self.create_subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED)
         # Fallback for a plan that never comes (planner down): checked at 5 Hz, idle otherwise.
-        self.create_timer(0.2, self.check_pending)
+        wall_timer(self, 0.2, self.check_pending)
         self.get_logger().info(f"arc selector: lockstep={self.lockstep}; {describe_config(self.config)}")
 
     def on_goal(self, msg: PoseStamped) -> None:

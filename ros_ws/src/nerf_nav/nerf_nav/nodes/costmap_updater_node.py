@@ -27,7 +27,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import float_image_to_array, grid_to_occupancy, image_to_array, occupancy_to_arrays
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import run_node
+from nerf_nav.nodes.runtime import run_node, wall_timer
 from nerf_nav.planning.clusters import ClusterConfig, segment_terrain
 from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater, initial_costmap_from_top_down
 from nerf_nav.planning.grid import Grid2D
@@ -72,7 +72,7 @@ class CostmapUpdaterNode(Node):
         self._backoff_s = 1.0
         self._warned = False
         self.updates = 0
-        self.init_timer = self.create_timer(0.2, self.step_init)
+        self.init_timer = wall_timer(self, 0.2, self.step_init)
         self.get_logger().info(f"costmap updater: region {self.region}, cell {self.cell_size_m} m; "
                                f"{describe_config(self.config)}")
 

@@ -11,6 +11,7 @@ contract), writes a per-topic count to the log at shutdown.
 from __future__ import annotations
 
 import importlib
+import logging
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -55,9 +56,11 @@ class RecorderNode(Node):
         return on_message
 
     def destroy_node(self):
+        # After SIGINT the context is already shut down: report through Python
+        # logging (the node's rosout publisher is gone).
         self.writer.close()
         counts = ", ".join(f"{t}={n}" for t, n in sorted(self.writer.counts.items()))
-        self.get_logger().info(f"bag closed: {counts}")
+        logging.getLogger("recorder").info("bag closed: %s", counts)
         return super().destroy_node()
 
 

@@ -6,6 +6,7 @@ sleeps when idle (no busy polling).
 """
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from typing import Callable
@@ -31,6 +32,14 @@ def cap_threads(n_threads: int | None = None) -> int:
     return n
 
 
+def wall_timer(node, period_s: float, callback):
+    """A timer on the steady clock: it fires even while sim time (/clock) stands still,
+    e.g. before the run starts or while the simulator waits in lockstep."""
+    from rclpy.clock import Clock, ClockType
+
+    return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+
 def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False) -> int:
     """Init rclpy, build the node, spin until shutdown; always clean up.
 
@@ -41,6 +50,8 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 
     cap_threads()
+    # Cores log with the logging module (style.md point 11): show INFO and up.
+    logging.basicConfig(level=logging.INFO, format="[%(levelname)s] [%(name)s]: %(message)s")
     rclpy.init(args=args)
     node = None
     status = 0

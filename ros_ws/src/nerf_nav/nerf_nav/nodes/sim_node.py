@@ -34,7 +34,7 @@ from nerf_nav.nodes.conversions import (
     stamp_from_seconds, stamp_key,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import run_node
+from nerf_nav.nodes.runtime import run_node, wall_timer
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import occupancy_to_cost
 from nerf_nav.sim.scenario import load_scenario
@@ -87,7 +87,7 @@ class SimNode(Node):
         self.next_frame_s = 0.0
         self.last_wall = time.monotonic()
         self.tick_s = 0.05
-        self.create_timer(self.tick_s, self.tick)
+        wall_timer(self, self.tick_s, self.tick)
         self.get_logger().info(
             f"sim {self.scenario.name} seed {self.scenario.seed}: {'lockstep' if self.lockstep else 'real time'}, "
             f"period {self.period_s} s; {describe_config(config)}")
@@ -116,7 +116,7 @@ class SimNode(Node):
     def _perceived_cost_at(self, x: float, y: float) -> float | None:
         if self.local_costmap is None:
             return None
-        c = float(self.local_costmap.sample(np.array([x, y]))[()])
+        c = float(self.local_costmap.sample(np.array([[x, y]]))[0])
         return c if np.isfinite(c) else None
 
     def on_cmd_stamped(self, msg: TwistStamped) -> None:

@@ -54,10 +54,11 @@ class StereoCostmapConfig:
     w_slope: float = doc_field(1.0, "weight of the plane-fit slope (rise over run) [cost units per m/m]")
     w_rough: float = doc_field(20.0, "weight of the roughness (residual RMS about the plane) [cost units per m]")
     w_step: float = doc_field(10.0, "weight of the step height (robust peak-to-peak residual) [cost units per m]")
-    lethal_step_height_m: float = doc_field(0.2, "step height at or above which a cell is lethal (rover clearance) [m]")
+    lethal_step_height_m: float = doc_field(0.15, "step height at or above which a cell is lethal [m] (0.2 m clearance less SGBM smoothing)")
     max_slope: float = doc_field(0.6, "plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)")
     lethal_cost: float = doc_field(10.0, "cost of a lethal cell; also the clip limit of every cost [cost units]")
-    step_quantile: float = doc_field(0.98, "upper quantile of the residual for the step height; lower is 1-q [fraction]")
+    step_quantile: float = doc_field(0.95, "quantile of the height above (and 1-q below) the local ground plane for the step [fraction]")
+    ground_window_cells: int = doc_field(5, "the local ground plane for the step is fitted on this k x k window of cells, odd [cells]")
     sgbm_min_disparity: int = doc_field(0, "StereoSGBM minDisparity [px]")
     sgbm_num_disparities: int = doc_field(64, "StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num")
     sgbm_block_size: int = doc_field(5, "StereoSGBM blockSize, odd [px]")
@@ -84,6 +85,9 @@ class StereoCostmapConfig:
         require(isinstance(self.min_points, int) and self.min_points >= 3, n, "min_points", self.min_points,
                 "must be an int >= 3 (a plane needs 3 points)")
         require(0.5 < self.step_quantile <= 1.0, n, "step_quantile", self.step_quantile, "must be in (0.5, 1]")
+        require(isinstance(self.ground_window_cells, int) and self.ground_window_cells >= 1
+                and self.ground_window_cells % 2 == 1, n, "ground_window_cells", self.ground_window_cells,
+                "must be an odd int >= 1")
         require(isinstance(self.sgbm_num_disparities, int) and self.sgbm_num_disparities > 0
                 and self.sgbm_num_disparities % 16 == 0, n, "sgbm_num_disparities", self.sgbm_num_disparities,
                 "must be a positive multiple of 16")
@@ -271,7 +275,7 @@ class StereoCostmap:
         keep = (j >= 0) & (j < w) & (i >= 0) & (i < h)
         p = p[keep]
         cell = (i[keep] * w + j[keep]).astype(np.int64)
-        data = _plane_fit_costs(p, cell, h * w, c).reshape(h, w).astype(np.float32)
+        data = _plane_fit_costs(p, cell, h, w, c).reshape(h, w).astype(np.float32)
         return Grid2D(data, res, 0.0, -c.d_thresh_m, 0.0)
 
     def compute(self, left: np.ndarray, right: np.ndarray, K: np.ndarray, baseline_m: float,
@@ -282,36 +286,52 @@ class StereoCostmap:
         return self.grid_from_points(pts)
 
 
-def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, n_cells: int, c: StereoCostmapConfig) -> np.ndarray:
-    """Per-cell plane fit -> cost (flat array of n_cells, NaN unknown). See module docstring."""
+def _fit_planes(s1, sx, sy, sz, sxx, sxy, syy, sxz, syz, min_n):
+    """Least-squares planes z = mz + a (x - mx) + b (y - my) from raw moment sums (per cell arrays)."""
+    n = np.maximum(s1, 1.0)
+    mx, my, mz = sx / n, sy / n, sz / n
+    cxx = sxx - sx * mx
+    cxy = sxy - sx * my
+    cyy = syy - sy * my
+    cxz = sxz - sx * mz
+    cyz = syz - sy * mz
+    det = cxx * cyy - cxy * cxy
+    scale = (cxx + cyy) ** 2
+    ok = (s1 >= min_n) & (scale > 0) & (det > 1e-9 * np.maximum(scale, 1e-30))
+    safe = np.where(ok, det, 1.0)
+    a = np.where(ok, (cyy * cxz - cxy * cyz) / safe, 0.0)
+    b = np.where(ok, (cxx * cyz - cxy * cxz) / safe, 0.0)
+    return ok, a, b, mx, my, mz
+
+
+def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoCostmapConfig) -> np.ndarray:
+    """Per-cell plane fit -> cost (flat array of h*w, NaN unknown). See module docstring."""
+    n_cells = h * w
     out = np.full(n_cells, np.nan)
     if p.shape[0] == 0:
         return out
+    # coordinates relative to the point's cell centre keep the moment sums well conditioned
+    res = c.cell_size_m
+    ci, cj = np.divmod(cell, w)
+    x = p[:, 0] - (cj + 0.5) * res
+    y = p[:, 1] - (ci + 0.5) * res
+    z = p[:, 2] - p[:, 2].mean()
     n = np.bincount(cell, minlength=n_cells).astype(np.float64)
-    ok_n = n >= c.min_points
-    nz = np.maximum(n, 1.0)
-    mx = np.bincount(cell, p[:, 0], n_cells) / nz
-    my = np.bincount(cell, p[:, 1], n_cells) / nz
-    mz = np.bincount(cell, p[:, 2], n_cells) / nz
-    dx = p[:, 0] - mx[cell]
-    dy = p[:, 1] - my[cell]
-    dz = p[:, 2] - mz[cell]
-    sxx = np.bincount(cell, dx * dx, n_cells)
-    sxy = np.bincount(cell, dx * dy, n_cells)
-    syy = np.bincount(cell, dy * dy, n_cells)
-    sxz = np.bincount(cell, dx * dz, n_cells)
-    syz = np.bincount(cell, dy * dz, n_cells)
-    det = sxx * syy - sxy * sxy
-    # Degenerate (collinear) point sets: det tiny relative to the spread.
-    scale = (sxx + syy) ** 2
-    ok = ok_n & (det > 1e-9 * np.maximum(scale, 1e-30)) & (scale > 0)
-    safe = np.where(ok, det, 1.0)
-    a = np.where(ok, (syy * sxz - sxy * syz) / safe, 0.0)
-    b = np.where(ok, (sxx * syz - sxy * sxz) / safe, 0.0)
-    r = dz - a[cell] * dx - b[cell] * dy  # residual about the plane [m]
-    rough = np.sqrt(np.bincount(cell, r * r, n_cells) / nz)
+    mom = [np.bincount(cell, v, n_cells) for v in (x, y, z, x * x, x * y, y * y, x * z, y * z)]
+    ok, a, b, mx, my, mz = _fit_planes(n, *mom, c.min_points)
+    r = z - (mz[cell] + a[cell] * (x - mx[cell]) + b[cell] * (y - my[cell]))  # residual about own plane [m]
+    rough = np.sqrt(np.bincount(cell, r * r, n_cells) / np.maximum(n, 1.0))
     slope = np.hypot(a, b)
-    step = _robust_range(r, cell, n, c.step_quantile)
+    # ground plane of the k x k window around each cell: shift each cell's moments to the
+    # window centre's coordinates, then box-sum them (moments are additive).
+    k = c.ground_window_cells
+    if k > 1:
+        r_g = _window_residual(n, mom, x, y, z, cell, h, w, k, res, c.min_points)
+        r_g = np.where(np.isnan(r_g), r, r_g)
+    else:
+        r_g = r
+    lo, hi = _quantiles(r_g, cell, n, c.step_quantile)
+    step = np.maximum(hi, -lo)  # height of a bump above / depth of a hole below the local ground [m]
     cost = c.w_slope * slope + c.w_rough * rough + c.w_step * step
     lethal = (step >= c.lethal_step_height_m) | (slope >= c.max_slope)
     cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
@@ -319,15 +339,47 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, n_cells: int, c: StereoCos
     return out
 
 
-def _robust_range(r: np.ndarray, cell: np.ndarray, n: np.ndarray, q: float) -> np.ndarray:
-    """Per cell q-quantile minus (1-q)-quantile of r (nearest-rank), vectorised by one sort."""
-    order = np.lexsort((r, cell))
+def _window_residual(n, mom, x, y, z, cell, h, w, k, res, min_n):
+    """Residual of every point about the plane fitted to all points of its cell's k x k window."""
+    half = k // 2
+    m = np.stack([n, *mom]).reshape(9, h, w)  # n, sx, sy, sz, sxx, sxy, syy, sxz, syz
+    pad = np.zeros((9, h + 2 * half, w + 2 * half))
+    pad[:, half:half + h, half:half + w] = m
+    acc = np.zeros((9, h, w))
+    # window sums in the coordinates of the window-centre cell: neighbour (i+di, j+dj) has its
+    # local x shifted by dx = dj*res and y by dy = di*res (loop over the k*k offsets, not cells)
+    for di in range(-half, half + 1):
+        for dj in range(-half, half + 1):
+            dx, dy = dj * res, di * res
+            n0, x0, y0, z0, xx0, xy0, yy0, xz0, yz0 = pad[:, half + di:half + di + h, half + dj:half + dj + w]
+            acc[0] += n0
+            acc[1] += x0 + dx * n0
+            acc[2] += y0 + dy * n0
+            acc[3] += z0
+            acc[4] += xx0 + 2 * dx * x0 + dx * dx * n0
+            acc[5] += xy0 + dx * y0 + dy * x0 + dx * dy * n0
+            acc[6] += yy0 + 2 * dy * y0 + dy * dy * n0
+            acc[7] += xz0 + dx * z0
+            acc[8] += yz0 + dy * z0
+    s1, wx, wy, wz, wxx, wxy, wyy, wxz, wyz = (v.ravel() for v in acc)
+    ok, a, b, mx, my, mz = _fit_planes(s1, wx, wy, wz, wxx, wxy, wyy, wxz, wyz, min_n)
+    rg = z - (mz[cell] + a[cell] * (x - mx[cell]) + b[cell] * (y - my[cell]))
+    return np.where(ok[cell], rg, np.nan)
+
+
+def _quantiles(r: np.ndarray, cell: np.ndarray, n: np.ndarray, q: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell (1-q)- and q-quantiles of r (nearest rank), vectorised by one sort; 0 for empty cells."""
+    r_min = float(r.min()) if r.size else 0.0
+    span = (float(r.max()) - r_min if r.size else 0.0) + 1.0
+    order = np.argsort(cell * span + (r - r_min))  # sorts by cell, then by r (one float key)
     rs = r[order]
     counts = n.astype(np.int64)
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     has = counts > 0
     hi_idx = starts + np.floor(q * (counts - 1)).astype(np.int64)
     lo_idx = starts + np.ceil((1.0 - q) * (counts - 1)).astype(np.int64)
-    out = np.zeros(n.shape[0])
-    out[has] = rs[hi_idx[has]] - rs[lo_idx[has]]
-    return out
+    lo = np.zeros(n.shape[0])
+    hi = np.zeros(n.shape[0])
+    lo[has] = rs[lo_idx[has]]
+    hi[has] = rs[hi_idx[has]]
+    return lo, hi

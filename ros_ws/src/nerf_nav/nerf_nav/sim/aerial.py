@@ -5,14 +5,15 @@ the camera pitched 45 deg down, ~200 images. Here each ring k has an altitude h_
 (above the region's mean ground height) and a "look ellipse" with semi-axes
 f_k * (half width, half height) of the region around its centre: the camera's
 optical axis hits the ground datum on that ellipse, and the camera stands
-h_k / tan(pitch) further out, looking inwards. f_k falls from 0.6 at the lowest
-ring to 0.3 at the highest.
+h_k / tan(pitch) further out, looking inwards. f_k grows log-linearly with altitude
+from 0.15 (lowest ring: close-ups of the region's middle, where scenarios put the rock
+field between start and goal) to 0.55 (highest ring).
 
 Coverage: at 45 deg pitch and 70 deg hfov an image sees the ground from ~0.3 h to
 ~3.2 h ahead, ~2 h wide. A 200 m ring therefore sees (almost) the whole 600 m x
 300 m region in every image; a 10 m ring sees a 20 m-wide strip along its look
 ellipse (covering the region at 10 m would take ~2000 images), so the low rings add
-close-up detail along a band and the high rings give full coverage. Images per ring
+close-up detail of the middle and the high rings give full coverage. Images per ring
 grow with sqrt(ring perimeter / footprint width).
 
 Output (nerfstudio-style, see docs/sim.md): ``transforms.json``, ``images/NNNN.png``,
@@ -37,6 +38,8 @@ from nerf_nav.sim.world import World
 _LOG = logging.getLogger(__name__)
 
 DEFAULT_ALTITUDES_M = (10.0, 25.0, 50.0, 100.0, 200.0)
+LOW_RING_FRACTION = 0.15  # look-ellipse size of the lowest ring / region half extents
+HIGH_RING_FRACTION = 0.55  # ... of the highest ring (log-linear in altitude between)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,7 +93,8 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
                                 np.linspace(reg.y_min, reg.y_max, 32)[:, None])
     datum = float(np.mean(zs))
     lo, hi = math.log(alts[0]), math.log(alts[-1])
-    fracs = [0.6 - 0.3 * ((math.log(a) - lo) / (hi - lo) if hi > lo else 0.0) for a in alts]
+    fracs = [LOW_RING_FRACTION + (HIGH_RING_FRACTION - LOW_RING_FRACTION) * ((math.log(a) - lo) / (hi - lo) if hi > lo else 0.0)
+             for a in alts]
     pitch = math.radians(pitch_deg)
     width_factor = 2 * math.sqrt(2) * math.tan(math.radians(hfov_deg) / 2)  # footprint width / altitude at 45 deg
     perims = np.array([2 * math.pi * math.sqrt(((f * hx) ** 2 + (f * hy) ** 2) / 2) for f in fracs])

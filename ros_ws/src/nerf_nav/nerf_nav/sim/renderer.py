@@ -9,7 +9,8 @@ moderngl on an EGL standalone context (Mesa llvmpipe on CPU machines). One frame
 Level of detail (geometry clipmap): ``levels`` nested square grids of (2n)^2 cells
 around the camera, spacing doubling per level (level 0 = the fine height grid's
 spacing). Each level is snapped to twice its spacing, leaves a hole for the
-next finer level (one of 9 index buffers) and has a skirt against cracks. Heights come from the two height
+next finer level (one of 9 index buffers) and a skirt one cell wide, slightly below the
+terrain, under the next level against cracks. Heights come from the two height
 textures (fine where it exists, else coarse) with mip-mapping on coarse levels.
 Rocks: instanced icospheres scaled to each rock's hemi-ellipsoid (a finer mesh
 within ``rock_lod_distance_m``), culled by distance and view frustum.
@@ -244,9 +245,9 @@ def _gl(m: np.ndarray) -> bytes:
 class TerrainRenderer:
     """Renders a ``World`` for arbitrary pinhole poses (see module docstring)."""
 
-    def __init__(self, world: World, levels: int = 7, grid_n: int = 48, shadow_map_size: int = 1024,
+    def __init__(self, world: World, levels: int = 8, grid_n: int = 32, shadow_map_size: int = 1024,
                  shadow_max_distance_m: float = 40.0, rock_max_distance_m: float | None = 120.0,
-                 rock_lod_distance_m: float = 12.0, rock_shape_noise: float = 0.12, texture_detail: float = 0.25,
+                 rock_lod_distance_m: float = 12.0, rock_shape_noise: float = 0.12, texture_detail: float = 0.35,
                  near_m: float = 0.2, far_m: float = 6000.0, shadows: bool = True,
                  shadow_occluder_reach_m: float = 150.0, min_rock_px: float = 0.75) -> None:
         """Create the GL context and upload the world.
@@ -295,9 +296,10 @@ class TerrainRenderer:
         self.min_rock_px = float(min_rock_px)
         self.gl_renderer = self.ctx.info.get("GL_RENDERER", "?")
         self._fbos: dict[tuple[int, int], tuple] = {}
-        self._setup_textures()
-        self._setup_programs()
-        self._setup_meshes()
+        with self.ctx:
+            self._setup_textures()
+            self._setup_programs()
+            self._setup_meshes()
         _LOG.info("renderer on %s: %d levels x %d^2 cells, shadow map %d, %d rocks", self.gl_renderer, self.levels,
                   2 * self.grid_n, self.shadow_map_size, len(world.rocks))
 
@@ -381,15 +383,11 @@ class TerrainRenderer:
         self._rock_inst = inst
         self._rock_xy = np.column_stack([r.x, r.y]) if n else np.zeros((0, 2))
         self._rock_meshes = {}
-        # the lower half of a rock is buried: drop triangles entirely below z = -0.35 (unit sphere)
-        top_pyramid = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 1, 0], [-1, 0, 0], [0, 0, 1],
-                                [-1, 0, 0], [0, -1, 0], [0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 0, 1]], np.float32)
-        for lod, sub in (("near", 2), ("far", 0), ("shadow", -1)):
-            if sub < 0:
-                mesh = top_pyramid
-            else:
-                tri = _icosphere(sub).reshape(-1, 3, 3)
-                mesh = tri[tri[:, :, 2].max(axis=1) > -0.35].reshape(-1, 3)
+        # the lower half of a rock is buried: drop triangles entirely below z = -0.35 (unit sphere);
+        # the sun's depth map uses the coarse mesh ("shadow" = "far")
+        for lod, sub in (("near", 2), ("far", 0)):
+            tri = _icosphere(sub).reshape(-1, 3, 3)
+            mesh = tri[tri[:, :, 2].max(axis=1) > -0.35].reshape(-1, 3)
             vbo = ctx.buffer(mesh.tobytes())
             ibuf = ctx.buffer(reserve=max(n, 1) * 9 * 4, dynamic=True)
             vaos = {}
@@ -398,6 +396,7 @@ class TerrainRenderer:
                                                     (ibuf, "3f 3f 1f 1f 1f /i", "i_center", "i_axes", "i_yaw",
                                                      "i_albedo", "i_seed")], skip_errors=True)
             self._rock_meshes[lod] = (vbo, ibuf, vaos, mesh.shape[0])
+        self._rock_meshes["shadow"] = self._rock_meshes["far"]
 
     def _fbo(self, w: int, h: int):
         key = (w, h)
@@ -424,13 +423,11 @@ class TerrainRenderer:
         gy = (z[2:, 1:-1] - z[:-2, 1:-1]) / (2 * s)
         zc = z[1:-1, 1:-1].copy()  # (2n+3)^2 nodes -n-1..n+1
         xx, yy = np.meshgrid(xs[1:-1], ys[1:-1])
-        # skirt ring: same xy as the outermost real ring, lowered
+        # skirt: the outermost ring reaches one cell into the next coarser level, slightly below the
+        # terrain, so rays through T-junction cracks at the level border hit it (hidden elsewhere)
         ring = np.zeros(zc.shape, dtype=bool)
         ring[0, :] = ring[-1, :] = ring[:, 0] = ring[:, -1] = True
-        xx = np.clip(xx, c[0] - n * s, c[0] + n * s)
-        yy = np.clip(yy, c[1] - n * s, c[1] + n * s)
-        inner = z[2:-2, 2:-2]
-        zc[ring] = np.pad(inner, 1, mode="edge")[ring] - 0.3 * s
+        zc[ring] -= 0.05 * s + 0.02
         nrm = np.stack([-gx, -gy, np.ones_like(gx)], axis=-1)
         nrm /= np.linalg.norm(nrm, axis=-1, keepdims=True)
         data = np.concatenate([np.stack([xx, yy, zc], axis=-1), nrm], axis=-1).astype(np.float32)
@@ -566,6 +563,12 @@ class TerrainRenderer:
         Returns:
             RenderResult(rgb (H, W, 3) uint8, depth (H, W) float32 [m], +inf = sky).
         """
+        with self.ctx:  # make this renderer's context current (several may coexist)
+            return self._render(c2w, camera, with_depth, shadow_max_distance_m, light_vp, lod_center_xy)
+
+    def _render(self, c2w: np.ndarray, camera: PinholeCamera, with_depth: bool,
+                shadow_max_distance_m: float | None, light_vp: np.ndarray | None,
+                lod_center_xy: np.ndarray | None) -> RenderResult:
         c2w = np.asarray(c2w, dtype=np.float64)
         if c2w.shape != (4, 4) or not np.all(np.isfinite(c2w)):
             from nerf_nav.errors import InputError
@@ -635,6 +638,7 @@ class TerrainRenderer:
     def release(self) -> None:
         """Free the GL context."""
         try:
-            self.ctx.release()
-        except Exception:  # pragma: no cover
+            with self.ctx:
+                self.ctx.release()
+        except Exception:  # pragma: no cover - releasing twice or at interpreter exit
             pass

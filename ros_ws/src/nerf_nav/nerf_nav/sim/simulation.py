@@ -185,8 +185,12 @@ class Simulation:
         return frame
 
     def _add_noise(self, img: np.ndarray, std: float) -> np.ndarray:
-        noisy = img.astype(np.float32) + self._noise_rng.normal(0.0, std, img.shape).astype(np.float32)
-        return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+        noisy = self._noise_rng.standard_normal(img.shape, dtype=np.float32)
+        noisy *= std
+        noisy += img
+        np.rint(noisy, out=noisy)
+        np.clip(noisy, 0, 255, out=noisy)
+        return noisy.astype(np.uint8)
 
     # ------------------------------------------------------------ control
     def set_goal(self, x: float, y: float, tolerance_m: float | None = None) -> None:

@@ -1,4 +1,4 @@
-"""Every topic and service of shared/graph.md exists with its type and QoS, as the
+"""Contract check helper: every topic and service of shared/graph.md exists with its type and QoS, as the
 real `ros2 topic list/info -v` would show it (graph API of a running graph)."""
 from __future__ import annotations
 

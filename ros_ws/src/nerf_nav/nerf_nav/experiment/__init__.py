@@ -1,0 +1,1 @@
+"""The paper's experiment (method.md section 8): run grids and their aggregation (no rclpy)."""

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Benchmark of the simulator core (issue 3 speed targets; not a test).
+
+Prints: world generation time, stereo pair + left depth at 320x240 (target <= 100 ms
+on one core), the aerial capture of 200 images at 320x240 (target <= 120 s), and the
+rover physics step. Run `LP_NUM_THREADS=1 python scripts/bench_sim.py` for the
+one-core figure (llvmpipe otherwise uses every core).
+
+Usage: python scripts/bench_sim.py [--scenario small_rocks] [--frames 30] [--aerial 200]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+
+import numpy as np
+
+from nerf_nav.sim.aerial import capture_aerial
+from nerf_nav.sim.scenario import load_scenario
+from nerf_nav.sim.simulation import Simulation, SimulationConfig
+from nerf_nav.sim.world import World
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenario", default="small_rocks")
+    ap.add_argument("--frames", type=int, default=30, help="stereo frames to time")
+    ap.add_argument("--aerial", type=int, default=200, help="aerial images to time (0 = skip)")
+    args = ap.parse_args()
+    print(f"LP_NUM_THREADS={os.environ.get('LP_NUM_THREADS', '(unset: all cores)')}, cpus={os.cpu_count()}")
+
+    sc = load_scenario(args.scenario)
+    t = time.perf_counter()
+    world = World.from_scenario(sc)
+    t_world = time.perf_counter() - t
+    t = time.perf_counter()
+    world.ground_truth(1.0)
+    t_gt = time.perf_counter() - t
+    print(f"world {sc.name}: {t_world:.2f} s ({len(world.rocks)} rocks), ground truth 1 m: {t_gt:.2f} s")
+
+    sim = Simulation(sc, SimulationConfig(), world=world)
+    print(f"renderer: {sim.renderer.gl_renderer}")
+    sim.sensor_frame()  # shader compilation, first uploads
+    # drive towards the rock field (the heaviest view: thousands of rocks in sight)
+    times = []
+    for i in range(args.frames):
+        sim.apply_command(3.5, 0.05 * np.sin(i / 3))
+        sim.advance(1.0)
+        t = time.perf_counter()
+        sim.sensor_frame()
+        times.append(time.perf_counter() - t)
+    ms = [1000 * x for x in times]
+    print(f"stereo pair + depth 320x240: median {statistics.median(ms):.1f} ms, "
+          f"p90 {np.percentile(ms, 90):.1f} ms, max {max(ms):.1f} ms  (target <= 100 ms) "
+          f"[rover at x = {sim.rover.x:.0f} m]")
+
+    t = time.perf_counter()
+    n = 2000
+    for _ in range(n):
+        sim.rover.step(1.0, 0.0, 0.05)
+    print(f"rover physics step: {1e3 * (time.perf_counter() - t) / n:.2f} ms")
+    sim.close()
+
+    if args.aerial:
+        with tempfile.TemporaryDirectory() as d:
+            cap = capture_aerial(world, d, n_images=args.aerial, width=320, height=240)
+            print(f"aerial capture {args.aerial} images 320x240 (render + PNG/NPY write): {cap.seconds:.1f} s "
+                  f"(target <= 120 s for 200)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,104 @@
+"""The launched graph while it runs: topic contract, a NeRF server killed mid-run,
+and Ctrl-C (SIGINT to the launcher) ending everything with a valid bag."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from nerf_nav_msgs.msg import RoverStatus
+
+from nerf_nav.bag.reader import summarize
+from nerf_nav.launch.processes import stop_process
+from nerf_nav.nodes import qos
+from support.ros_graph import wait_until
+from support.tests_contract import check_contract
+
+pytestmark = pytest.mark.system
+
+
+def _launch(repo_root: Path, out: Path, domain_id: int, *extra: str) -> subprocess.Popen:
+    cmd = [sys.executable, str(repo_root / "scripts" / "launch.py"), "--scenario", "tiny.yaml",
+           "--run-dir", str(out / "run"), "--record", str(out / "bag"), "--domain-id", str(domain_id),
+           "--timeout-s", "600", "--quiet", *extra]
+    log = open(out / "launch.log", "wb")  # noqa: SIM115 - closed with the process
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _node_pids(module: str, domain_id: int) -> list[int]:
+    """Pids of processes running `python -m <module>` in ROS domain `domain_id`."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().split(b"\0")
+            environ = (entry / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if module.encode() in cmdline and f"ROS_DOMAIN_ID={domain_id}".encode() in environ:
+            pids.append(int(entry.name))
+    return pids
+
+
+def _log(out: Path) -> str:
+    return (out / "launch.log").read_text(errors="replace")[-4000:]
+
+
+def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root):
+    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
+    try:
+        statuses = []
+        test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
+        wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin,
+                   "the run to start")
+        assert launcher.poll() is None, _log(tmp_path)
+        check_contract(test_node, test_node.spin,
+                       {"sim_node", "stereo_costmap", "costmap_updater", "global_planner", "arc_selector",
+                        "launcher"})
+        # Kill the NeRF server: the updater holds the feature raster, the run goes on.
+        pids = _node_pids("nerf_nav.nodes.nerf_server_node", ros_graph.domain_id)
+        assert pids, "nerf_server process not found"
+        for pid in pids:
+            os.kill(pid, signal.SIGKILL)
+        frames_at_kill = statuses[-1].frames
+        wait_until(lambda: statuses[-1].frames >= frames_at_kill + 3 or launcher.poll() is not None, 300,
+                   test_node.spin, "frames after the NeRF server died")
+        assert launcher.poll() is None, _log(tmp_path)
+        # The mission runs to its end; the launcher reports the dead node (exit 2).
+        code = launcher.wait(timeout=900)
+    finally:
+        stop_process(launcher)
+    assert code == 2, _log(tmp_path)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["outcome"] in ("reached", "stuck", "timeout"), summary
+    assert summary["node_failures"] == ["nerf_server"] and "nerf_server" in summary["message"]
+    assert summary["frames"] >= frames_at_kill + 3
+    assert "continues on the last map" in _log(tmp_path)
+    assert summarize(tmp_path / "bag").message_count > 0  # bag closed and readable
+
+
+def test_sigint_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root):
+    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
+    try:
+        statuses = []
+        test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
+        wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin,
+                   "the run to start")
+        assert launcher.poll() is None, _log(tmp_path)
+        launcher.send_signal(signal.SIGINT)
+        code = launcher.wait(timeout=60)
+    finally:
+        stop_process(launcher)
+    assert code == 130, _log(tmp_path)
+    time.sleep(0.5)
+    for module in ("sim_node", "stereo_costmap_node", "nerf_server_node", "recorder_node"):
+        assert not _node_pids(f"nerf_nav.nodes.{module}", ros_graph.domain_id), f"{module} still running"
+    s = summarize(tmp_path / "bag")
+    assert {t.name for t in s.topics} >= {"/rover/status", "/odom", "/cmd_vel"}
+    assert s.message_count > 0

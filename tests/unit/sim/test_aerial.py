@@ -1,0 +1,65 @@
+"""Aerial capture: ring poses as configured and a valid transforms.json."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from nerf_nav.errors import InputError
+from nerf_nav.sim.aerial import aerial_poses, capture_aerial
+
+
+def test_aerial_poses_altitudes_and_pitch(tiny_world):
+    alts = (10.0, 40.0, 120.0)
+    poses = aerial_poses(tiny_world, n_images=30, altitudes_m=alts, pitch_deg=45.0)
+    assert len(poses) == 30
+    reg = tiny_world.region
+    zs = tiny_world.ground_height_at(np.linspace(reg.x_min, reg.x_max, 64)[None, :],
+                                     np.linspace(reg.y_min, reg.y_max, 32)[:, None])
+    datum = float(np.mean(zs))
+    assert sorted({p.altitude_m for p in poses}) == list(alts)
+    cx, cy = reg.center
+    for p in poses:
+        z = p.c2w[:3, 2]  # optical axis (OpenCV)
+        assert math.degrees(math.asin(-z[2])) == pytest.approx(45.0, abs=1e-9)
+        assert p.c2w[2, 3] == pytest.approx(datum + p.altitude_m)
+        assert abs(p.c2w[2, 0]) < 1e-12  # no roll: image x stays horizontal
+        # looking inwards: the horizontal view direction points towards the region centre
+        to_c = np.array([cx - p.c2w[0, 3], cy - p.c2w[1, 3]])
+        assert to_c @ z[:2] > 0.99 * np.linalg.norm(to_c) * np.linalg.norm(z[:2])
+    counts = [sum(p.altitude_m == a for p in poses) for a in alts]
+    assert counts[0] > counts[-1]  # low rings need more images
+
+
+def test_aerial_poses_reject_bad_arguments(tiny_world):
+    with pytest.raises(InputError):
+        aerial_poses(tiny_world, altitudes_m=())
+    with pytest.raises(InputError):
+        aerial_poses(tiny_world, pitch_deg=0.0)
+
+
+def test_aerial_capture_writes_nerfstudio_transforms(tiny_world, tmp_path):
+    cap = capture_aerial(tiny_world, tmp_path, n_images=8, width=64, height=48, altitudes_m=(15.0, 60.0),
+                         held_out_every=4)
+    meta = json.loads((tmp_path / "transforms.json").read_text())
+    for key in ("fl_x", "fl_y", "cx", "cy", "w", "h", "camera_model", "frames", "aabb", "scenario", "seed"):
+        assert key in meta
+    assert meta["camera_model"] == "OPENCV" and (meta["w"], meta["h"]) == (64, 48)
+    assert meta["cx"] == pytest.approx(32.0) and meta["scenario"] == "tiny"
+    assert len(meta["frames"]) == 8 and cap.n_test == 2 and cap.n_train == 6
+    assert [f["split"] for f in meta["frames"]].count("test") == 2
+    (lo, hi) = np.asarray(meta["aabb"])
+    assert np.all(hi > lo)
+    for f in meta["frames"]:
+        img = tmp_path / f["file_path"]
+        depth = np.load(tmp_path / f["depth_file_path"])
+        assert img.is_file() and depth.shape == (48, 64) and depth.dtype == np.float32
+        m = np.asarray(f["transform_matrix"])
+        assert m.shape == (4, 4)
+        # OpenGL convention: the camera looks along -z, pitched 45 deg down
+        view = -m[:3, 2]
+        assert math.degrees(math.asin(-view[2])) == pytest.approx(45.0, abs=1e-6)
+        # the centre pixel's depth reaches the terrain: camera height / sin(45) within the relief
+        centre = depth[24, 32]
+        assert np.isfinite(centre)
+        assert centre == pytest.approx(f["altitude_m"] * math.sqrt(2), rel=0.25)
