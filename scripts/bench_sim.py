@@ -44,18 +44,23 @@ def main() -> None:
     sim = Simulation(sc, SimulationConfig(), world=world)
     print(f"renderer: {sim.renderer.gl_renderer}")
     sim.sensor_frame()  # shader compilation, first uploads
-    # drive towards the rock field (the heaviest view: thousands of rocks in sight)
-    times = []
-    for i in range(args.frames):
-        sim.apply_command(3.5, 0.05 * np.sin(i / 3))
-        sim.advance(1.0)
-        t = time.perf_counter()
-        sim.sensor_frame()
-        times.append(time.perf_counter() - t)
-    ms = [1000 * x for x in times]
-    print(f"stereo pair + depth 320x240: median {statistics.median(ms):.1f} ms, "
-          f"p90 {np.percentile(ms, 90):.1f} ms, max {max(ms):.1f} ms  (target <= 100 ms) "
-          f"[rover at x = {sim.rover.x:.0f} m]")
+    field_x = min(p[0] for f in sc.rock_fields for p in f.outline()) if sc.rock_fields else sc.start.x
+    # two drives: open terrain from the start, and from 20 m before the rock field into it
+    # (the heaviest views: thousands of rocks in sight)
+    for label, x0 in (("open terrain", sc.start.x), ("into the rock field", field_x - 20.0)):
+        sim.rover.x, sim.rover.y, sim.rover.yaw = x0, sc.start.y, 0.0
+        sim.rover.stuck = False
+        times = []
+        for i in range(args.frames):
+            sim.apply_command(2.0, 0.05 * np.sin(i / 3))
+            sim.advance(1.0)
+            t = time.perf_counter()
+            sim.sensor_frame()
+            times.append(time.perf_counter() - t)
+        ms = [1000 * x for x in times]
+        print(f"stereo pair + depth 320x240, {label} (x {x0:.0f} -> {sim.rover.x:.0f} m): median "
+              f"{statistics.median(ms):.1f} ms, p90 {np.percentile(ms, 90):.1f} ms, max {max(ms):.1f} ms "
+              f"(target <= 100 ms)")
 
     t = time.perf_counter()
     n = 2000

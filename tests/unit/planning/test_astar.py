@@ -147,3 +147,10 @@ def test_should_replace_path_hysteresis():
     assert should_replace_path(100.0, 90.0, 0.05)
     assert should_replace_path(math.inf, 500.0, 0.05)  # old path now blocked
     assert not should_replace_path(100.0, math.inf, 0.05)
+
+
+def test_astar_expansion_budget_raises():
+    g = Grid2D(np.zeros((50, 50), np.float32), 1.0)
+    with pytest.raises(NoPathFoundError, match="budget"):
+        plan(g, (0.5, 0.5), (49.5, 49.5), AStarConfig(max_expansions=10))
+    assert plan(g, (0.5, 0.5), (49.5, 49.5), AStarConfig(max_expansions=100000)).cost > 0

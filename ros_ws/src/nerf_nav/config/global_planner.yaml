@@ -17,3 +17,5 @@ global_planner:
     heuristic_scale: 1.0
     # the output path is thinned to waypoints about this far apart [m]
     waypoint_spacing_m: 2.0
+    # search budget: give up (NoPathFoundError) after this many expansions; 0 = unlimited [count]
+    max_expansions: 0

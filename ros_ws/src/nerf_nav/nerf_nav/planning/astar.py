@@ -39,8 +39,13 @@ logger = logging.getLogger(__name__)
 try:  # numba is pinned in requirements.txt; the fallback keeps the package importable without it
     import numba
 
-    _njit = numba.njit(cache=True, nogil=True)
     HAVE_NUMBA = True
+
+    def _njit(f):
+        try:
+            return numba.njit(cache=True, nogil=True)(f)
+        except RuntimeError:  # no writable cache location: compile per process instead
+            return numba.njit(nogil=True)(f)
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
 
@@ -60,6 +65,7 @@ class AStarConfig:
     heuristic: str = doc_field("grid", "'grid' (Manhattan for 4-, octile for 8-connectivity; tightest admissible) or 'euclidean' (paper)")
     heuristic_scale: float = doc_field(1.0, "multiplier of the admissible heuristic [-]; <= 1 keeps A* optimal")
     waypoint_spacing_m: float = doc_field(2.0, "the output path is thinned to waypoints about this far apart [m]")
+    max_expansions: int = doc_field(0, "search budget: give up (NoPathFoundError) after this many expansions; 0 = unlimited [count]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -74,6 +80,8 @@ class AStarConfig:
                 self.heuristic_scale, "must be finite and >= 0")
         require(math.isfinite(self.waypoint_spacing_m) and self.waypoint_spacing_m >= 0, n, "waypoint_spacing_m",
                 self.waypoint_spacing_m, "must be finite and >= 0 (0 keeps every cell)")
+        require(isinstance(self.max_expansions, int) and self.max_expansions >= 0, n, "max_expansions",
+                self.max_expansions, "must be an int >= 0")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,10 +115,13 @@ def node_costs(data: np.ndarray, config: AStarConfig) -> np.ndarray:
 
 
 @_njit
-def _astar_kernel(costp, start, goal, conn, res, base, hscale, hmode, cmin):  # pragma: no cover - compiled
-    """A* on a cost raster padded with an inf border; start/goal are flat padded indices.
+def _astar_kernel(costp, start, goal, conn, res, base, hscale, hmode, cmin, max_exp):  # pragma: no cover - compiled
+    """A* on a cost raster padded with an inf border (no bounds checks needed).
 
-    Returns (cost to goal or inf, parent (flat padded, -1 none), expanded count).
+    start, goal: flat indices into the padded raster. Binary min-heap on f = g + h with
+    lazy deletion (stale entries skipped when popped closed).
+    Returns (cost to goal or inf, parent (flat padded, -1 none), expanded count; negative
+    when the expansion budget max_exp ran out).
     """
     hp, wp = costp.shape
     n = hp * wp
@@ -119,61 +130,100 @@ def _astar_kernel(costp, start, goal, conn, res, base, hscale, hmode, cmin):  # 
     parent = np.full(n, -1, np.int64)
     closed = np.zeros(n, np.bool_)
     cap = max(1024, n // 4)
-    hf = np.empty(cap, np.float64); hn = np.empty(cap, np.int64)
-    gi = goal // wp; gj = goal % wp
+    heap_f = np.empty(cap, np.float64)
+    heap_n = np.empty(cap, np.int64)
+    gi = goal // wp
+    gj = goal % wp
+    s2 = res * math.sqrt(2.0)
     if conn == 4:
-        off = np.array([-wp, wp, -1, 1]); dl = np.array([res, res, res, res])
-        di = np.array([-1, 1, 0, 0]); dj = np.array([0, 0, -1, 1])
+        off = np.array([-wp, wp, -1, 1])
+        step = np.array([res, res, res, res])
+        di = np.array([-1, 1, 0, 0])
+        dj = np.array([0, 0, -1, 1])
     else:
-        off = np.array([-wp, wp, -1, 1, -wp-1, -wp+1, wp-1, wp+1]); s2 = res*math.sqrt(2.0)
-        dl = np.array([res, res, res, res, s2, s2, s2, s2])
-        di = np.array([-1, 1, 0, 0, -1, -1, 1, 1]); dj = np.array([0, 0, -1, 1, -1, 1, -1, 1])
-    hk = hscale * (base + cmin) * res
+        off = np.array([-wp, wp, -1, 1, -wp - 1, -wp + 1, wp - 1, wp + 1])
+        step = np.array([res, res, res, res, s2, s2, s2, s2])
+        di = np.array([-1, 1, 0, 0, -1, -1, 1, 1])
+        dj = np.array([0, 0, -1, 1, -1, 1, -1, 1])
+    hk = hscale * (base + cmin) * res  # heuristic per cell of grid distance
     sq2m1 = math.sqrt(2.0) - 1.0
-    g[start] = 0.0; hf[0] = 0.0; hn[0] = start; size = 1; expanded = 0
+    g[start] = 0.0
+    heap_f[0] = 0.0
+    heap_n[0] = start
+    size = 1
+    expanded = 0
     while size > 0:
-        u = hn[0]
+        u = heap_n[0]  # pop the minimum, sift the last entry down
         size -= 1
         if size > 0:
-            lf = hf[size]; ln = hn[size]; k = 0
+            last_f = heap_f[size]
+            last_n = heap_n[size]
+            k = 0
             while True:
                 c1 = 2 * k + 1
-                if c1 >= size: break
-                c2 = c1 + 1; m = c1
-                if c2 < size and hf[c2] < hf[c1]: m = c2
-                if hf[m] < lf:
-                    hf[k] = hf[m]; hn[k] = hn[m]; k = m
-                else: break
-            hf[k] = lf; hn[k] = ln
-        if closed[u]: continue
+                if c1 >= size:
+                    break
+                m = c1
+                if c1 + 1 < size and heap_f[c1 + 1] < heap_f[c1]:
+                    m = c1 + 1
+                if heap_f[m] < last_f:
+                    heap_f[k] = heap_f[m]
+                    heap_n[k] = heap_n[m]
+                    k = m
+                else:
+                    break
+            heap_f[k] = last_f
+            heap_n[k] = last_n
+        if closed[u]:
+            continue
         closed[u] = True
         expanded += 1
-        if u == goal: break
-        ui = u // wp; uj = u - ui * wp
-        cu = flat[u]; gu = g[u]
+        if u == goal:
+            break
+        if max_exp > 0 and expanded >= max_exp:
+            return np.inf, parent, -expanded
+        ui = u // wp
+        uj = u - ui * wp
+        cu = flat[u]
+        gu = g[u]
         for kk in range(conn):
             v = u + off[kk]
             cv = flat[v]
-            if cv == np.inf or closed[v]: continue
-            ng = gu + dl[kk] * (base + 0.5 * (cu + cv))
+            if cv == np.inf or closed[v]:
+                continue
+            ng = gu + step[kk] * (base + 0.5 * (cu + cv))  # documented edge cost
             if ng < g[v]:
-                g[v] = ng; parent[v] = u
-                ai = abs(ui + di[kk] - gi); aj = abs(uj + dj[kk] - gj)
-                if hmode == 0: hd = math.sqrt(ai * ai + aj * aj)
-                elif conn == 4: hd = ai + aj
-                else: hd = max(ai, aj) + sq2m1 * min(ai, aj)
+                g[v] = ng
+                parent[v] = u
+                ai = abs(ui + di[kk] - gi)
+                aj = abs(uj + dj[kk] - gj)
+                if hmode == 0:
+                    hd = math.sqrt(ai * ai + aj * aj)
+                elif conn == 4:
+                    hd = ai + aj
+                else:
+                    hd = max(ai, aj) + sq2m1 * min(ai, aj)
                 fv = ng + hk * hd
-                if size == cap:
+                if size == cap:  # grow the heap
                     cap *= 2
-                    nf = np.empty(cap, np.float64); nn = np.empty(cap, np.int64)
-                    nf[:size] = hf[:size]; nn[:size] = hn[:size]; hf = nf; hn = nn
-                k = size; size += 1
+                    nf = np.empty(cap, np.float64)
+                    nn = np.empty(cap, np.int64)
+                    nf[:size] = heap_f[:size]
+                    nn[:size] = heap_n[:size]
+                    heap_f = nf
+                    heap_n = nn
+                k = size  # push: sift up
+                size += 1
                 while k > 0:
                     p = (k - 1) >> 1
-                    if hf[p] > fv:
-                        hf[k] = hf[p]; hn[k] = hn[p]; k = p
-                    else: break
-                hf[k] = fv; hn[k] = v
+                    if heap_f[p] > fv:
+                        heap_f[k] = heap_f[p]
+                        heap_n[k] = heap_n[p]
+                        k = p
+                    else:
+                        break
+                heap_f[k] = fv
+                heap_n[k] = v
     return g[goal], parent, expanded
 
 
@@ -219,7 +269,11 @@ def plan(costmap: Grid2D, start_xy, goal_xy, config: AStarConfig | None = None) 
     sp = (s // w + 1) * wp + s % w + 1
     gp = (gl // w + 1) * wp + gl % w + 1
     total, parent, expanded = _astar_kernel(padded, sp, gp, config.connectivity, float(costmap.resolution_m),
-                                            float(config.base_cost), float(config.heuristic_scale), hmode, _cmin(cost))
+                                            float(config.base_cost), float(config.heuristic_scale), hmode, _cmin(cost),
+                                            int(config.max_expansions))
+    if expanded < 0:
+        raise NoPathFoundError(f"search budget of {config.max_expansions} expansions exhausted from "
+                               f"{tuple(start_xy)} to {tuple(goal_xy)}")
     if not math.isfinite(total):
         raise NoPathFoundError(f"no path from {tuple(start_xy)} to {tuple(goal_xy)} ({expanded} nodes expanded)")
     cells = _trace(parent, sp, gp, wp) - 1

@@ -12,8 +12,8 @@ spacing). Each level is snapped to twice its spacing, leaves a hole for the
 next finer level (one of 9 index buffers) and a skirt one cell wide, slightly below the
 terrain, under the next level against cracks. Heights come from the two height
 textures (fine where it exists, else coarse) with mip-mapping on coarse levels.
-Rocks: instanced icospheres scaled to each rock's hemi-ellipsoid (a finer mesh
-within ``rock_lod_distance_m``), culled by distance and view frustum.
+Rocks: instanced icospheres scaled to each rock's hemi-ellipsoid (3 mesh LODs by
+distance), culled by distance, view cone and projected size (``min_rock_px``).
 
 Conventions: camera poses are 4x4 camera-to-world matrices in map (x east, y north,
 z up) with OpenCV optical axes (x right, y down, z forward). Images: row 0 = top.
@@ -259,7 +259,8 @@ class TerrainRenderer:
             shadow_max_distance_m: default reach of the shadow map from the camera [m]
                 (per call in ``render``); beyond it surfaces are lit unshadowed.
             rock_max_distance_m: rocks farther from the camera are not drawn (None: all).
-            rock_lod_distance_m: rocks nearer than this use the fine mesh.
+            rock_lod_distance_m: rocks nearer than this use the 80-face mesh, nearer than a
+                third of it the 320-face one; farther ones 20 faces.
             rock_shape_noise: relative radial irregularity of rock meshes (0 = exact ellipsoid).
             texture_detail: amplitude of the procedural regolith texture (0 = flat albedo).
             near_m, far_m: clip planes [m].
@@ -385,7 +386,7 @@ class TerrainRenderer:
         self._rock_meshes = {}
         # the lower half of a rock is buried: drop triangles entirely below z = -0.35 (unit sphere);
         # the sun's depth map uses the coarse mesh ("shadow" = "far")
-        for lod, sub in (("near", 2), ("far", 0)):
+        for lod, sub in (("close", 2), ("near", 1), ("far", 0)):
             tri = _icosphere(sub).reshape(-1, 3, 3)
             mesh = tri[tri[:, :, 2].max(axis=1) > -0.35].reshape(-1, 3)
             vbo = ctx.buffer(mesh.tobytes())
@@ -459,10 +460,12 @@ class TerrainRenderer:
                 break
 
     def _select_rocks(self, cam_pos: np.ndarray, fwd: np.ndarray, max_dist: float | None, cos_limit: float,
-                      focal_px: float | None = None):
-        """Rock ids to draw (near-LOD, far-LOD): within ``max_dist``, inside a view cone, >= min_rock_px."""
+                      focal_px: float | None = None, slack_m: float = 1.0):
+        """Rock ids to draw per mesh LOD (close, near, far): within ``max_dist``, inside a view cone
+        (``slack_m`` beyond it), spanning >= min_rock_px."""
+        empty = np.zeros(0, dtype=np.intp)
         if not len(self._rock_xy):
-            return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+            return empty, empty, empty
         d = np.empty((len(self._rock_xy), 3))
         d[:, :2] = self._rock_xy - cam_pos[:2]
         d[:, 2] = self._rock_inst[:, 2] - cam_pos[2]
@@ -471,13 +474,15 @@ class TerrainRenderer:
         if max_dist is not None:
             sel &= dist < max_dist
         if cos_limit > -1.0:
-            sel &= (d @ fwd) > cos_limit * dist - 1.0  # inside a cone around the axis (+1 m slack)
+            sel &= (d @ fwd) > cos_limit * dist - slack_m  # inside a cone around the axis
         if focal_px is not None and self.min_rock_px > 0:
             sel &= 2 * self._rock_inst[:, 3] * focal_px > self.min_rock_px * np.maximum(dist, 1e-3)
-        near = sel & (dist < self.rock_lod_distance_m)
-        return np.nonzero(near)[0], np.nonzero(sel & ~near)[0]
+        close = sel & (dist < 0.33 * self.rock_lod_distance_m)
+        near = sel & ~close & (dist < self.rock_lod_distance_m)
+        return np.nonzero(close)[0], np.nonzero(near)[0], np.nonzero(sel & ~close & ~near)[0]
 
-    def _draw_rocks(self, key: str, view: np.ndarray, proj: np.ndarray, groups, lods=("near", "far")) -> None:
+    def _draw_rocks(self, key: str, view: np.ndarray, proj: np.ndarray, groups,
+                    lods=("close", "near", "far")) -> None:
         for lod, ids in zip(lods, groups):
             if ids.size == 0:
                 continue
@@ -540,8 +545,13 @@ class TerrainRenderer:
         # terrain covered by the clipmap centred under the camera
         lod_c = eye[:2] if lod_center_xy is None else np.asarray(lod_center_xy, dtype=np.float64)
         self._draw_terrain("depth", view, proj, lod_c, reach_m=float(np.linalg.norm(center[:2] - lod_c)) + half * 1.5)
-        # rocks inside the shadow box (its half diagonal + the largest rock), coarse mesh only
-        groups = self._select_rocks(center, np.zeros(3), half * 1.45 + 1.0, -2.0)
+        # casters: rocks in the view cone (+ a shadow length of slack) and inside the shadow box's
+        # half diagonal; coarse mesh only
+        half_diag = math.atan(math.hypot(cam.width / 2, cam.height / 2) / cam.fx)
+        groups = self._select_rocks(eye, c2w[:3, 2], max_dist + 5.0, math.cos(min(half_diag + 0.1, math.pi)),
+                                    slack_m=3.0)
+        in_box = np.linalg.norm(self._rock_xy - center[:2], axis=1) < half * 1.45 + 1.0 if len(self._rock_xy) else None
+        groups = tuple(g[in_box[g]] for g in groups) if in_box is not None else groups
         self._draw_rocks("depth", view, proj, (np.concatenate(groups),), lods=("shadow",))
         self._shadow_texel_m = texel
         return proj @ view

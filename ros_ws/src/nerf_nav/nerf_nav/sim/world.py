@@ -111,7 +111,6 @@ class World:
         self.sun_irradiance = float(sun_irradiance)
         self.sun_ambient = float(sun_ambient)
         self.scenario = scenario
-        self._passable_cache: dict[float, GroundTruth] = {}
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -275,9 +274,3 @@ class World:
         v = np.clip(lin, 0, 1) ** (1 / 2.2)
         g = np.round(v * 255).astype(np.uint8)
         return np.repeat(g[..., None], 3, axis=2)
-
-    def passable_cost_grid(self, cell_size_m: float = 1.0) -> GroundTruth:
-        """Cached ground truth used by the rover to integrate true cost along its path."""
-        if cell_size_m not in self._passable_cache:
-            self._passable_cache[cell_size_m] = self.ground_truth(cell_size_m)
-        return self._passable_cache[cell_size_m]

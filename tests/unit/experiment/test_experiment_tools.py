@@ -1,0 +1,47 @@
+"""Scenario generator and experiment aggregation (issue 8), without the graph."""
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "scripts"))
+
+from nerf_nav.experiment.aggregate import COLUMNS, aggregate, markdown_table, read_csv, write_csv  # noqa: E402
+
+
+def test_make_scenario_is_deterministic_and_valid(tmp_path):
+    import make_scenario
+
+    from nerf_nav.sim.scenario import load_scenario
+
+    a, b, c = make_scenario.make_scenario(5), make_scenario.make_scenario(5), make_scenario.make_scenario(6)
+    assert a == b and a != c
+    out = tmp_path / "gen.yaml"
+    assert make_scenario.main(["--seed", "5", "--rocks", "medium", "--out", str(out)]) == 0
+    scenario = load_scenario(out)
+    assert abs(scenario.start_goal_distance_m - 345.0) < 1e-6
+    field = scenario.rock_fields[0]
+    xs = [p[0] for p in field.polygon]
+    ys = [p[1] for p in field.polygon]
+    # the field lies between start and goal and straddles the straight route (y = start.y)
+    assert scenario.start.x < min(xs) < max(xs) < scenario.goal[0]
+    assert min(ys) < scenario.start.y < max(ys)
+
+
+def test_aggregate_mean_std_rates_and_csv_round_trip(tmp_path):
+    rows = [dict(scenario="s", method="m", seed=k, reached=int(k != 2), stuck=int(k == 2), true_cost=float(k),
+                 perceived_cost=2.0 * k, collisions=k, time_s=10.0, distance_m=100.0 + k, replans=1,
+                 cycle_p95_ms=50.0, cycle_p50_ms=40.0, outcome="reached", wall_s=1.0) for k in range(4)]
+    table = aggregate(rows)
+    assert len(table) == 1
+    e = table[0]
+    assert e["n"] == 4 and e["success_rate"] == 0.75 and e["stuck_rate"] == 0.25
+    assert e["true_cost_mean"] == 1.5 and math.isclose(e["true_cost_std"], np.std([0, 1, 2, 3], ddof=1))
+    path = tmp_path / "runs.csv"
+    write_csv(rows, path)
+    header = path.read_text().splitlines()[0].split(",")
+    assert tuple(header) == COLUMNS
+    back = read_csv(path)
+    assert [r["seed"] for r in back] == [0, 1, 2, 3] and back[3]["distance_m"] == 103.0
+    assert "| s | m | 4 | 75% | 25% |" in markdown_table(table)
