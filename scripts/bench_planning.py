@@ -16,6 +16,7 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import time  # noqa: E402
 
 import cv2  # noqa: E402
@@ -180,10 +181,79 @@ def bench_clusters() -> None:
         print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in ious) + f" | {min(ious):.3f} | {t / len(scenes) * 1e3:.0f} |")
 
 
+def _auc(pos: np.ndarray, neg: np.ndarray) -> float:
+    """Probability that a random positive scores above a random negative (Mann-Whitney)."""
+    ranks = np.argsort(np.argsort(np.concatenate([pos, neg]))) + 1
+    return float((ranks[: len(pos)].sum() - len(pos) * (len(pos) + 1) / 2) / (len(pos) * len(neg)))
+
+
+def bench_sim_accuracy() -> None:
+    """Stereo costmap accuracy on the project's simulator (needs its EGL renderer)."""
+    import math
+
+    from nerf_nav.sim import Simulation, World, load_scenario
+    from nerf_nav.planning.stereo_costmap import grid_to_map, hazard_precision_recall
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    poses = [(250, 150, 0.0), (258, 150, 0.0), (262, 130, 0.3), (262, 170, -0.3), (340, 150, math.pi),
+             (300, 80, math.pi / 2), (200, 150, 0.0)]
+    print("\n## Stereo costmap vs simulator truth (7 frames per scenario around the rock field)\n")
+    print("| scenario | SGBM | median rel depth err | p95 | lethal precision | lethal recall | known cells | "
+          "field cost mean | outside cost mean | field-vs-outside AUC | ms/frame |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in ("medium_rocks", "small_rocks"):
+        sc = load_scenario(str(root / "ros_ws" / "src" / "nerf_nav" / "config" / "scenarios" / f"{name}.yaml"))
+        world = World.from_scenario(sc)
+        gt = world.ground_truth(1.0)
+        frames = []
+        for x, y, yaw in poses:
+            sim = Simulation(dataclasses.replace(sc, start=dataclasses.replace(sc.start, x=float(x), y=float(y),
+                                                                                yaw_rad=float(yaw))), world=world)
+            frames.append(sim.sensor_frame())
+            sim.close()
+        for label, kw in [("default", {}), ("64 disparities", dict(sgbm_num_disparities=64)),
+                          ("mode sgbm", dict(sgbm_mode="sgbm")), ("mode 3way", dict(sgbm_mode="3way"))]:
+            core = StereoCostmap(StereoCostmapConfig(**kw))
+            errs, fin, fout, tms = [], [], [], []
+            tp = n_flag = n_true = n_known = 0
+            for f in frames:
+                k = np.asarray(f.left_info["K"], float).reshape(3, 3)
+                b = float(f.left_info["baseline_m"])
+                t0 = time.perf_counter()
+                d = core.disparity(f.left_rgb, f.right_rgb)
+                grid = core.grid_from_points(core.points_from_disparity(d, k, b, f.base_to_left))
+                tms.append(time.perf_counter() - t0)
+                true = f.left_depth
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    ok = (d > 0) & np.isfinite(true) & (true < core.config.max_depth_m)
+                    rel = np.abs(k[0, 0] * b / d[ok] - true[ok]) / true[ok]
+                errs.append(rel)
+                gm = grid_to_map(grid, f.pose[0], f.pose[1], f.pose[3])
+                c = gm.cell_centers_map()
+                haz = gt.lookup(gt.rock_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
+                fld = gt.lookup(gt.rock_field_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
+                known = np.isfinite(gm.data)
+                p, r, nk = hazard_precision_recall(gm, haz, core.config.lethal_cost)
+                flagged = known & (gm.data >= core.config.lethal_cost)
+                tp += int((flagged & haz).sum())
+                n_flag += int(flagged.sum())
+                n_true += int((known & haz).sum())
+                n_known += nk
+                fin.append(gm.data[known & fld])
+                fout.append(gm.data[known & ~fld])
+            e = np.concatenate(errs)
+            fin_a, fout_a = np.concatenate(fin), np.concatenate(fout)
+            prec = f"{tp / n_flag:.2f}" if n_flag else "-"
+            rec = f"{tp / n_true:.2f}" if n_true else "- (no hazard)"
+            print(f"| {name} | {label} | {np.median(e):.4f} | {np.percentile(e, 95):.3f} | {prec} | {rec} | {n_known} | "
+                  f"{fin_a.mean():.2f} | {fout_a.mean():.2f} | {_auc(fin_a, fout_a):.2f} | {np.median(tms) * 1e3:.0f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, no heapq reference on 1000x1000")
     ap.add_argument("--skip", nargs="*", default=[], choices=["stereo", "krr", "astar", "clusters"])
+    ap.add_argument("--sim", action="store_true", help="also measure the stereo costmap on the simulator (EGL)")
     args = ap.parse_args()
     repeat = 3 if args.quick else 10
     if "stereo" not in args.skip:
@@ -194,6 +264,8 @@ def main() -> None:
         bench_astar(repeat, reference=not args.quick)
     if "clusters" not in args.skip:
         bench_clusters()
+    if args.sim:
+        bench_sim_accuracy()
 
 
 if __name__ == "__main__":

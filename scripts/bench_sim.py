@@ -4,7 +4,8 @@
 Prints: world generation time, stereo pair + left depth at 320x240 (target <= 100 ms
 on one core), the aerial capture of 200 images at 320x240 (target <= 120 s), and the
 rover physics step. Run `LP_NUM_THREADS=1 python scripts/bench_sim.py` for the
-one-core figure (llvmpipe otherwise uses every core).
+one-core figure (llvmpipe otherwise uses every core). Wall times suffer when other
+processes share the CPU; the CPU time of the process (all threads) is the steadier figure.
 
 Usage: python scripts/bench_sim.py [--scenario small_rocks] [--frames 30] [--aerial 200]
 """
@@ -50,17 +51,18 @@ def main() -> None:
     for label, x0 in (("open terrain", sc.start.x), ("into the rock field", field_x - 20.0)):
         sim.rover.x, sim.rover.y, sim.rover.yaw = x0, sc.start.y, 0.0
         sim.rover.stuck = False
-        times = []
+        times, cpu = [], []
         for i in range(args.frames):
             sim.apply_command(2.0, 0.05 * np.sin(i / 3))
             sim.advance(1.0)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             sim.sensor_frame()
             times.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
         ms = [1000 * x for x in times]
-        print(f"stereo pair + depth 320x240, {label} (x {x0:.0f} -> {sim.rover.x:.0f} m): median "
-              f"{statistics.median(ms):.1f} ms, p90 {np.percentile(ms, 90):.1f} ms, max {max(ms):.1f} ms "
-              f"(target <= 100 ms)")
+        print(f"stereo pair + depth 320x240, {label} (x {x0:.0f} -> {sim.rover.x:.0f} m): wall median "
+              f"{statistics.median(ms):.1f} ms, p90 {np.percentile(ms, 90):.1f} ms, max {max(ms):.1f} ms; "
+              f"CPU time (all threads) median {1000 * statistics.median(cpu):.1f} ms (target <= 100 ms)")
 
     t = time.perf_counter()
     n = 2000

@@ -39,6 +39,7 @@ def parse_args(argv=None):
     ap.add_argument("--topics", nargs="+", help="only these topics")
     ap.add_argument("--loop", action="store_true", help="replay again and again until Ctrl-C")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: env, else 0 / 43 for --rerun)")
+    ap.add_argument("--wait-s", type=float, default=2.0, help="wait for subscribers before playing [s]")
     ap.add_argument("--rerun", action="store_true", help="re-run the planning nodes on the recorded sensors")
     ap.add_argument("--map", type=Path, help="--rerun: NeRF map (default: the recorded one, or data/maps/<scenario>.nerfmap)")
     ap.add_argument("--tolerance", type=float, default=1e-3, help="--rerun: max |v| and |omega| difference")
@@ -77,7 +78,11 @@ def play(args) -> int:
     node = rclpy.create_node("bag_replay")
     pubs = _publishers(node, wanted)
     names = [t.name for t in wanted]
-    time.sleep(0.5)  # let discovery match subscribers before the first (volatile) message
+    # Discovery takes ~0.5 s: give subscribers time to match before the first
+    # (volatile) message; done early once every publisher has one.
+    deadline = time.monotonic() + args.wait_s
+    while time.monotonic() < deadline and not all(p.get_subscription_count() for p in pubs.values()):
+        time.sleep(0.05)
     try:
         while True:
             messages = list(iter_raw(args.bag, names))

@@ -52,3 +52,10 @@ def test_occupancy_special_values():
     assert np.isnan(occupancy_to_cost(np.array([-1]), 10.0)[0])
     with pytest.raises(InputError):
         occupancy_to_cost(np.array([101]), 10.0)
+
+
+def test_grid_known_cells_map_skips_unknown():
+    g = Grid2D(np.array([[1.0, np.nan], [2.0, 3.0]], np.float32), 2.0, 10.0, 0.0)
+    xy, c = g.known_cells_map()
+    assert c.tolist() == [1.0, 2.0, 3.0]
+    assert np.allclose(xy, [[11.0, 1.0], [11.0, 3.0], [13.0, 3.0]])

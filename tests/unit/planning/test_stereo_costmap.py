@@ -1,5 +1,4 @@
 """Stereo costmap: plane slope, a rock's cell, SGBM depth on a warped plane, validation."""
-import dataclasses
 import math
 
 import cv2
@@ -87,7 +86,8 @@ def test_stereo_costmap_vectorised_matches_loop_reference(window):
             res_g = q[:, 2] - a @ coef_w
             step = max(res_g.max(), -res_g.min())
             cost = cfg.w_slope * math.hypot(coef[0], coef[1]) + cfg.w_rough * np.sqrt(np.mean(res ** 2)) + cfg.w_step * step
-            if step >= cfg.lethal_step_height_m:
+            range_m = math.hypot(cj + 0.5, ci + 0.5 - 20.0)  # cell centre to base_link
+            if step >= cfg.lethal_step_height_m + cfg.lethal_step_per_m * range_m:
                 cost = cfg.lethal_cost
             assert g.data[ci, cj] == pytest.approx(min(cost, cfg.lethal_cost), rel=1e-4, abs=1e-5)
 
@@ -179,3 +179,32 @@ def test_stereo_costmap_grid_to_map_origin():
     # the cell 5 m ahead of the rover, on the centre line (base (5.5, 0.5)) is at map (99.5, 55.5)
     i, j, inside = m.world_to_cell(np.array([[99.5, 55.5]]))
     assert inside[0] and (i[0], j[0]) == (20, 5)
+
+
+def test_stereo_costmap_hazard_precision_recall_hand_computed():
+    from nerf_nav.planning.stereo_costmap import hazard_precision_recall
+
+    g = Grid2D(np.array([[10.0, 10.0, 0.5], [np.nan, 0.1, 10.0]], np.float32), 1.0)
+    truth = np.array([[True, False, True], [True, False, True]])
+    # known cells: 5; flagged: (0,0), (0,1), (1,2) -> tp 2 of 3 flagged; true & known: (0,0), (0,2), (1,2) -> 2 of 3
+    p, r, n = hazard_precision_recall(g, truth, 10.0)
+    assert (p, r, n) == (pytest.approx(2 / 3), pytest.approx(2 / 3), 5)
+
+
+def test_stereo_costmap_drops_pixels_beyond_disparity_range():
+    # camera 1.5 m up, pitched 0.3 rad down, B = 1 m: the ground in the bottom rows is
+    # closer than fx B / 95 px = 2.9 m, so SGBM (96 disparities) cannot match it
+    k = np.array([[228.0, 0, 160.0], [0, 228.0, 120.0], [0, 0, 1.0]])
+    t = optical_to_base_transform(0.0, 0.0, 1.5, 0.3)
+    d = np.full((240, 320), 50.0, np.float32)
+    keep = StereoCostmap().points_from_disparity(d, k, 1.0, t)
+    drop_off = StereoCostmap(StereoCostmapConfig(drop_beyond_disparity_range=False)).points_from_disparity(d, k, 1.0, t)
+    assert len(drop_off) == d.size
+    # flat-ground depth of row v: 1.5 / sin(0.3 + atan((v - 120) / 228)); disparity 228 / Z_opt >= 95 near the bottom
+    v = np.arange(240)
+    ang = 0.3 + np.arctan((v - 120) / 228.0)
+    z_opt = 1.5 / np.sin(ang) * np.cos(np.arctan((v - 120) / 228.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n_bad_rows = int(np.sum((ang > 0) & (228.0 / z_opt >= 95)))
+    assert n_bad_rows > 0
+    assert len(keep) == (240 - n_bad_rows) * 320

@@ -15,10 +15,14 @@ stereo_costmap:
     w_rough: 20.0
     # weight of the step height (robust peak-to-peak residual) [cost units per m]
     w_step: 10.0
-    # step height at or above which a cell is lethal [m] (0.2 m clearance less SGBM smoothing)
-    lethal_step_height_m: 0.15
-    # plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)
-    max_slope: 0.6
+    # step height at or above which a cell is lethal, at zero range [m] (sim clearance)
+    lethal_step_height_m: 0.12
+    # the lethal step threshold grows by this per metre of cell range (stereo noise) [m/m]
+    lethal_step_per_m: 0.01
+    # drop pixels whose flat-ground disparity exceeds the SGBM search range [-]
+    drop_beyond_disparity_range: true
+    # plane slope at or above which a cell is lethal [m/m] (1.0 = 45 deg)
+    max_slope: 1.0
     # cost of a lethal cell; also the clip limit of every cost [cost units]
     lethal_cost: 10.0
     # quantile of the height above (and 1-q below) the local ground plane for the step [fraction]
@@ -28,7 +32,7 @@ stereo_costmap:
     # StereoSGBM minDisparity [px]
     sgbm_min_disparity: 0
     # StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num
-    sgbm_num_disparities: 64
+    sgbm_num_disparities: 96
     # StereoSGBM blockSize, odd [px]
     sgbm_block_size: 5
     # StereoSGBM P1 per channel per block pixel: P1 = sgbm_p1 * cn * block^2 [-]

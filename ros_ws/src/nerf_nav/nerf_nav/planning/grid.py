@@ -113,3 +113,12 @@ class Grid2D:
         out = self.data[i, j].astype(np.float32)
         out[~inside] = np.nan
         return out
+
+    def known_cells_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """Samples of the known cells: ((N, 2) parent-frame centres [m], (N,) float64 costs).
+
+        This is the local-costmap -> global-samples conversion of method.md section 7 step 1
+        (call it on the map-frame local grid).
+        """
+        known = np.isfinite(self.data)
+        return self.cell_centers_map()[known], self.data[known].astype(np.float64)

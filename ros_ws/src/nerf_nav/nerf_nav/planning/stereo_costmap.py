@@ -18,8 +18,9 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
        roughness  = sqrt(mean((z - plane)^2))      [m, residual RMS about the plane]
        step       = q_hi(z - plane) - q_lo(z - plane)   [m, robust peak-to-peak residual]
        cost       = w_slope * slope + w_rough * roughness + w_step * step     [cost units]
-   and cost = lethal_cost when step >= lethal_step_height_m (a rock taller than the
-   rover's clearance) or slope >= max_slope (too steep). Costs are clipped to
+   and cost = lethal_cost when step >= lethal_step_height_m + lethal_step_per_m * range
+   (a rock taller than the rover's clearance; the threshold grows with the cell's
+   distance from base_link because stereo height noise does) or slope >= max_slope. Costs are clipped to
    [0, lethal_cost]. Cells with fewer than min_points points, or whose points are
    degenerate for a plane fit (collinear), are NaN (unknown).
 4. ``grid_to_map``: the same grid re-posed in ``map`` with the rover pose.
@@ -54,13 +55,15 @@ class StereoCostmapConfig:
     w_slope: float = doc_field(1.0, "weight of the plane-fit slope (rise over run) [cost units per m/m]")
     w_rough: float = doc_field(20.0, "weight of the roughness (residual RMS about the plane) [cost units per m]")
     w_step: float = doc_field(10.0, "weight of the step height (robust peak-to-peak residual) [cost units per m]")
-    lethal_step_height_m: float = doc_field(0.15, "step height at or above which a cell is lethal [m] (0.2 m clearance less SGBM smoothing)")
-    max_slope: float = doc_field(0.6, "plane slope at or above which a cell is lethal [m/m] (0.6 ~ 31 deg)")
+    lethal_step_height_m: float = doc_field(0.12, "step height at or above which a cell is lethal, at zero range [m] (sim clearance)")
+    lethal_step_per_m: float = doc_field(0.01, "the lethal step threshold grows by this per metre of cell range (stereo noise) [m/m]")
+    drop_beyond_disparity_range: bool = doc_field(True, "drop pixels whose flat-ground disparity exceeds the SGBM search range [-]")
+    max_slope: float = doc_field(1.0, "plane slope at or above which a cell is lethal [m/m] (1.0 = 45 deg)")
     lethal_cost: float = doc_field(10.0, "cost of a lethal cell; also the clip limit of every cost [cost units]")
     step_quantile: float = doc_field(0.95, "quantile of the height above (and 1-q below) the local ground plane for the step [fraction]")
     ground_window_cells: int = doc_field(5, "the local ground plane for the step is fitted on this k x k window of cells, odd [cells]")
     sgbm_min_disparity: int = doc_field(0, "StereoSGBM minDisparity [px]")
-    sgbm_num_disparities: int = doc_field(64, "StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num")
+    sgbm_num_disparities: int = doc_field(96, "StereoSGBM numDisparities, multiple of 16 [px]; min depth = fx*B/num")
     sgbm_block_size: int = doc_field(5, "StereoSGBM blockSize, odd [px]")
     sgbm_p1: int = doc_field(8, "StereoSGBM P1 per channel per block pixel: P1 = sgbm_p1 * cn * block^2 [-]")
     sgbm_p2: int = doc_field(32, "StereoSGBM P2 per channel per block pixel: P2 = sgbm_p2 * cn * block^2 [-]")
@@ -76,7 +79,7 @@ class StereoCostmapConfig:
         for f in ("cell_size_m", "d_thresh_m", "max_depth_m", "lethal_step_height_m", "max_slope", "lethal_cost"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
-        for f in ("w_slope", "w_rough", "w_step"):
+        for f in ("w_slope", "w_rough", "w_step", "lethal_step_per_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(self.d_thresh_m / self.cell_size_m >= 1, n, "d_thresh_m", self.d_thresh_m, "must be >= cell_size_m")
@@ -169,6 +172,22 @@ def optical_to_base_transform(x_m: float, y_m: float, z_m: float, pitch_down_rad
     return t
 
 
+def _ground_disparity(k: np.ndarray, t: np.ndarray, baseline_m: float, shape: tuple[int, int]) -> np.ndarray:
+    """(H, W) disparity [px] the flat ground z_base = 0 would have at each pixel (0 above the horizon).
+
+    Pixels whose ground disparity exceeds the search range would get a wrong (aliased)
+    match, so they are dropped (the near field right in front of the rover).
+    """
+    h, w = shape
+    rz = t[2, :3]
+    ybar = (np.arange(h) - k[1, 2]) / k[1, 1]
+    xbar = (np.arange(w) - k[0, 2]) / k[0, 0]
+    dz = rz[0] * xbar[None, :] + rz[1] * ybar[:, None] + rz[2]  # base z of the ray per unit optical z
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z_opt = np.where(dz < 0, -t[2, 3] / dz, np.inf)
+    return np.where(z_opt > 0, k[0, 0] * baseline_m / z_opt, 0.0)
+
+
 def grid_to_map(grid_base: Grid2D, rover_x: float, rover_y: float, rover_yaw: float) -> Grid2D:
     """Re-pose a base_link grid in ``map`` given the rover pose (x, y [m], yaw [rad]).
 
@@ -245,8 +264,12 @@ class StereoCostmap:
             raise InputError(f"disparity must be (H, W), got {d.shape}")
         fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
         min_d = fx * baseline_m / self.config.max_depth_m
+        c = self.config
+        d_max = c.sgbm_min_disparity + c.sgbm_num_disparities - 1  # largest disparity SGBM can report
         with np.errstate(invalid="ignore"):
-            valid = d > max(min_d, 0.0)
+            valid = (d > max(min_d, 0.0)) & (d < d_max)
+        if c.drop_beyond_disparity_range:
+            valid &= _ground_disparity(k, t, baseline_m, d.shape) < d_max
         v, u = np.nonzero(valid)
         dv = d[v, u].astype(np.float64)
         z = fx * baseline_m / dv
@@ -333,7 +356,9 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoC
     lo, hi = _quantiles(r_g, cell, n, c.step_quantile)
     step = np.maximum(hi, -lo)  # height of a bump above / depth of a hole below the local ground [m]
     cost = c.w_slope * slope + c.w_rough * rough + c.w_step * step
-    lethal = (step >= c.lethal_step_height_m) | (slope >= c.max_slope)
+    cc = np.arange(h * w)
+    range_m = np.hypot((cc % w + 0.5) * res, (cc // w + 0.5) * res - c.d_thresh_m)  # cell centre to base_link [m]
+    lethal = (step >= c.lethal_step_height_m + c.lethal_step_per_m * range_m) | (slope >= c.max_slope)
     cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
     out[ok] = cost[ok]
     return out
@@ -383,3 +408,21 @@ def _quantiles(r: np.ndarray, cell: np.ndarray, n: np.ndarray, q: float) -> tupl
     lo[has] = rs[lo_idx[has]]
     hi[has] = rs[hi_idx[has]]
     return lo, hi
+
+
+def hazard_precision_recall(grid: Grid2D, truth_hazard: np.ndarray, threshold: float) -> tuple[float, float, int]:
+    """Precision and recall of cells with cost >= threshold against a boolean truth mask.
+
+    Only known (finite) cells count. Returns (precision, recall, n_known); NaN when undefined.
+    """
+    truth = np.asarray(truth_hazard, dtype=bool)
+    if truth.shape != grid.shape:
+        raise InputError(f"truth mask {truth.shape} != grid {grid.shape}")
+    known = np.isfinite(grid.data)
+    flagged = known & (np.nan_to_num(grid.data, nan=-np.inf) >= threshold)
+    tp = int(np.sum(flagged & truth))
+    n_flag = int(flagged.sum())
+    n_true = int(np.sum(known & truth))
+    precision = tp / n_flag if n_flag else float("nan")
+    recall = tp / n_true if n_true else float("nan")
+    return precision, recall, int(known.sum())

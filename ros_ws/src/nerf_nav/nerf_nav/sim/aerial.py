@@ -93,8 +93,8 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
                                 np.linspace(reg.y_min, reg.y_max, 32)[:, None])
     datum = float(np.mean(zs))
     lo, hi = math.log(alts[0]), math.log(alts[-1])
-    fracs = [LOW_RING_FRACTION + (HIGH_RING_FRACTION - LOW_RING_FRACTION) * ((math.log(a) - lo) / (hi - lo) if hi > lo else 0.0)
-             for a in alts]
+    rel = [(math.log(a) - lo) / (hi - lo) if hi > lo else 0.0 for a in alts]  # 0 lowest .. 1 highest
+    fracs = [LOW_RING_FRACTION + (HIGH_RING_FRACTION - LOW_RING_FRACTION) * q for q in rel]
     pitch = math.radians(pitch_deg)
     width_factor = 2 * math.sqrt(2) * math.tan(math.radians(hfov_deg) / 2)  # footprint width / altitude at 45 deg
     perims = np.array([2 * math.pi * math.sqrt(((f * hx) ** 2 + (f * hy) ** 2) / 2) for f in fracs])

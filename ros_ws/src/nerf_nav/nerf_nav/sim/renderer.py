@@ -1,10 +1,13 @@
 """Headless OpenGL renderer of the simulated terrain: RGB + z-depth for any pinhole pose.
 
 moderngl on an EGL standalone context (Mesa llvmpipe on CPU machines). One frame:
-  1. shadow pass: an orthographic depth map seen from the sun, covering the visible
-     ground up to ``shadow_max_distance_m`` from the camera (relief and rocks cast);
+  1. shadow pass: an orthographic depth map of the rocks seen from the sun, covering
+     the visible ground up to ``shadow_max_distance_m`` from the camera;
   2. colour pass: Lambertian shading (albedo x (ambient + sun * cos * shadow)), gamma
      2.2, black lunar sky; a second float attachment receives the z-depth.
+Shadows cast by the relief come from static "horizon height" grids S(x, y) computed
+once (``terrain.sun_horizon_grid``, 0.5 m over the fine extent, coarse resolution
+beyond): a surface point is lit iff z >= S(x, y). Shadow = min(rock map, relief).
 
 Level of detail (geometry clipmap): ``levels`` nested square grids of (2n)^2 cells
 around the camera, spacing doubling per level (level 0 = the fine height grid's
@@ -78,23 +81,44 @@ void main() {
 """
 
 _SHADE = """
-uniform sampler2DShadow u_shadow;
+uniform sampler2DShadow u_shadow;   // sun depth map of the rocks near the camera
+uniform sampler2D u_sfine;          // terrain horizon height S(x, y), fine extent
+uniform sampler2D u_scoarse;        // ... coarse extent
+uniform vec4 u_sfine_ext;           // x0, y0, res, unused
+uniform vec2 u_sfine_size;
+uniform vec4 u_scoarse_ext;
+uniform vec2 u_scoarse_size;
 uniform mat4 u_light_vp;
 uniform vec3 u_sun;
 uniform float u_irradiance;
 uniform float u_ambient;
 uniform float u_shadow_bias;
 uniform int u_use_shadow;
-float shadow_at(vec3 p, vec3 n) {
-    if (u_use_shadow == 0) return 1.0;
+float rock_shadow_at(vec3 p, vec3 n) {
     vec4 lp = u_light_vp * vec4(p + n * u_shadow_bias, 1.0);
     vec3 q = lp.xyz * 0.5 + 0.5;
     if (any(lessThan(q, vec3(0.0))) || any(greaterThan(q, vec3(1.0)))) return 1.0;
     return texture(u_shadow, vec3(q.xy, q.z - 0.0005));
 }
-vec3 shade(float albedo, vec3 p, vec3 n) {
+float terrain_shadow_at(vec3 p, float dist) {
+    // lit iff z >= S(x, y); the tolerance grows with distance (coarser terrain levels)
+    vec2 qf = (p.xy - u_sfine_ext.xy) / u_sfine_ext.z;
+    float S;
+    if (all(greaterThanEqual(qf, vec2(0.0))) && all(lessThanEqual(qf, u_sfine_size - 1.0))) {
+        S = texture(u_sfine, (qf + 0.5) / u_sfine_size).r;
+    } else {
+        vec2 qc = (p.xy - u_scoarse_ext.xy) / u_scoarse_ext.z;
+        S = texture(u_scoarse, (qc + 0.5) / u_scoarse_size).r;
+    }
+    float tol = 0.03 + 0.004 * dist;
+    return smoothstep(-tol, tol, p.z - S);
+}
+vec3 shade(float albedo, vec3 p, vec3 n, float dist) {
     float lam = max(dot(n, u_sun), 0.0);
-    float s = lam > 0.0 ? shadow_at(p, n) : 0.0;
+    float s = 0.0;
+    if (lam > 0.0) {
+        s = u_use_shadow == 1 ? min(rock_shadow_at(p, n), terrain_shadow_at(p, dist)) : 1.0;
+    }
     float lin = albedo * u_irradiance * (u_ambient + lam * s);
     return vec3(pow(clamp(lin, 0.0, 1.0), 1.0 / 2.2));
 }
@@ -124,7 +148,7 @@ void main() {
             + 0.8 * (texture(u_noise, mat2(0.8, 0.6, -0.6, 0.8) * p * (1.0 / 40.96)).r - 0.5)
             + 0.6 * (texture(u_noise, mat2(0.6, -0.8, 0.8, 0.6) * p * (1.0 / 163.84)).r - 0.5);
     albedo *= 1.0 + u_detail * 2.0 * t;
-    f_color = vec4(shade(albedo, v_world, n), 1.0);
+    f_color = vec4(shade(albedo, v_world, n, v_depth), 1.0);
     f_depth = v_depth;
 }
 """
@@ -171,7 +195,7 @@ layout(location = 1) out float f_depth;
 void main() {
     vec3 n = normalize(cross(dFdx(v_world), dFdy(v_world)));
     if (dot(n, u_cam - v_world) < 0.0) n = -n;
-    f_color = vec4(shade(v_albedo, v_world, n), 1.0);
+    f_color = vec4(shade(v_albedo, v_world, n, v_depth), 1.0);
     f_depth = v_depth;
 }
 """
@@ -313,6 +337,13 @@ class TerrainRenderer:
         tex.repeat_x = tex.repeat_y = False
         return tex
 
+    def _plain_texture(self, grid) -> object:
+        z = np.ascontiguousarray(grid.z, dtype=np.float32)
+        tex = self.ctx.texture((z.shape[1], z.shape[0]), 1, z.tobytes(), dtype="f4")
+        tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+        tex.repeat_x = tex.repeat_y = False
+        return tex
+
     def _setup_textures(self) -> None:
         w = self.world
         self.tex_albedo = self._height_texture(w.albedo)
@@ -321,6 +352,16 @@ class TerrainRenderer:
         self.tex_noise.build_mipmaps()
         self.tex_noise.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
         self.tex_noise.repeat_x = self.tex_noise.repeat_y = True
+        # terrain cast shadows: static horizon heights (the sun does not move)
+        from nerf_nav.sim.terrain import sun_horizon_grid
+
+        f, c = w.fine, w.coarse
+        self.sun_fine = sun_horizon_grid(w.ground_height_at, (f.x0, f.y0, f.x1, f.y1), max(0.5, f.res), w.sun_dir,
+                                         self.shadow_occluder_reach_m)
+        self.sun_coarse = sun_horizon_grid(w.ground_height_at, (c.x0, c.y0, c.x1, c.y1), c.res, w.sun_dir,
+                                           4 * self.shadow_occluder_reach_m)
+        self.tex_sfine = self._plain_texture(self.sun_fine)
+        self.tex_scoarse = self._plain_texture(self.sun_coarse)
         self.shadow_tex = self.ctx.depth_texture((self.shadow_map_size, self.shadow_map_size))
         self.shadow_tex.compare_func = "<="
         self.shadow_tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
@@ -341,6 +382,11 @@ class TerrainRenderer:
         self._set(self.prog_terrain, "u_detail", self.texture_detail)
         for prog in (self.prog_terrain, self.prog_rock):
             self._set(prog, "u_shadow", 3)
+            self._set(prog, "u_sfine", 5)
+            self._set(prog, "u_scoarse", 6)
+            for name, g in (("u_sfine", self.sun_fine), ("u_scoarse", self.sun_coarse)):
+                self._set(prog, name + "_ext", (g.x0, g.y0, g.res, 0.0))
+                self._set(prog, name + "_size", (g.z.shape[1], g.z.shape[0]))
             self._set(prog, "u_sun", tuple(float(v) for v in w.sun_dir))
             self._set(prog, "u_irradiance", w.sun_irradiance)
             self._set(prog, "u_ambient", w.sun_ambient)
@@ -514,7 +560,7 @@ class TerrainRenderer:
         center = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, ground_z])
         half = max(0.5 * float(np.max(hi - lo)), 5.0) * 1.05
         sun = self.world.sun_dir
-        light_dist = half * 1.5 + self.shadow_occluder_reach_m
+        light_dist = half * 1.5 + 20.0  # rocks only: occluders within metres of their shadows
         lz = -sun  # light looks along -sun
         up = np.array([0.0, 0.0, 1.0])
         lx = np.cross(lz, up)
@@ -543,8 +589,7 @@ class TerrainRenderer:
         self.ctx.enable(self._mgl.DEPTH_TEST)
         self.ctx.disable(self._mgl.CULL_FACE)
         # terrain covered by the clipmap centred under the camera
-        lod_c = eye[:2] if lod_center_xy is None else np.asarray(lod_center_xy, dtype=np.float64)
-        self._draw_terrain("depth", view, proj, lod_c, reach_m=float(np.linalg.norm(center[:2] - lod_c)) + half * 1.5)
+        # terrain shadows come from the static horizon grids; the depth map holds rocks only
         # casters: rocks in the view cone (+ a shadow length of slack) and inside the shadow box's
         # half diagonal; coarse mesh only
         half_diag = math.atan(math.hypot(cam.width / 2, cam.height / 2) / cam.fx)
@@ -606,6 +651,8 @@ class TerrainRenderer:
                 self._set(prog, "u_shadow_bias", float(1.5 * getattr(self, "_shadow_texel_m", 0.05)))
         if use_shadow:
             self.shadow_tex.use(3)
+            self.tex_sfine.use(5)
+            self.tex_scoarse.use(6)
         self._draw_terrain("color", view, proj, eye[:2] if lod_center_xy is None else lod_center_xy)
         half_diag = math.atan(math.hypot(camera.width / 2, camera.height / 2) / camera.fx)
         groups = self._select_rocks(eye, c2w[:3, 2], self.rock_max_distance_m, math.cos(min(half_diag + 0.1, math.pi)),

@@ -42,9 +42,11 @@ class RoverConfig:
     def __post_init__(self) -> None:
         require(self.max_speed_m_s > 0, "RoverConfig", "max_speed_m_s", self.max_speed_m_s, "must be > 0")
         require(self.min_speed_m_s <= 0, "RoverConfig", "min_speed_m_s", self.min_speed_m_s, "must be <= 0")
-        require(self.max_yaw_rate_rad_s > 0, "RoverConfig", "max_yaw_rate_rad_s", self.max_yaw_rate_rad_s, "must be > 0")
+        require(self.max_yaw_rate_rad_s > 0, "RoverConfig", "max_yaw_rate_rad_s", self.max_yaw_rate_rad_s,
+                "must be > 0")
         require(self.clearance_m > 0, "RoverConfig", "clearance_m", self.clearance_m, "must be > 0")
-        require(self.footprint_radius_m > 0, "RoverConfig", "footprint_radius_m", self.footprint_radius_m, "must be > 0")
+        require(self.footprint_radius_m > 0, "RoverConfig", "footprint_radius_m", self.footprint_radius_m,
+                "must be > 0")
         require(self.attitude_baseline_m > 0, "RoverConfig", "attitude_baseline_m", self.attitude_baseline_m,
                 "must be > 0")
         require(self.rock_contact_cost >= 0, "RoverConfig", "rock_contact_cost", self.rock_contact_cost, "must be >= 0")

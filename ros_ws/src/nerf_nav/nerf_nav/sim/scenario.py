@@ -127,7 +127,7 @@ class TerrainParams:
     resolution_m: float = doc_field(0.25, "fine height grid spacing [m] (covers region + fine_margin_m)")
     coarse_resolution_m: float = doc_field(2.0, "coarse height grid spacing [m] (covers region + coarse_margin_m)")
     fine_margin_m: float = doc_field(40.0, "fine grid extends this far beyond the region [m]")
-    coarse_margin_m: float = doc_field(600.0, "coarse grid extends this far beyond the region [m] (horizon for aerial views)")
+    coarse_margin_m: float = doc_field(600.0, "coarse grid extends this far beyond the region [m] (aerial horizon)")
     relief_rms_m: float = doc_field(2.5, "RMS height of the large-scale fractal relief [m]")
     relief_max_wavelength_m: float = doc_field(400.0, "longest relief wavelength [m]")
     hurst: float = doc_field(0.8, "Hurst exponent of the fractal relief (0..1, higher = smoother)")

@@ -53,7 +53,8 @@ class SimulationConfig:
         require(self.physics_dt_s > 0, "SimulationConfig", "physics_dt_s", self.physics_dt_s, "must be > 0")
         require(self.cost_cell_m > 0, "SimulationConfig", "cost_cell_m", self.cost_cell_m, "must be > 0")
         require(self.max_sim_time_s >= 0, "SimulationConfig", "max_sim_time_s", self.max_sim_time_s, "must be >= 0")
-        require(self.shadow_map_size >= 64, "SimulationConfig", "shadow_map_size", self.shadow_map_size, "must be >= 64")
+        require(self.shadow_map_size >= 64, "SimulationConfig", "shadow_map_size", self.shadow_map_size,
+                "must be >= 64")
         require(self.shadow_max_distance_m > 0, "SimulationConfig", "shadow_max_distance_m",
                 self.shadow_max_distance_m, "must be > 0")
         require(self.rock_max_distance_m > 0, "SimulationConfig", "rock_max_distance_m", self.rock_max_distance_m,
@@ -141,7 +142,7 @@ class Simulation:
                            cost_fn=lambda x, y: float(gt.lookup(gt.passable_cost, np.array(x), np.array(y), 0.0)))
         self.goal = (float(scenario.goal[0]), float(scenario.goal[1]))
         self.goal_tolerance_m = float(scenario.goal_tolerance_m)
-        self.sim_time_s = 0.0
+        self._time_ns = 0  # sim time kept in integer nanoseconds: no drift, exact ROS stamps
         self.perceived_cost = 0.0
         self.frames = 0
         self.commands = 0
@@ -153,6 +154,16 @@ class Simulation:
         self._message = "no command yet"
         _LOG.info("simulation %s seed %d: start (%.1f, %.1f), goal (%.1f, %.1f), dt %.3f s, %d rocks",
                   scenario.name, scenario.seed, st.x, st.y, *self.goal, self.config.physics_dt_s, len(self.world.rocks))
+
+    @property
+    def sim_time_ns(self) -> int:
+        """Simulated time since the start [ns] (exact; use it for message stamps)."""
+        return self._time_ns
+
+    @property
+    def sim_time_s(self) -> float:
+        """Simulated time since the start [s] (a multiple of 1 ns)."""
+        return self._time_ns * 1e-9
 
     # ------------------------------------------------------------ rendering
     @property
@@ -243,7 +254,7 @@ class Simulation:
             c = self._perceived_fn(0.5 * (x0 + r.x), 0.5 * (y0 + r.y))
             if c is not None and math.isfinite(c):
                 self.perceived_cost += float(c) * ds
-        self.sim_time_s += dt
+        self._time_ns += int(round(dt * 1e9))
         if self._terminal():
             return
         if r.stuck:

@@ -327,10 +327,10 @@ def build_grids(scenario: Scenario) -> tuple[HeightGrid, HeightGrid, HeightGrid,
                          cextent, site_rng, keep_out) if scenario.craters.max_diameter_m >= DETAIL_CUTOFF_M \
         else Craters(np.zeros(0), np.zeros(0), np.zeros(0))
     add_craters(coarse, cx0, cy0, cr, big, scenario.craters)
-    # fresh crater rims are brighter (ejecta)
-    alb_cr = np.zeros_like(coarse)
-    add_craters(alb_cr, cx0, cy0, cr, big, dataclasses.replace(scenario.craters, depth_ratio=0.0, rim_height_ratio=0.04))
-    albedo = np.clip(albedo + 0.8 * alb_cr / np.maximum(np.abs(alb_cr).max(), 1e-6) * 0.03, 0.05, 0.95)
+    # crater rims and ejecta are brighter (fresh material): up to +0.025 albedo
+    rims = np.zeros_like(coarse)
+    add_craters(rims, cx0, cy0, cr, big, dataclasses.replace(scenario.craters, depth_ratio=0.0, rim_height_ratio=0.04))
+    albedo = np.clip(albedo + 0.025 * rims / max(float(np.abs(rims).max()), 1e-6), 0.05, 0.95)
     coarse_grid = HeightGrid(z=coarse.astype(np.float32), x0=cx0, y0=cy0, res=cr)
     albedo_grid = HeightGrid(z=albedo.astype(np.float32), x0=cx0, y0=cy0, res=cr)
 
@@ -355,8 +355,9 @@ def build_grids(scenario: Scenario) -> tuple[HeightGrid, HeightGrid, HeightGrid,
     if scenario.craters.min_diameter_m < DETAIL_CUTOFF_M:
         cp_small = dataclasses.replace(scenario.craters,
                                        max_diameter_m=min(scenario.craters.max_diameter_m, DETAIL_CUTOFF_M))
-        frac_small = 1.0 - (cp_small.max_diameter_m / scenario.craters.min_diameter_m) ** (-scenario.craters.sfd_exponent)
-        small = sample_craters(dataclasses.replace(cp_small, density_per_km2=scenario.craters.density_per_km2 * frac_small),
+        cp = scenario.craters
+        frac_small = 1.0 - (cp_small.max_diameter_m / cp.min_diameter_m) ** (-cp.sfd_exponent)
+        small = sample_craters(dataclasses.replace(cp_small, density_per_km2=cp.density_per_km2 * frac_small),
                                fextent, detail_rng, keep_out)
         add_craters(detail, fx0, fy0, fr, small, scenario.craters)
     else:
@@ -366,3 +367,51 @@ def build_grids(scenario: Scenario) -> tuple[HeightGrid, HeightGrid, HeightGrid,
     craters = Craters(np.concatenate([big.x, small.x]), np.concatenate([big.y, small.y]),
                       np.concatenate([big.d, small.d]))
     return coarse_grid, fine_grid, albedo_grid, craters
+
+
+def sun_horizon_grid(height_fn, extent: tuple[float, float, float, float], res: float,
+                     sun_dir: np.ndarray, reach_m: float) -> HeightGrid:
+    """Lowest height from which the sun is visible, S(x, y), on an axis-aligned grid over ``extent``.
+
+    A point (x, y, z) is in the terrain's cast shadow iff z < S(x, y). S is the running
+    maximum of h(p + t u) - t tan(elevation) over t in (0, reach_m] along the horizontal
+    direction u towards the sun, computed by one sweep on a grid rotated to u (spacing
+    ``res``) and resampled bilinearly. Rocks are not included (the renderer's sun depth map
+    handles them). Returns -1e6 where no occluder exists (sun at zenith: everywhere).
+    """
+    from scipy.ndimage import map_coordinates
+
+    x_min, y_min, x_max, y_max = extent
+    nx = int(math.ceil((x_max - x_min) / res)) + 1
+    ny = int(math.ceil((y_max - y_min) / res)) + 1
+    s = np.asarray(sun_dir, dtype=np.float64)
+    horiz = math.hypot(s[0], s[1])
+    if horiz < 1e-6:
+        return HeightGrid(np.full((ny, nx), -1e6, np.float32), x_min, y_min, res)
+    u = s[:2] / horiz  # towards the sun
+    v = np.array([-u[1], u[0]])
+    tan_el = s[2] / horiz
+    corners = np.array([[x_min, y_min], [x_max, y_min], [x_min, y_max], [x_max, y_max]])
+    a, b = corners @ u, corners @ v
+    a0, a1 = a.min(), a.max() + reach_m
+    b0, b1 = b.min(), b.max()
+    na = int(math.ceil((a1 - a0) / res)) + 2
+    nb = int(math.ceil((b1 - b0) / res)) + 2
+    aa = a0 + np.arange(na) * res
+    bb = b0 + np.arange(nb) * res
+    px = aa[None, :] * u[0] + bb[:, None] * v[0]
+    py = aa[None, :] * u[1] + bb[:, None] * v[1]
+    h = np.asarray(height_fn(px, py), dtype=np.float64)  # (nb, na)
+    srot = np.empty_like(h)
+    srot[:, -1] = -1e6
+    drop = res * tan_el
+    for j in range(na - 2, -1, -1):  # sweep away from the sun
+        np.maximum(h[:, j + 1], srot[:, j + 1], out=srot[:, j])
+        srot[:, j] -= drop
+    xs = x_min + np.arange(nx) * res
+    ys = y_min + np.arange(ny) * res
+    gx, gy = np.meshgrid(xs, ys)
+    ca = ((gx * u[0] + gy * u[1]) - a0) / res
+    cb = ((gx * v[0] + gy * v[1]) - b0) / res
+    out = map_coordinates(srot, [cb.ravel(), ca.ravel()], order=1, mode="nearest").reshape(ny, nx)
+    return HeightGrid(out.astype(np.float32), x_min, y_min, res)

@@ -49,7 +49,7 @@ class GroundTruthConfig:
     footprint_radius_m: float = doc_field(0.6, "rover footprint radius used for contacts_per_m [m]")
     clearance_m: float = doc_field(0.12, "rocks protruding more than this are hazards (lethal) [m]")
     lethal_cost: float = doc_field(1000.0, "C* of cells touched by a hazardous rock [cost per m]")
-    samples_per_cell: int = doc_field(0, "height samples per cell side for roughness (0: cell/terrain resolution, >= 2)")
+    samples_per_cell: int = doc_field(0, "height samples per cell side for roughness (0: cell / terrain res, >= 2)")
 
     def __post_init__(self) -> None:
         for name in ("slope_weight", "roughness_weight", "rock_contact_cost", "footprint_radius_m", "clearance_m",
@@ -139,8 +139,8 @@ class World:
             ny = int(math.ceil((region.height_m + 2 * margin) / res)) + 1
             xs = x0 + np.arange(nx) * res
             ys = y0 + np.arange(ny) * res
-            return HeightGrid(np.asarray(fn(xs[None, :], ys[:, None]), dtype=np.float32) * np.ones((ny, nx), np.float32),
-                              x0, y0, res)
+            z = np.broadcast_to(np.asarray(fn(xs[None, :], ys[:, None]), dtype=np.float32), (ny, nx))
+            return HeightGrid(np.ascontiguousarray(z), x0, y0, res)
         fine = grid(resolution_m, margin_m)
         coarse = grid(max(2.0, resolution_m), margin_m + 400.0)
         alb = HeightGrid(np.full(coarse.z.shape, albedo, np.float32), coarse.x0, coarse.y0, coarse.res)
@@ -167,7 +167,8 @@ class World:
         """Regolith albedo (0..1) at map points (low-frequency part; the renderer adds fine texture)."""
         return self.albedo.sample(x, y)
 
-    def ground_gradient_at(self, x: np.ndarray, y: np.ndarray, step_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def ground_gradient_at(self, x: np.ndarray, y: np.ndarray,
+                           step_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(dz/dx, dz/dy) of the ground [m/m] by central differences of ``step_m`` (default: fine resolution)."""
         h = step_m if step_m is not None else self.fine.res
         gx = (self.ground_height_at(x + h, y) - self.ground_height_at(x - h, y)) / (2 * h)
@@ -245,7 +246,8 @@ class World:
                     rock_mask[hi[sel], hj[sel]] = True
         var_rock = np.clip(s2 / area - (s1 / area) ** 2, 0.0, None)
         roughness = np.sqrt(var_g + var_rock)
-        mean_d = float(np.mean(r.diameter[r.height <= cfg.clearance_m])) if len(r) and np.any(r.height <= cfg.clearance_m) else 0.0
+        low = r.height <= cfg.clearance_m
+        mean_d = float(np.mean(r.diameter[low])) if np.any(low) else 0.0  # passable rocks' mean diameter
         contacts_per_m = n_pass / area * (2 * cfg.footprint_radius_m + mean_d)
         passable = cfg.slope_weight * slope + cfg.roughness_weight * roughness + cfg.rock_contact_cost * contacts_per_m
         cost = np.where(rock_mask, cfg.lethal_cost, passable)

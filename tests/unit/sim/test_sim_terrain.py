@@ -7,7 +7,7 @@ from nerf_nav.sim.scenario import load_scenario
 from nerf_nav.sim.terrain import RockIndex, crater_profile
 from nerf_nav.sim.world import World
 
-from conftest import make_rocks
+from sim_helpers import make_rocks
 
 
 def _heights(world, n=400, seed=0):

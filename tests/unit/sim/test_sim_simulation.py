@@ -89,7 +89,8 @@ def test_simulation_stuck_in_medium_field(tiny_scenario, tiny_world):
 def test_simulation_config_validation():
     with pytest.raises(ConfigError, match="physics_dt_s"):
         SimulationConfig(physics_dt_s=0.0)
-    cfg = SimulationConfig.from_dict({"physics_dt_s": 0.1, "stereo": {"baseline_m": 0.6}, "rover": {"clearance_m": 0.2}})
+    cfg = SimulationConfig.from_dict({"physics_dt_s": 0.1, "stereo": {"baseline_m": 0.6},
+                                      "rover": {"clearance_m": 0.2}})
     assert cfg.stereo.baseline_m == 0.6 and cfg.rover.clearance_m == 0.2
     with pytest.raises(ConfigError, match="unknown"):
         SimulationConfig.from_dict({"stereo": {"baseline": 0.6}})
@@ -130,3 +131,13 @@ def test_sim_yaml_matches_config_defaults(repo_root):
     params = data["sim_node"]["ros__parameters"]
     ours = {k: v for k, v in params.items() if k in {f.name for f in dataclasses.fields(SimulationConfig)}}
     assert SimulationConfig.from_dict(ours) == SimulationConfig()
+
+
+def test_simulation_timeout_and_exact_time(tiny_scenario, tiny_world):
+    sim = Simulation(tiny_scenario, SimulationConfig(stereo=SMALL_RIG, max_sim_time_s=2.0), world=tiny_world)
+    sim.apply_command(0.5, 0.0)
+    for _ in range(30):
+        sim.advance(0.1)  # 0.1 s is not exact in binary: time must still not drift
+    assert sim.sim_time_ns == 3_000_000_000
+    st = sim.status()
+    assert st.state == "timeout" and "budget" in st.message

@@ -9,7 +9,7 @@ from nerf_nav.sim.renderer import RendererUnavailableError, TerrainRenderer
 from nerf_nav.sim.rover import pose_matrix
 from nerf_nav.sim.world import World
 
-from conftest import make_rocks
+from sim_helpers import make_rocks
 
 CAM = PinholeCamera(160, 120, 70.0)
 

@@ -8,7 +8,7 @@ from nerf_nav.errors import ConfigError
 from nerf_nav.sim.rover import Rover, RoverConfig
 from nerf_nav.sim.world import World
 
-from conftest import make_rocks
+from sim_helpers import make_rocks
 
 
 def _drive(rover, v, w, seconds, dt=0.05):
