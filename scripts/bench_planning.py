@@ -198,9 +198,9 @@ def bench_sim_accuracy() -> None:
     poses = [(250, 150, 0.0), (258, 150, 0.0), (262, 130, 0.3), (262, 170, -0.3), (340, 150, math.pi),
              (300, 80, math.pi / 2), (200, 150, 0.0)]
     print("\n## Stereo costmap vs simulator truth (7 frames per scenario around the rock field)\n")
-    print("| scenario | SGBM | median rel depth err | p95 | lethal precision | lethal recall | known cells | "
+    print("| scenario | SGBM | median rel depth err | p95 | lethal precision | lethal recall | lethal share | known cells | "
           "field cost mean | outside cost mean | field-vs-outside AUC | ms/frame |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in ("medium_rocks", "small_rocks"):
         sc = load_scenario(str(root / "ros_ws" / "src" / "nerf_nav" / "config" / "scenarios" / f"{name}.yaml"))
         world = World.from_scenario(sc)
@@ -245,7 +245,8 @@ def bench_sim_accuracy() -> None:
             fin_a, fout_a = np.concatenate(fin), np.concatenate(fout)
             prec = f"{tp / n_flag:.2f}" if n_flag else "-"
             rec = f"{tp / n_true:.2f}" if n_true else "- (no hazard)"
-            print(f"| {name} | {label} | {np.median(e):.4f} | {np.percentile(e, 95):.3f} | {prec} | {rec} | {n_known} | "
+            print(f"| {name} | {label} | {np.median(e):.4f} | {np.percentile(e, 95):.3f} | {prec} | {rec} | "
+                  f"{n_flag / max(n_known, 1):.3f} | {n_known} | "
                   f"{fin_a.mean():.2f} | {fout_a.mean():.2f} | {_auc(fin_a, fout_a):.2f} | {np.median(tms) * 1e3:.0f} |")
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write the simulator's documentation images (docs/images/sim_*.png).
 
-  sim_stereo_pair.png  rover stereo pair (left | right) and the left z-depth, in front
+  sim_stereo_pair.png  rover stereo pair (left | right) and the left z-depth, 3 m in front
                        of the medium-rock field, and the same for the small-rock field
   sim_top_down.png     the site from above: top-down prior image and true cost C* with
                        start, goal, straight route and rock-field outlines, plus a
@@ -32,7 +32,7 @@ from nerf_nav.sim.world import World  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _depth_vis(depth: np.ndarray, max_m: float = 60.0) -> np.ndarray:
+def _depth_vis(depth: np.ndarray, max_m: float = 40.0) -> np.ndarray:
     d = np.where(np.isfinite(depth), np.clip(depth, 0, max_m), max_m) / max_m
     rgb = (plt.get_cmap("turbo")(1.0 - d)[..., :3] * 255).astype(np.uint8)
     rgb[~np.isfinite(depth)] = 0
@@ -46,14 +46,14 @@ def stereo_pair(out: Path) -> None:
         sc = load_scenario(name)
         world = World.from_scenario(sc)
         r = TerrainRenderer(world)
-        x0 = min(p[0] for p in sc.rock_fields[0].outline()) - 8.0  # 8 m before the field
+        x0 = min(p[0] for p in sc.rock_fields[0].outline()) - 3.0  # 3 m before the field
         y0 = sc.start.y
         base = pose_matrix(x0, y0, float(world.ground_height_at(x0, y0)), 0.0, 0.0, 0.0)
         st = r.render_stereo(base, StereoRig())
         rows.append(np.concatenate([st.left_rgb, st.right_rgb, _depth_vis(st.left_depth)], axis=1))
-        labels.append(f"{name}: left | right | left z-depth (0-60 m), rover 8 m before the field")
+        labels.append(f"{name}: left | right | left z-depth (0-40 m, black = sky), rover 3 m before the field")
         r.release()
-    fig, axes = plt.subplots(len(rows), 1, figsize=(12, 2.3 * len(rows)), dpi=100)
+    fig, axes = plt.subplots(len(rows), 1, figsize=(14.4, 3.9 * len(rows)), dpi=100)
     for ax, img, lab in zip(axes, rows, labels):
         ax.imshow(img)
         ax.set_title(lab, fontsize=9)

@@ -124,11 +124,13 @@ def test_simulation_stereo_pair_matches_depth_and_baseline(tiny_scenario, tiny_w
     assert np.median(err) < 1.0  # [px]; a wrong baseline sign/scale or camera offset breaks this
 
 
-def test_sim_yaml_matches_config_defaults(repo_root):
+def test_sim_node_and_rover_yaml_match_config_defaults(repo_root):
     import yaml
 
-    data = yaml.safe_load((repo_root / "ros_ws/src/nerf_nav/config/sim.yaml").read_text())
-    params = data["sim_node"]["ros__parameters"]
+    config = repo_root / "ros_ws/src/nerf_nav/config"
+    params = yaml.safe_load((config / "sim_node.yaml").read_text())["sim_node"]["ros__parameters"]
+    shared = yaml.safe_load((config / "rover.yaml").read_text())["/**"]["ros__parameters"]
+    params["stereo"] = {**shared["stereo"], **params["stereo"]}  # what the node gets: rig from rover.yaml
     ours = {k: v for k, v in params.items() if k in {f.name for f in dataclasses.fields(SimulationConfig)}}
     assert SimulationConfig.from_dict(ours) == SimulationConfig()
 

@@ -86,3 +86,30 @@ def test_terrain_fine_and_coarse_agree_at_fine_border(tiny_world):
     y = np.linspace(f.y0 + 1, f.y1 - 1, 50)
     x = np.full_like(y, f.x0 + 1e-3)
     np.testing.assert_allclose(f.sample(x, y), c.sample(x, y), atol=2e-3)  # detail tapered to 0 there
+
+
+def test_sun_horizon_grid_matches_brute_force_march():
+    import math
+
+    from nerf_nav.sim.terrain import sun_horizon_grid
+
+    def bump(x, y):  # a 6 m hill at the origin
+        return 6.0 * np.exp(-(np.asarray(x) ** 2 + np.asarray(y) ** 2) / (2 * 6.0 ** 2))
+
+    el, az = math.radians(15.0), math.radians(100.0)  # sun low in the east, a little south
+    sun = np.array([math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el)])
+    res = 0.1
+    grid = sun_horizon_grid(bump, (-40.0, -30.0, 40.0, 30.0), res, sun, reach_m=80.0)
+    rng = np.random.default_rng(4)
+    px, py = rng.uniform(-39, 39, 300), rng.uniform(-29, 29, 300)
+    u = sun[:2] / np.linalg.norm(sun[:2])
+    t = np.arange(0.01, 80.0, 0.01)[None, :]
+    brute = (bump(px[:, None] + t * u[0], py[:, None] + t * u[1]) - t * math.tan(el)).max(axis=1)
+    fast = grid.sample(px, py)
+    # discretisation (sweep step + two bilinear resamplings): |error| <= 2 res (tan(el) + max slope 0.61)
+    err = np.abs(fast - brute)
+    assert err.max() < 2 * res * (math.tan(el) + 0.61)
+    assert np.median(err) < res * math.tan(el) + 0.01
+    # the lee side of the hill is in its shadow, the sunlit side is not
+    assert bump(-10.0, 0.0) < grid.sample(np.array([-10.0]), np.array([0.0]))[0]
+    assert bump(8.0, 0.0) > grid.sample(np.array([8.0]), np.array([0.0]))[0]

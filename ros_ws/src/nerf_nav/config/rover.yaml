@@ -9,10 +9,10 @@
     # Stereo rig (nerf_nav.sim.camera.StereoRig): sim_node renders with it,
     # stereo_costmap projects points with its mount.
     stereo:
-      width: 320
-      height: 240
-      hfov_deg: 70.0
-      baseline_m: 1.0
-      mount_x_m: 0.4
-      mount_height_m: 1.5
-      pitch_down_rad: 0.25
+      width: 320                  # [px] (paper: 720)
+      height: 240                 # [px] (paper: 480)
+      hfov_deg: 70.0              # horizontal field of view [deg]
+      baseline_m: 1.0             # paper's rig: 1 m
+      mount_x_m: 0.4              # rig centre ahead of base_link [m]
+      mount_height_m: 1.5         # optical centres above the ground [m]
+      pitch_down_rad: 0.25        # optical axes pitched down [rad] (~14 deg)

@@ -338,12 +338,15 @@ class NerfMap:
         c2w = np.asarray(c2w, dtype=np.float64).reshape(-1, 4, 4)
         dirs = torch.from_numpy(pixel_directions_cam(width, height, intrinsics_from_matrix(k), distortion))
         dirs = dirs.reshape(-1, 3).float().to(self.device)
+        anti_alias = bool(self.metadata.get("train_config", {}).get("anti_alias", True))
+        pixel_scale = 1.0 / float(np.asarray(k)[0, 0]) if anti_alias else None
         rgb = np.empty((len(c2w), height * width, 3), np.float32)
         depth = np.empty((len(c2w), height * width), np.float32)
         for n, pose in enumerate(c2w):
             o, d = camera_rays(torch.from_numpy(pose).float().to(self.device)[None], dirs)
             for s in range(0, o.shape[0], _CHUNK // 2):
-                out = self.model.render_rays(o[s : s + _CHUNK // 2], d[s : s + _CHUNK // 2], self.sharpness)
+                out = self.model.render_rays(o[s : s + _CHUNK // 2], d[s : s + _CHUNK // 2], self.sharpness,
+                                             pixel_scale=pixel_scale)
                 dd = out.depth if depth_mode == "expected" else out.depth_threshold
                 dd = torch.where(out.hit, dd, torch.full_like(dd, math.inf))
                 rgb[n, s : s + _CHUNK // 2] = out.rgb.clamp(0, 1).cpu().numpy()

@@ -164,6 +164,8 @@ class TerrainField(nn.Module):
         h_levels.sort(key=lambda t: -t[0])
         self.color_bounds = [b for _, b, _ in c_levels]
         self.height_bounds = [b for _, b, _ in h_levels]
+        self.color_cells = [c for c, _, _ in c_levels]
+        self.height_cells = [c for c, _, _ in h_levels]
         self.color_grids = nn.ParameterList([nn.Parameter(torch.zeros(1, 3, *shape)) for _, _, shape in c_levels])
         self.height_grids = nn.ParameterList([nn.Parameter(torch.zeros(1, 1, *shape)) for _, _, shape in h_levels])
         self.register_buffer("base_height", aabb_t[:, 2].mean().float().reshape(1))
@@ -193,25 +195,35 @@ class TerrainField(nn.Module):
             out.append(g.reshape(1, -1, 1, 2))
         return out
 
-    def _lookup(self, grids, bounds_idx, n_active: int, coords: list[torch.Tensor]) -> torch.Tensor:
+    def _lookup(self, grids, bounds_idx, cells, n_active: int, coords: list[torch.Tensor],
+                footprint: torch.Tensor | None) -> torch.Tensor:
         has_outer = self.config.outer_margin_m > 0
         out = None
-        for grid, b in list(zip(grids, bounds_idx))[:n_active]:
+        for grid, b, cell in list(zip(grids, bounds_idx, cells))[:n_active]:
             # With a far field, AABB levels fade to zero outside the AABB; otherwise clamp.
             pad = "zeros" if (b == 0 and has_outer) else "border"
             v = F.grid_sample(grid, coords[b], mode="bilinear", padding_mode=pad, align_corners=True)
+            if footprint is not None:
+                # anti-aliasing (mip-map like): levels finer than the ray footprint fade out,
+                # full weight for cell >= footprint, zero for cell <= footprint / 2
+                w = (torch.log2(cell / footprint.clamp_min(1e-6)) + 1.0).clamp(0.0, 1.0)
+                v = v * w.reshape(1, 1, -1, 1)
             out = v if out is None else out + v
         return out[0, :, :, 0].T  # (N, C)
 
-    def height(self, xy: torch.Tensor) -> torch.Tensor:
-        """Elevation h (N,) [m] at map points xy (N, 2) [m] (clamped to the AABB border)."""
-        coords = self._grid_coords(xy)
-        return self._lookup(self.height_grids, self.height_bounds, self.n_active_height, coords)[:, 0] + self.base_height
+    def height(self, xy: torch.Tensor, footprint: torch.Tensor | None = None) -> torch.Tensor:
+        """Elevation h (N,) [m] at map points xy (N, 2) [m].
 
-    def color(self, xy: torch.Tensor) -> torch.Tensor:
-        """Colour (N, 3) in [0, 1] at map points xy (N, 2) [m]."""
+        footprint: optional (N,) ray footprint [m]; grid levels finer than it fade out.
+        """
         coords = self._grid_coords(xy)
-        return torch.sigmoid(self._lookup(self.color_grids, self.color_bounds, self.n_active_color, coords))
+        h = self._lookup(self.height_grids, self.height_bounds, self.height_cells, self.n_active_height, coords, footprint)
+        return h[:, 0] + self.base_height
+
+    def color(self, xy: torch.Tensor, footprint: torch.Tensor | None = None) -> torch.Tensor:
+        """Colour (N, 3) in [0, 1] at map points xy (N, 2) [m] (footprint: see `height`)."""
+        coords = self._grid_coords(xy)
+        return torch.sigmoid(self._lookup(self.color_grids, self.color_bounds, self.color_cells, self.n_active_color, coords, footprint))
 
     def background(self) -> torch.Tensor:
         """(3,) colour of rays that leave the AABB without meeting the terrain."""
@@ -237,7 +249,8 @@ class TerrainField(nn.Module):
         return t_near, t_far, t_far > t_near
 
     @torch.no_grad()
-    def find_surface(self, o: torch.Tensor, d: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    def find_surface(self, o: torch.Tensor, d: torch.Tensor, pixel_scale: float | torch.Tensor | None = None
+                     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
         """First crossing of the current surface along each ray (no gradient).
 
         Returns t_hit (R,), hit (R,) bool, t_near (R,), t_far (R,).
@@ -247,7 +260,8 @@ class TerrainField(nn.Module):
         frac = (torch.arange(m, device=o.device, dtype=o.dtype) + 0.5) / m
         t = t_near[:, None] + frac[None] * (t_far - t_near)[:, None]  # (R, M)
         p = o[:, None] + t[..., None] * d[:, None]
-        f = p[..., 2] - self.height(p[..., :2].reshape(-1, 2)).reshape(t.shape)
+        fp = self._footprint(t, d, pixel_scale)
+        f = p[..., 2] - self.height(p[..., :2].reshape(-1, 2), fp).reshape(t.shape)
         below = f < 0
         hit = below.any(-1) & valid
         k = torch.argmax(below.to(torch.uint8), dim=-1)  # first below-surface sample
@@ -262,6 +276,20 @@ class TerrainField(nn.Module):
         t_hit = torch.where(hit, t_p + w.clamp(0, 1) * (t_k - t_p), t_far)
         return t_hit, hit, t_near, t_far
 
+    @staticmethod
+    def _footprint(t: torch.Tensor, d: torch.Tensor, pixel_scale) -> torch.Tensor | None:
+        """(N,) ground footprint [m] of samples at t (R, K) on rays d (R, 3), flattened.
+
+        Lateral pixel size at z-depth t is t * pixel_scale (pixel_scale = 1 / fx), stretched
+        by 1 / cos(incidence) on level ground (capped at 4x).
+        """
+        if pixel_scale is None:
+            return None
+        cos_inc = (d[:, 2].abs() / d.norm(dim=-1)).clamp_min(0.25)  # (R,)
+        scale = torch.as_tensor(pixel_scale, dtype=t.dtype, device=t.device).reshape(-1)
+        scale = scale.expand(d.shape[0]) if scale.numel() == 1 else scale
+        return (t * (scale / cos_inc)[:, None]).reshape(-1)
+
     def render_rays(
         self,
         origins: torch.Tensor,
@@ -270,6 +298,7 @@ class TerrainField(nn.Module):
         perturb: bool = False,
         threshold: float = 0.5,
         generator: torch.Generator | None = None,
+        pixel_scale: float | torch.Tensor | None = None,
     ) -> RenderOutput:
         """Volume-render rays o + t d.
 
@@ -279,11 +308,14 @@ class TerrainField(nn.Module):
             perturb: jitter the sample window (training).
             threshold: accumulated weight at which `depth_threshold` is read.
             generator: RNG for the jitter.
+            pixel_scale: pixel size per unit z-depth (1 / fx) [1/px], scalar or (R,); turns
+                on anti-aliasing (grid levels finer than the footprint fade out). None
+                (e.g. feature rays): every level at full weight.
         Returns:
             RenderOutput.
         """
         cfg = self.config
-        t_hit, hit, t_near, t_far = self.find_surface(origins, dirs)
+        t_hit, hit, t_near, t_far = self.find_surface(origins, dirs, pixel_scale)
         k = cfg.n_samples
         dz = dirs[:, 2].abs().clamp_min(0.2 * dirs.norm(dim=-1))
         half_t = max(cfg.window_k / sharpness, cfg.min_window_m) / dz  # (R,)
@@ -296,7 +328,7 @@ class TerrainField(nn.Module):
         p = origins[:, None] + t[..., None] * dirs[:, None]  # (R, K, 3)
         xy = p[..., :2]
         inside = self.inside_xy(xy.reshape(-1, 2)).reshape(t.shape)
-        f = p[..., 2] - self.height(xy.reshape(-1, 2)).reshape(t.shape)
+        f = p[..., 2] - self.height(xy.reshape(-1, 2), self._footprint(t, dirs, pixel_scale)).reshape(t.shape)
         phi = torch.sigmoid(sharpness * f)
         alpha = ((phi[:, :-1] - phi[:, 1:]) / (phi[:, :-1] + 1e-6)).clamp(0.0, 1.0)
         alpha = alpha * (inside[:, :-1] & inside[:, 1:])
@@ -307,7 +339,7 @@ class TerrainField(nn.Module):
         weights = alpha * trans
         t_mid = torch.cat([0.5 * (t[:, :-1] + t[:, 1:]), t[:, -1:]], 1)
         p_mid = origins[:, None] + t_mid[..., None] * dirs[:, None]
-        col = self.color(p_mid[..., :2].reshape(-1, 2)).reshape(*t.shape, 3)
+        col = self.color(p_mid[..., :2].reshape(-1, 2), self._footprint(t_mid, dirs, pixel_scale)).reshape(*t.shape, 3)
         acc = weights.sum(-1)
         rgb = (weights[..., None] * col).sum(1) + (1.0 - acc)[:, None] * self.background()
         depth = (weights * t_mid).sum(-1) + (1.0 - acc) * t_far

@@ -46,6 +46,7 @@ class TrainConfig:
     sharpness_anneal_frac: float = doc_field(0.6, "Fraction of the steps over which s grows geometrically [-].")
     coarse_to_fine_frac: float = doc_field(0.4, "Fraction of the steps after which all grid levels are on [-].")
     height_tv_weight: float = doc_field(0.01, "Weight of the elevation smoothness term [1/m^2].")
+    anti_alias: bool = doc_field(True, "Fade grid levels finer than each ray's ground footprint (mip-map like).")
     auto_outer_margin: bool = doc_field(True, "Size the far-field margin from the camera frusta (replaces model.outer_margin_m).")
     max_outer_margin_m: float = doc_field(600.0, "Upper bound of the automatic far-field margin [m].")
     checkpoint_every: int = doc_field(500, "Steps between checkpoints (0: never) [-].")
@@ -83,7 +84,8 @@ class TrainConfig:
 PRESETS: dict[str, TrainConfig] = {
     # Integration tests: a ~120 m x 80 m scenario in well under a minute on 2 cores.
     "tiny": TrainConfig(
-        model=ModelConfig(color_cell_m=0.5, color_levels=6, height_cell_m=1.0, height_levels=6, n_search_samples=24, n_samples=8),
+        model=ModelConfig(color_cell_m=0.5, color_levels=6, height_cell_m=1.0, height_levels=6, n_search_samples=24,
+                          n_samples=8, outer_cell_m=8.0, outer_levels=3),
         n_steps=300,
         rays_per_step=2048,
         sharpness_end=10.0,
@@ -114,13 +116,14 @@ class RayBatchSource:
     c2w: torch.Tensor  # (N, 4, 4) float32
     dirs_cam: torch.Tensor  # (H*W, 3) float32
     device: torch.device
+    pixel_scale: float = 0.0  # 1 / fx [1/px] (anti-aliasing footprint)
 
     @classmethod
     def from_capture(cls, cap: Capture, indices: np.ndarray, device: torch.device) -> "RayBatchSource":
         imgs = torch.from_numpy(cap.images[indices]).reshape(len(indices), -1, 3).to(device)
         c2w = torch.from_numpy(cap.c2w[indices]).float().to(device)
         dirs = torch.from_numpy(pixel_directions_cam(cap.width, cap.height, cap.intrinsics, cap.distortion))
-        return cls(imgs, c2w, dirs.reshape(-1, 3).float().to(device), device)
+        return cls(imgs, c2w, dirs.reshape(-1, 3).float().to(device), device, 1.0 / float(cap.intrinsics[0]))
 
     def sample(self, n: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         n_img, n_pix = self.images.shape[:2]
@@ -235,7 +238,8 @@ def fit(
             g["lr"] = l0 * decay
         s = sharpness_at(cfg, step)
         o, d, rgb = source.sample(cfg.rays_per_step, gen)
-        out = model.render_rays(o, d, s, perturb=True, generator=gen)
+        out = model.render_rays(o, d, s, perturb=True, generator=gen,
+                                pixel_scale=source.pixel_scale if cfg.anti_alias else None)
         mse = (out.rgb - rgb).square().mean()
         loss = mse
         if cfg.height_tv_weight > 0:

@@ -52,7 +52,7 @@ class SimNode(Node):
         scenario_path = self.declare_parameter("scenario_path", "").value
         seed = int(self.declare_parameter("seed", -1).value)
         self.lockstep = bool(self.declare_parameter("lockstep", True).value)
-        self.period_s = float(self.declare_parameter("replan_period_s", 2.0).value)
+        self.period_s = float(self.declare_parameter("replan_period_s", 2.0).value)  # [s]
         self.timeout_s = float(self.declare_parameter("lockstep_timeout_s", 60.0).value)
         self.lethal_cost = float(self.declare_parameter("lethal_cost", 10.0).value)
         config = declare_config(self, SimulationConfig)

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from nerf_nav.errors import NerfNavError
+from nerf_nav.errors import InputError, NerfNavError
 from nerf_nav.sim.camera import PinholeCamera
 from nerf_nav.sim.world import World
 
@@ -225,13 +225,6 @@ def _icosphere(subdiv: int) -> np.ndarray:
     return tris.reshape(-1, 3).astype(np.float32)
 
 
-def _grid_mesh(n: int) -> np.ndarray:
-    """Vertices (V, 2) in grid units -n-1..n+1; the outer ring is the skirt."""
-    k = np.arange(-n - 1, n + 2, dtype=np.float32)
-    gx, gy = np.meshgrid(k, k)
-    return np.column_stack([gx.ravel(), gy.ravel()])
-
-
 def _grid_indices(n: int, hole: tuple[int, int] | None) -> np.ndarray:
     """Triangle indices of the grid, leaving out the cells of a (n x n)-cell hole centred at ``hole`` (grid units)."""
     m = 2 * n + 3
@@ -289,7 +282,8 @@ class TerrainRenderer:
             texture_detail: amplitude of the procedural regolith texture (0 = flat albedo).
             near_m, far_m: clip planes [m].
             shadows: False disables the shadow pass.
-            shadow_occluder_reach_m: occluders farther than this towards the sun cast no shadow [m].
+            shadow_occluder_reach_m: relief farther than this towards the sun casts no shadow [m]
+                (4x this beyond the fine grid).
             min_rock_px: rocks whose diameter would span fewer pixels are not drawn [px].
 
         Raises:
@@ -329,7 +323,7 @@ class TerrainRenderer:
                   2 * self.grid_n, self.shadow_map_size, len(world.rocks))
 
     # ------------------------------------------------------------ setup
-    def _height_texture(self, grid) -> object:
+    def _mip_texture(self, grid) -> object:
         z = np.ascontiguousarray(grid.z, dtype=np.float32)
         tex = self.ctx.texture((z.shape[1], z.shape[0]), 1, z.tobytes(), dtype="f4")
         tex.build_mipmaps()
@@ -346,7 +340,7 @@ class TerrainRenderer:
 
     def _setup_textures(self) -> None:
         w = self.world
-        self.tex_albedo = self._height_texture(w.albedo)
+        self.tex_albedo = self._mip_texture(w.albedo)
         noise = np.random.default_rng(12345).integers(0, 256, (256, 256), dtype=np.uint8)
         self.tex_noise = self.ctx.texture((256, 256), 1, noise.tobytes())
         self.tex_noise.build_mipmaps()
@@ -371,7 +365,6 @@ class TerrainRenderer:
     def _setup_programs(self) -> None:
         ctx = self.ctx
         self.prog_terrain = ctx.program(vertex_shader=_TERRAIN_VS, fragment_shader=_TERRAIN_FS)
-        self.prog_terrain_depth = ctx.program(vertex_shader=_TERRAIN_VS, fragment_shader=_DEPTH_ONLY_FS)
         self.prog_rock = ctx.program(vertex_shader=_ROCK_VS, fragment_shader=_ROCK_FS)
         self.prog_rock_depth = ctx.program(vertex_shader=_ROCK_VS, fragment_shader=_DEPTH_ONLY_FS)
         w = self.world
@@ -402,22 +395,19 @@ class TerrainRenderer:
         ctx = self.ctx
         if self.grid_n % 2:
             raise ValueError(f"grid_n={self.grid_n} must be even")
-        verts = _grid_mesh(self.grid_n)
-        self._grid_g = verts
         n3 = 2 * self.grid_n + 3
         self._level_vbos = [ctx.buffer(reserve=n3 * n3 * 6 * 4, dynamic=True) for _ in range(self.levels)]
         self._level_keys: list[tuple | None] = [None] * self.levels
         # level 0: full grid; coarser levels: ring with the finer level's hole at offset (-1..1, -1..1) cells
-        self._terrain_vaos: dict[tuple[str, object], object] = {}
+        self._terrain_vaos: dict[tuple[int, object], object] = {}
         self._grid_ibos = {}
         holes = [None] + [(hx, hy) for hx in (-1, 0, 1) for hy in (-1, 0, 1)]
         for hole in holes:
             ibo = ctx.buffer(_grid_indices(self.grid_n, hole).tobytes())
             self._grid_ibos[hole] = ibo
             for k in range(self.levels):
-                for key, prog in (("color", self.prog_terrain), ("depth", self.prog_terrain_depth)):
-                    self._terrain_vaos[(key, k, hole)] = ctx.vertex_array(
-                        prog, [(self._level_vbos[k], "3f 3f", "in_pos", "in_normal")], ibo, skip_errors=True)
+                self._terrain_vaos[(k, hole)] = ctx.vertex_array(
+                    self.prog_terrain, [(self._level_vbos[k], "3f 3f", "in_pos", "in_normal")], ibo)
         r = self.world.rocks
         n = len(r)
         # per-instance: centre(3) axes(3) yaw albedo seed
@@ -481,13 +471,12 @@ class TerrainRenderer:
         self._level_vbos[k].write(data.tobytes())
         self._level_keys[k] = key
 
-    def _draw_terrain(self, key: str, view: np.ndarray, proj: np.ndarray, center_xy: np.ndarray,
+    def _draw_terrain(self, view: np.ndarray, proj: np.ndarray, center_xy: np.ndarray,
                       reach_m: float | None = None) -> None:
         """Draw the clipmap centred at ``center_xy``; levels beyond ``reach_m`` of it are skipped."""
-        prog = self.prog_terrain if key == "color" else self.prog_terrain_depth
-        if key == "color":
-            self.tex_albedo.use(2)
-            self.tex_noise.use(4)
+        prog = self.prog_terrain
+        self.tex_albedo.use(2)
+        self.tex_noise.use(4)
         prog["u_view"].write(_gl(view))
         prog["u_proj"].write(_gl(proj))
         base = self.world.fine.res
@@ -500,7 +489,7 @@ class TerrainRenderer:
             if prev_c is not None:
                 off = np.round((prev_c - c) / s).astype(int)
                 hole = (int(off[0]), int(off[1]))
-            self._terrain_vaos[(key, k, hole)].render()
+            self._terrain_vaos[(k, hole)].render()
             prev_c = c
             if reach_m is not None and (self.grid_n - 1) * s > reach_m:
                 break
@@ -539,9 +528,11 @@ class TerrainRenderer:
             vao.program["u_proj"].write(_gl(proj))
             vao.render(vertices=nverts, instances=int(ids.size))
 
-    def _shadow_pass(self, c2w: np.ndarray, cam: PinholeCamera, max_dist: float,
-                     lod_center_xy: np.ndarray | None = None) -> np.ndarray:
-        """Render the sun depth map covering the camera's visible ground; returns the light view-projection."""
+    def _shadow_pass(self, c2w: np.ndarray, cam: PinholeCamera, max_dist: float) -> np.ndarray:
+        """Render the sun depth map of the rocks over the camera's visible ground (up to ``max_dist``).
+
+        Returns the light view-projection matrix (world -> light clip space).
+        """
         eye = c2w[:3, 3]
         ground_z = float(self.world.ground_height_at(eye[0], eye[1]))
         rays = np.array([[(u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0]
@@ -588,9 +579,7 @@ class TerrainRenderer:
         self.shadow_fbo.clear(depth=1.0)
         self.ctx.enable(self._mgl.DEPTH_TEST)
         self.ctx.disable(self._mgl.CULL_FACE)
-        # terrain covered by the clipmap centred under the camera
-        # terrain shadows come from the static horizon grids; the depth map holds rocks only
-        # casters: rocks in the view cone (+ a shadow length of slack) and inside the shadow box's
+        # terrain shadows come from the static horizon grids; the depth map holds rocks only. Casters: rocks in the view cone (+ a shadow length of slack) and inside the shadow box's
         # half diagonal; coarse mesh only
         half_diag = math.atan(math.hypot(cam.width / 2, cam.height / 2) / cam.fx)
         groups = self._select_rocks(eye, c2w[:3, 2], max_dist + 5.0, math.cos(min(half_diag + 0.1, math.pi)),
@@ -626,13 +615,11 @@ class TerrainRenderer:
                 lod_center_xy: np.ndarray | None) -> RenderResult:
         c2w = np.asarray(c2w, dtype=np.float64)
         if c2w.shape != (4, 4) or not np.all(np.isfinite(c2w)):
-            from nerf_nav.errors import InputError
             raise InputError(f"c2w must be a finite 4x4 matrix, got shape {c2w.shape}")
         ctx = self.ctx
         use_shadow = self.shadows
         if use_shadow and light_vp is None:
-            light_vp = self._shadow_pass(c2w, camera, shadow_max_distance_m or self.shadow_max_distance_m,
-                                         lod_center_xy)
+            light_vp = self._shadow_pass(c2w, camera, shadow_max_distance_m or self.shadow_max_distance_m)
         self.last_light_vp = light_vp
         view = np.linalg.inv(c2w)
         proj = projection_matrix(camera, self.near_m, self.far_m)
@@ -653,7 +640,7 @@ class TerrainRenderer:
             self.shadow_tex.use(3)
             self.tex_sfine.use(5)
             self.tex_scoarse.use(6)
-        self._draw_terrain("color", view, proj, eye[:2] if lod_center_xy is None else lod_center_xy)
+        self._draw_terrain(view, proj, eye[:2] if lod_center_xy is None else lod_center_xy)
         half_diag = math.atan(math.hypot(camera.width / 2, camera.height / 2) / camera.fx)
         groups = self._select_rocks(eye, c2w[:3, 2], self.rock_max_distance_m, math.cos(min(half_diag + 0.1, math.pi)),
                                     focal_px=camera.fx)

@@ -1,9 +1,13 @@
 # Parameters of the simulator core (nerf_nav.sim.simulation.SimulationConfig), one per
 # dataclass field; nested configs become dotted parameters (stereo.baseline_m). The
-# defaults below equal the dataclass defaults; units are in the names. The node's own
-# parameters (scenario_path, seed, lockstep, replan_period_s, ...) belong to sim_node.
+# defaults below equal the dataclass defaults; units are in the names. The rig's
+# geometry (stereo.width .. stereo.pitch_down_rad) lives in rover.yaml, shared with
+# stereo_costmap, so the two can never disagree. scenario_path, seed and lockstep are
+# set per run by the launcher.
 sim_node:
   ros__parameters:
+    replan_period_s: 2.0          # sim time between sensor frames / planning cycles [s] (paper: 5)
+    lockstep_timeout_s: 60.0      # wall time to wait for the command answering a frame [s]
     physics_dt_s: 0.05            # rover integration step [s]
     cost_cell_m: 1.0              # cell of the true-cost grid C* integrated along the path [m]
     stop_at_goal: true            # freeze the rover within goal_tolerance_m of the goal
@@ -12,14 +16,7 @@ sim_node:
     shadow_map_size: 1024         # sun shadow map side [texels]
     shadow_max_distance_m: 40.0   # shadows computed up to this distance from the camera [m]
     rock_max_distance_m: 120.0    # rocks farther away are not drawn [m]
-    stereo:
-      width: 320                  # [px] (paper: 720)
-      height: 240                 # [px] (paper: 480)
-      hfov_deg: 70.0              # horizontal field of view [deg]
-      baseline_m: 1.0             # paper's rig: 1 m
-      mount_x_m: 0.4              # rig centre ahead of base_link [m]
-      mount_height_m: 1.5         # optical centres above the ground [m]
-      pitch_down_rad: 0.25        # optical axes pitched down [rad] (~14 deg)
+    stereo:                       # geometry: rover.yaml
       noise_std_dn: 2.0           # Gaussian image noise [8-bit DN]
       left_frame_id: stereo_left_optical
       right_frame_id: stereo_right_optical
