@@ -63,3 +63,30 @@ def test_far_field_levels_cover_margin():
 def test_load_capture_errors(tmp_path):
     with pytest.raises(InputError, match="transforms.json"):
         load_capture(tmp_path)
+
+
+def test_umeyama_recovers_similarity():
+    from scipy.spatial.transform import Rotation
+
+    from nerf_nav.nerf.sfm import umeyama
+
+    rng = np.random.default_rng(0)
+    src = rng.normal(size=(20, 3))
+    r = Rotation.from_euler("xyz", [0.3, -0.2, 1.1]).as_matrix()
+    dst = 2.5 * src @ r.T + np.array([10.0, -4.0, 50.0])
+    s, r_est, t = umeyama(src, dst)
+    assert s == pytest.approx(2.5)
+    np.testing.assert_allclose(r_est, r, atol=1e-9)
+    np.testing.assert_allclose(s * src @ r_est.T + t, dst, atol=1e-9)
+
+
+def test_anti_aliasing_fades_fine_levels():
+    aabb = np.array([[0.0, 0.0, -1.0], [40.0, 20.0, 1.0]])
+    field = TerrainField(aabb, ModelConfig(color_cell_m=0.5, color_levels=3, height_cell_m=1.0, height_levels=2))
+    with torch.no_grad():
+        field.color_grids[-1].fill_(2.0)  # finest level (0.5 m): +2 logits everywhere
+    xy = torch.tensor([[10.0, 10.0]])
+    full = float(field.color(xy)[0, 0])
+    # footprint 0.25 m (< cell): finest level fully on; 4 m: off (cell <= footprint / 2)
+    assert float(field.color(xy, torch.tensor([0.25]))[0, 0]) == pytest.approx(full)
+    assert float(field.color(xy, torch.tensor([4.0]))[0, 0]) == pytest.approx(0.5)

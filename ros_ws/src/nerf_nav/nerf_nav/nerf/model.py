@@ -63,6 +63,7 @@ class ModelConfig:
     outer_margin_m: float = doc_field(0.0, "Coarse far-field grids extend this far beyond the AABB (horizon of aerial views) [m].")
     outer_cell_m: float = doc_field(2.0, "Finest far-field grid cell [m].")
     outer_levels: int = doc_field(4, "Far-field grid levels, each 2x coarser [-].")
+    footprint_scale: float = doc_field(1.0, "Anti-aliasing: ray footprint multiplier (larger = blurrier far views) [-].")
     n_search_samples: int = doc_field(32, "No-grad samples per ray to find the surface crossing [-].")
     n_samples: int = doc_field(12, "Rendered samples per ray around the surface [-].")
     window_k: float = doc_field(4.0, "Half sample window = window_k / s (vertical) [-].")
@@ -79,6 +80,7 @@ class ModelConfig:
         require(self.max_height_params >= 100, n, "max_height_params", self.max_height_params, "must be >= 100")
         require(self.n_search_samples >= 2, n, "n_search_samples", self.n_search_samples, "must be >= 2")
         require(self.n_samples >= 2, n, "n_samples", self.n_samples, "must be >= 2")
+        require(self.footprint_scale > 0, n, "footprint_scale", self.footprint_scale, "must be > 0")
         require(self.window_k > 0, n, "window_k", self.window_k, "must be > 0")
         require(self.min_window_m > 0, n, "min_window_m", self.min_window_m, "must be > 0")
         require(self.z_margin_m >= 0, n, "z_margin_m", self.z_margin_m, "must be >= 0")
@@ -276,17 +278,16 @@ class TerrainField(nn.Module):
         t_hit = torch.where(hit, t_p + w.clamp(0, 1) * (t_k - t_p), t_far)
         return t_hit, hit, t_near, t_far
 
-    @staticmethod
-    def _footprint(t: torch.Tensor, d: torch.Tensor, pixel_scale) -> torch.Tensor | None:
+    def _footprint(self, t: torch.Tensor, d: torch.Tensor, pixel_scale) -> torch.Tensor | None:
         """(N,) ground footprint [m] of samples at t (R, K) on rays d (R, 3), flattened.
 
         Lateral pixel size at z-depth t is t * pixel_scale (pixel_scale = 1 / fx), stretched
-        by 1 / cos(incidence) on level ground (capped at 4x).
+        by 1 / cos(incidence) on level ground (capped at 4x), times `footprint_scale`.
         """
         if pixel_scale is None:
             return None
         cos_inc = (d[:, 2].abs() / d.norm(dim=-1)).clamp_min(0.25)  # (R,)
-        scale = torch.as_tensor(pixel_scale, dtype=t.dtype, device=t.device).reshape(-1)
+        scale = torch.as_tensor(pixel_scale, dtype=t.dtype, device=t.device).reshape(-1) * self.config.footprint_scale
         scale = scale.expand(d.shape[0]) if scale.numel() == 1 else scale
         return (t * (scale / cos_inc)[:, None]).reshape(-1)
 

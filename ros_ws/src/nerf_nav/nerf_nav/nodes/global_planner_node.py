@@ -1,7 +1,7 @@
 """global_planner: /global_costmap + /odom + /goal_pose -> /plan (method.md section 6).
 
 A* (`planning.astar.plan`) from the rover to the goal on every new global
-costmap, at most max_rate_hz (sim time); between replans, and whenever the new
+costmap (lethal cells first grown by the rover footprint, `planning.inflation`), at most max_rate_hz (sim time); between replans, and whenever the new
 path is not cheaper than the remaining current path by replace_margin
 (hysteresis, method.md section 9: planners that always take the newest path
 flip between near-equal routes), the current path is republished. Every costmap
@@ -25,6 +25,7 @@ from nerf_nav.nodes.params import declare_config, describe_config
 from nerf_nav.nodes.runtime import run_node
 from nerf_nav.planning import astar
 from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.inflation import InflationConfig, inflate
 from nerf_nav.planning.occupancy import occupancy_to_cost
 
 
@@ -32,6 +33,7 @@ class GlobalPlannerNode(Node):
     def __init__(self):
         super().__init__("global_planner")
         self.config = declare_config(self, astar.AStarConfig)
+        self.inflation = declare_config(self, InflationConfig, prefix="inflation.")
         self.max_rate_hz = float(self.declare_parameter("max_rate_hz", 1.0).value)
         self.replace_margin = float(self.declare_parameter("replace_margin", 0.05).value)
         astar.warmup()
@@ -46,7 +48,7 @@ class GlobalPlannerNode(Node):
         self.create_subscription(Odometry, "/odom", self.on_odom, qos.RELIABLE)
         self.create_subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED)
         self.get_logger().info(f"global planner: max_rate_hz={self.max_rate_hz}, "
-                               f"replace_margin={self.replace_margin}; {describe_config(self.config)}")
+                               f"replace_margin={self.replace_margin}; {describe_config(self.config)}; {describe_config(self.inflation)}")
 
     def on_odom(self, msg: Odometry) -> None:
         self.pose = pose2d_from_pose(msg.pose.pose)
@@ -59,7 +61,8 @@ class GlobalPlannerNode(Node):
     def on_costmap(self, msg: OccupancyGrid) -> None:
         try:
             values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
-            self.costmap = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
+            grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
+            self.costmap = inflate(grid, self.config.lethal_cost, self.inflation)
         except NerfNavError as exc:
             self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
             return

@@ -1,0 +1,59 @@
+"""Footprint inflation of lethal cells (Nav2's inflation layer, simplified).
+
+A* and the arc check treat the rover as a point on a 1 m grid; the rover is a
+disk of radius ~0.6 m (sim RoverConfig.footprint_radius_m). A path through the
+free cell next to a rock cell would clip the rock, and a rock field whose rocks
+touch only some cells would look passable between them. So every cell whose
+centre lies within `radius_m` of a lethal cell's centre is made lethal too, and
+(optionally) cells within `decay_radius_m` get a cost that falls off linearly
+from `decay_cost` to 0, which keeps paths off the edge of hazards.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from nerf_nav.config_utils import doc_field, require
+from nerf_nav.planning.grid import Grid2D
+
+
+@dataclasses.dataclass(frozen=True)
+class InflationConfig:
+    """How lethal cells grow by the rover footprint."""
+
+    radius_m: float = doc_field(1.2, "cells whose centre is within this of a lethal cell become lethal "
+                                     "(footprint radius 0.6 m + half a 1 m cell) [m]; 0 disables")
+    decay_radius_m: float = doc_field(0.0, "beyond radius_m, cells up to this distance get a decaying extra cost [m]")
+    decay_cost: float = doc_field(1.0, "extra cost at radius_m, falling linearly to 0 at decay_radius_m [cost units]")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        require(math.isfinite(self.radius_m) and self.radius_m >= 0, n, "radius_m", self.radius_m, "must be >= 0")
+        require(math.isfinite(self.decay_radius_m) and self.decay_radius_m >= 0, n, "decay_radius_m",
+                self.decay_radius_m, "must be >= 0")
+        require(math.isfinite(self.decay_cost) and self.decay_cost >= 0, n, "decay_cost", self.decay_cost, ">= 0")
+
+
+def inflate(grid: Grid2D, lethal_cost: float, config: InflationConfig) -> Grid2D:
+    """A copy of `grid` whose lethal cells (cost >= lethal_cost) are grown by the footprint.
+
+    Unknown (NaN) cells stay unknown unless they fall inside an inflated disk.
+    """
+    data = grid.data
+    with np.errstate(invalid="ignore"):
+        lethal = data >= lethal_cost
+    if not lethal.any() or (config.radius_m <= 0 and config.decay_radius_m <= 0):
+        return grid
+    # distance [m] from every cell centre to the nearest lethal cell centre
+    dist = ndimage.distance_transform_edt(~lethal, sampling=grid.resolution_m)
+    out = data.copy()
+    out[dist <= config.radius_m + 1e-9] = lethal_cost
+    if config.decay_radius_m > config.radius_m and config.decay_cost > 0:
+        band = (dist > config.radius_m) & (dist <= config.decay_radius_m)
+        extra = config.decay_cost * (config.decay_radius_m - dist[band]) / (config.decay_radius_m - config.radius_m)
+        base = np.nan_to_num(out[band], nan=0.0)
+        out[band] = np.minimum(base + extra, np.nextafter(np.float32(lethal_cost), np.float32(0)))
+    return grid.with_data(out)

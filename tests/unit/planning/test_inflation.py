@@ -1,0 +1,29 @@
+import numpy as np
+
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.inflation import InflationConfig, inflate
+
+
+def test_inflation_grows_lethal_by_radius_in_metres():
+    data = np.zeros((7, 7), np.float32)
+    data[3, 3] = 10.0
+    data[0, 0] = np.nan
+    g = inflate(Grid2D(data, 1.0), 10.0, InflationConfig(radius_m=1.2))
+    # hand-computed: 4-neighbours (1.0 m) become lethal, diagonals (1.41 m) do not
+    lethal = g.data >= 10.0
+    assert lethal.sum() == 5 and lethal[2, 3] and lethal[3, 4] and not lethal[2, 2]
+    assert np.isnan(g.data[0, 0])  # far unknown stays unknown
+    # the same radius on a 0.5 m grid reaches two cells
+    g2 = inflate(Grid2D(np.pad(np.array([[10.0]], np.float32), 4), 0.5), 10.0, InflationConfig(radius_m=1.2))
+    # offsets with 0.5 m * |(di, dj)| <= 1.2 m, i.e. di^2 + dj^2 <= 5.76: the centre,
+    # 4 at 1, 4 at sqrt(2), 4 at 2, 8 at sqrt(5) -> 21 cells
+    assert (g2.data >= 10).sum() == 21
+
+
+def test_inflation_decay_band_below_lethal_and_noop_without_lethal():
+    data = np.zeros((1, 9), np.float32)
+    data[0, 0] = 10.0
+    g = inflate(Grid2D(data, 1.0), 10.0, InflationConfig(radius_m=1.0, decay_radius_m=3.0, decay_cost=2.0))
+    np.testing.assert_allclose(g.data[0, :5], [10, 10, 1.0, 0.0, 0.0], atol=1e-6)
+    free = Grid2D(np.ones((3, 3), np.float32), 1.0)
+    assert inflate(free, 10.0, InflationConfig()) is free
