@@ -161,24 +161,27 @@ def bench_clusters() -> None:
               ("medium rocks seed 2", rock_field_scene(np.random.default_rng(2))),
               ("small rocks seed 3", rock_field_scene(np.random.default_rng(3), rock_h_m=(0.1, 0.2)))]
     cfgs = [("kmeans k=3 sigma 5 m (default)", ClusterConfig()),
-            ("kmeans k=2 sigma 5 m", ClusterConfig(n_clusters=2)),
-            ("kmeans k=4 sigma 5 m", ClusterConfig(n_clusters=4)),
-            ("kmeans k=3 sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
-            ("kmeans k=3 no split", ClusterConfig(split_connected=False)),
+            ("kmeans, w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
+            ("kmeans k=2", ClusterConfig(n_clusters=2)),
+            ("kmeans k=4", ClusterConfig(n_clusters=4)),
+            ("kmeans sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
+            ("kmeans no split", ClusterConfig(split_connected=False)),
             ("felzenszwalb scale 1000 sigma 3 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0)),
-            ("felzenszwalb scale 1000 sigma 5 m", ClusterConfig(method="felzenszwalb")),
-            ("felzenszwalb scale 200 sigma 3 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0,
-                                                              felzenszwalb_scale=200.0))]
-    print("| method | " + " | ".join(n for n, _ in scenes) + " | min | ms |")
-    print("|---|" + "---|" * (len(scenes) + 2))
+            ("felzenszwalb scale 1000 sigma 5 m", ClusterConfig(method="felzenszwalb"))]
+    print("| method | input | " + " | ".join(n for n, _ in scenes) + " | min | ms |")
+    print("|---|---|" + "---|" * (len(scenes) + 2))
     for name, cfg in cfgs:
-        ious, t = [], 0.0
-        for _, sc in scenes:
-            t0 = time.perf_counter()
-            lab = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cfg)
-            t += time.perf_counter() - t0
-            ious.append(best_cluster_iou(lab, sc.rock_mask))
-        print(f"| {name} | " + " | ".join(f"{v:.3f}" for v in ious) + f" | {min(ious):.3f} | {t / len(scenes) * 1e3:.0f} |")
+        for use_tex in (False, True):
+            ious, t = [], 0.0
+            for _, sc in scenes:
+                t0 = time.perf_counter()
+                lab = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cfg,
+                                      cell_texture=sc.cell_texture if use_tex else None)
+                t += time.perf_counter() - t0
+                ious.append(best_cluster_iou(lab, sc.rock_mask))
+            inp = "+ sub-cell texture" if use_tex else "render only"
+            print(f"| {name} | {inp} | " + " | ".join(f"{v:.3f}" for v in ious) +
+                  f" | {min(ious):.3f} | {t / len(scenes) * 1e3:.0f} |")
 
 
 def _auc(pos: np.ndarray, neg: np.ndarray) -> float:
@@ -250,6 +253,69 @@ def bench_sim_accuracy() -> None:
                   f"{fin_a.mean():.2f} | {fout_a.mean():.2f} | {_auc(fin_a, fout_a):.2f} | {np.median(tms) * 1e3:.0f} |")
 
 
+def _sim_top_down(world, region, px_m: float = 0.1, tile_m: float = 30.0, alt_m: float = 60.0):
+    """Nadir top-down render of the region in tiles with the simulator's renderer (grid layout).
+
+    Returns (rgb (H, W, 3) uint8, height (H, W) float32 [m]) at px_m per pixel.
+    """
+    import math
+
+    from nerf_nav.sim.camera import PinholeCamera
+    from nerf_nav.sim.renderer import TerrainRenderer
+
+    rend = TerrainRenderer(world, rock_max_distance_m=None, shadow_max_distance_m=300.0, min_rock_px=0.3)
+    n = int(round(tile_m / px_m))
+    cam = PinholeCamera(n, n, math.degrees(2 * math.atan(tile_m / 2 / alt_m)))
+    w = int(round((region.x_max - region.x_min) / px_m))
+    h = int(round((region.y_max - region.y_min) / px_m))
+    rgb = np.zeros((h, w, 3), np.uint8)
+    hgt = np.zeros((h, w), np.float32)
+    for ty in range(int(math.ceil(h / n))):
+        for tx in range(int(math.ceil(w / n))):
+            cx = region.x_min + (tx + 0.5) * tile_m
+            cy = region.y_min + (ty + 0.5) * tile_m
+            zg = float(world.ground_height_at(np.array([cx]), np.array([cy]))[0])
+            c2w = np.eye(4)
+            c2w[:3, 0], c2w[:3, 1], c2w[:3, 2] = [1, 0, 0], [0, -1, 0], [0, 0, -1]  # looking straight down
+            c2w[:3, 3] = [cx, cy, zg + alt_m]
+            res = rend.render(c2w, cam, with_depth=True, lod_center_xy=np.array([cx, cy]))
+            i0, j0 = ty * n, tx * n
+            hh, ww = min(n, h - i0), min(n, w - j0)
+            rgb[i0:i0 + hh, j0:j0 + ww] = res.rgb[::-1][:hh, :ww]  # image row 0 = north -> grid row 0 = south
+            hgt[i0:i0 + hh, j0:j0 + ww] = (zg + alt_m - res.depth[::-1])[:hh, :ww]
+    rend.release()
+    return rgb, hgt
+
+
+def bench_sim_clusters() -> None:
+    """Cluster IoU with the simulator's rock-field mask on a 0.1 m/px top-down render (1 m cells)."""
+    from nerf_nav.planning.clusters import cell_texture_from_fine
+    from nerf_nav.sim import World, load_scenario
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    cfgs = [("default (k=3, w_albedo 0.3, w_rough 0.3)", ClusterConfig()), ("k=2", ClusterConfig(n_clusters=2)),
+            ("k=4", ClusterConfig(n_clusters=4)), ("w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
+            ("sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
+            ("felzenszwalb", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0))]
+    print("\n## Cluster IoU on the simulator (top-down render 0.1 m/px -> 1 m cells)\n")
+    print("| scenario | config | IoU, 1 m render only | IoU, + sub-cell texture |")
+    print("|---|---|---|---|")
+    for name in ("medium_rocks", "small_rocks"):
+        sc = load_scenario(str(root / "ros_ws" / "src" / "nerf_nav" / "config" / "scenarios" / f"{name}.yaml"))
+        world = World.from_scenario(sc)
+        gt = world.ground_truth(1.0)
+        rgb, hgt = _sim_top_down(world, sc.region)
+        f = 10  # 0.1 m pixels per 1 m cell
+        hc, wc = gt.shape
+        rgb_c = (rgb.astype(np.float32) / 255.0)[: hc * f, : wc * f].reshape(hc, f, wc, f, 3).mean(axis=(1, 3))
+        h_c = hgt[: hc * f, : wc * f].reshape(hc, f, wc, f).mean(axis=(1, 3))
+        tex = cell_texture_from_fine(rgb[: hc * f, : wc * f].astype(np.float32).mean(axis=2) / 255.0, f)
+        for label, cfg in cfgs:
+            plain = best_cluster_iou(segment_terrain(rgb_c, h_c, 1.0, cfg), gt.rock_field_mask)
+            fine = best_cluster_iou(segment_terrain(rgb_c, h_c, 1.0, cfg, cell_texture=tex), gt.rock_field_mask)
+            print(f"| {name} | {label} | {plain:.3f} | {fine:.3f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, no heapq reference on 1000x1000")
@@ -267,6 +333,7 @@ def main() -> None:
         bench_clusters()
     if args.sim:
         bench_sim_accuracy()
+        bench_sim_clusters()
 
 
 if __name__ == "__main__":

@@ -49,7 +49,7 @@ def main() -> None:
     ap.add_argument("--merge", default=GlobalCostmapConfig().merge_policy)
     args = ap.parse_args()
     sc = rock_field_scene(np.random.default_rng(args.seed))
-    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m)
+    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cell_texture=sc.cell_texture)
     iou = best_cluster_iou(labels, sc.rock_mask)
     prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
     h, w = prior.shape

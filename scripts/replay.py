@@ -39,7 +39,7 @@ def parse_args(argv=None):
     ap.add_argument("--topics", nargs="+", help="only these topics")
     ap.add_argument("--loop", action="store_true", help="replay again and again until Ctrl-C")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: env, else 0 / 43 for --rerun)")
-    ap.add_argument("--wait-s", type=float, default=2.0, help="wait for subscribers before playing [s]")
+    ap.add_argument("--wait-s", type=float, default=3.0, help="wait for subscribers before playing (discovery takes 0.5-3 s on a loaded machine) [s]")
     ap.add_argument("--rerun", action="store_true", help="re-run the planning nodes on the recorded sensors")
     ap.add_argument("--map", type=Path, help="--rerun: NeRF map (default: the recorded one, or data/maps/<scenario>.nerfmap)")
     ap.add_argument("--tolerance", type=float, default=1e-3, help="--rerun: max |v| and |omega| difference")
@@ -56,10 +56,21 @@ def _profiles():
 
 
 def _publishers(node, topics):
+    """Publishers with the contract's reliability and durability. Volatile ones get a
+    deep history: a replay faster than real time would otherwise overwrite samples
+    a reliable subscriber has not acknowledged yet (latched ones keep depth 1)."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+
     from nerf_nav.nodes.recorder_node import message_class
 
-    profiles = _profiles()
-    return {t.name: node.create_publisher(message_class(t.msg_type), t.name, profiles[t.qos]) for t in topics}
+    def replay_qos(name):
+        p = _profiles()[name]
+        if p.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+            return p
+        return QoSProfile(depth=max(p.depth, 1000), reliability=p.reliability, durability=p.durability,
+                          history=p.history)
+
+    return {t.name: node.create_publisher(message_class(t.msg_type), t.name, replay_qos(t.qos)) for t in topics}
 
 
 def play(args) -> int:
@@ -96,6 +107,11 @@ def play(args) -> int:
             print(f"replay: {len(messages)} messages of {len(names)} topics in {time.monotonic() - t0:.1f} s")
             if not args.loop:
                 break
+        # Reliable messages still in flight die with the writer: wait for the acks.
+        from rclpy.duration import Duration
+
+        for pub in pubs.values():
+            pub.wait_for_all_acked(Duration(seconds=2.0))
     except KeyboardInterrupt:
         pass
     finally:

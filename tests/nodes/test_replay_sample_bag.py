@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from nerf_nav.bag.reader import summarize
@@ -18,16 +19,17 @@ def test_replay_republishes_sample_bag(ros_graph, test_node, repo_root):
     bag = repo_root / "bags" / "sample"
     counts = {t.name: t.count for t in summarize(bag).topics}
     got = {"/odom": [], "/clock": [], "/plan": [], "/global_costmap": []}
-    test_node.create_subscription(Odometry, "/odom", got["/odom"].append, qos.RELIABLE)
-    test_node.create_subscription(Clock, "/clock", got["/clock"].append, qos.CLOCK)
+    deep = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)  # the test spins slower than replay
+    test_node.create_subscription(Odometry, "/odom", got["/odom"].append, deep)
+    test_node.create_subscription(Clock, "/clock", got["/clock"].append, deep)
     test_node.create_subscription(Path, "/plan", got["/plan"].append, qos.LATCHED)
     test_node.create_subscription(OccupancyGrid, "/global_costmap", got["/global_costmap"].append, qos.LATCHED)
-    replay = ros_graph.start_python("replay", [str(repo_root / "scripts" / "replay.py"), str(bag), "--rate", "20"])
+    replay = ros_graph.start_python("replay", [str(repo_root / "scripts" / "replay.py"), str(bag), "--rate", "20", "--wait-s", "5"])
     wait_until(lambda: replay.proc.poll() is not None, 240, test_node.spin, "the replay to finish")
-    for _ in range(20):
-        test_node.spin(0.05)
+    for _ in range(200):  # drain what is queued
+        test_node.spin(0.01)
     assert replay.proc.returncode == 0, replay.log_tail()
-    assert len(got["/odom"]) == counts["/odom"]
+    assert len(got["/odom"]) == counts["/odom"], ({k: len(v) for k, v in got.items()}, replay.log_tail())
     assert len(got["/clock"]) == counts["/clock"]
     assert got["/plan"] and got["/global_costmap"]
     stamps = [c.clock.sec + c.clock.nanosec * 1e-9 for c in got["/clock"]]

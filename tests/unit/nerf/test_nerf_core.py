@@ -86,7 +86,8 @@ def test_anti_aliasing_fades_fine_levels():
     with torch.no_grad():
         field.color_grids[-1].fill_(2.0)  # finest level (0.5 m): +2 logits everywhere
     xy = torch.tensor([[10.0, 10.0]])
-    full = float(field.color(xy)[0, 0])
-    # footprint 0.25 m (< cell): finest level fully on; 4 m: off (cell <= footprint / 2)
-    assert float(field.color(xy, torch.tensor([0.25]))[0, 0]) == pytest.approx(full)
-    assert float(field.color(xy, torch.tensor([4.0]))[0, 0]) == pytest.approx(0.5)
+    with torch.no_grad():
+        full = float(field.color(xy)[0, 0])
+        # footprint 0.25 m (< cell): finest level fully on; 4 m: off (cell <= footprint / 2)
+        assert float(field.color(xy, torch.tensor([0.25]))[0, 0]) == pytest.approx(full)
+        assert float(field.color(xy, torch.tensor([4.0]))[0, 0]) == pytest.approx(0.5)

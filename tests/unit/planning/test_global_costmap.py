@@ -48,7 +48,7 @@ def test_global_costmap_recovers_linear_cost_in_cluster():
 
 def test_global_costmap_raises_whole_rock_cluster_after_seeing_its_edge():
     sc = rock_field_scene(np.random.default_rng(0), shape=(80, 160), resolution_m=2.0, sub=6)
-    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m)
+    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cell_texture=sc.cell_texture)
     prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
     up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, sc.features)
     # a local-costmap footprint (40 x 20 m) on the west edge of the field

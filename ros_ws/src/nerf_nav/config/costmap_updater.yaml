@@ -27,13 +27,13 @@ costmap_updater:
       # Gaussian std of the local feature window [m]
       feature_sigma_m: 5.0
       # weight of the standardised albedo feature [-]
-      w_albedo: 1.0
+      w_albedo: 0.3
       # weight of the standardised texture (local grey std) feature [-]
       w_texture: 1.0
       # weight of the standardised slope feature [-]
       w_slope: 0.5
       # weight of the standardised height roughness feature [-]
-      w_rough: 1.0
+      w_rough: 0.3
       # split every class into 8-connected components (spatial clusters) [-]
       split_connected: true
       # components smaller than this are merged into the nearest larger one [m^2]

@@ -41,10 +41,10 @@ class ClusterConfig:
     method: str = doc_field("kmeans", "'kmeans' (features + k-means + connected components) or 'felzenszwalb'")
     n_clusters: int = doc_field(3, "k-means classes [count]")
     feature_sigma_m: float = doc_field(5.0, "Gaussian std of the local feature window [m]")
-    w_albedo: float = doc_field(1.0, "weight of the standardised albedo feature [-]")
+    w_albedo: float = doc_field(0.3, "weight of the standardised albedo feature [-]")
     w_texture: float = doc_field(1.0, "weight of the standardised texture (local grey std) feature [-]")
     w_slope: float = doc_field(0.5, "weight of the standardised slope feature [-]")
-    w_rough: float = doc_field(1.0, "weight of the standardised height roughness feature [-]")
+    w_rough: float = doc_field(0.3, "weight of the standardised height roughness feature [-]")
     split_connected: bool = doc_field(True, "split every class into 8-connected components (spatial clusters) [-]")
     min_cluster_area_m2: float = doc_field(200.0, "components smaller than this are merged into the nearest larger one [m^2]")
     kmeans_iters: int = doc_field(30, "k-means Lloyd iterations [count]")
@@ -66,12 +66,20 @@ class ClusterConfig:
                 "kmeans_max_samples", self.kmeans_max_samples, ">= n_clusters")
 
 
-def terrain_features(rgb: np.ndarray, height: np.ndarray, resolution_m: float, sigma_m: float) -> np.ndarray:
-    """(H, W, 4) float32 [albedo, texture, slope, roughness] (see module docstring for units)."""
+def terrain_features(rgb: np.ndarray, height: np.ndarray, resolution_m: float, sigma_m: float,
+                     cell_texture: np.ndarray | None = None) -> np.ndarray:
+    """(H, W, 4) float32 [albedo, texture, slope, roughness] (see module docstring for units).
+
+    cell_texture: optional (H, W) grey std *within* each cell from a finer render; when
+    given, texture = G_s * cell_texture (sub-cell rocks are invisible at cell resolution).
+    """
     gray = rgb.mean(axis=2)
     s = sigma_m / resolution_m
     g_mean = ndimage.gaussian_filter(gray, s)
-    texture = np.sqrt(np.maximum(ndimage.gaussian_filter(gray * gray, s) - g_mean ** 2, 0.0))
+    if cell_texture is not None:
+        texture = ndimage.gaussian_filter(np.asarray(cell_texture, dtype=np.float64), s)
+    else:
+        texture = np.sqrt(np.maximum(ndimage.gaussian_filter(gray * gray, s) - g_mean ** 2, 0.0))
     h_s = ndimage.gaussian_filter(height, s)
     gy, gx = np.gradient(h_s, resolution_m)
     slope = np.hypot(gx, gy)
@@ -126,13 +134,16 @@ def _merge_small(labels: np.ndarray, min_cells: int, split: bool) -> np.ndarray:
 
 
 def segment_terrain(rgb: np.ndarray, height: np.ndarray, resolution_m: float,
-                    config: ClusterConfig | None = None) -> np.ndarray:
+                    config: ClusterConfig | None = None, cell_texture: np.ndarray | None = None) -> np.ndarray:
     """Unsupervised clusters of a top-down render.
 
     Args:
         rgb: (H, W, 3) float in [0, 1] top-down colour (grid layout).
         height: (H, W) terrain height [m].
         resolution_m: cell size [m].
+        cell_texture: optional (H, W) grey std within each cell of a finer top-down render
+            (see ``cell_texture_from_fine``); strongly recommended when rocks are smaller
+            than a cell (the simulator's rock fields are invisible at 1 m per pixel).
     Returns:
         (H, W) int32 labels 0..K-1.
     Raises:
@@ -145,9 +156,11 @@ def segment_terrain(rgb: np.ndarray, height: np.ndarray, resolution_m: float,
         raise InputError(f"segment_terrain: need rgb (H, W, 3) and height (H, W), got {rgb.shape}, {height.shape}")
     if not (np.all(np.isfinite(rgb)) and np.all(np.isfinite(height))):
         raise InputError("segment_terrain: rgb or height holds NaN/inf")
+    if cell_texture is not None and (np.shape(cell_texture) != height.shape or not np.all(np.isfinite(cell_texture))):
+        raise InputError(f"segment_terrain: cell_texture must be finite (H, W)={height.shape}, got {np.shape(cell_texture)}")
     if not (math.isfinite(resolution_m) and resolution_m > 0):
         raise InputError(f"resolution_m={resolution_m!r}: must be finite and > 0")
-    f = terrain_features(rgb, height, resolution_m, config.feature_sigma_m).astype(np.float64)
+    f = terrain_features(rgb, height, resolution_m, config.feature_sigma_m, cell_texture).astype(np.float64)
     std = f.reshape(-1, 4).std(axis=0)
     f = (f - f.reshape(-1, 4).mean(axis=0)) / np.where(std > 1e-12, std, 1.0)
     f *= np.array([config.w_albedo, config.w_texture, config.w_slope, config.w_rough])
@@ -164,6 +177,15 @@ def segment_terrain(rgb: np.ndarray, height: np.ndarray, resolution_m: float,
     img = (img - img.min(axis=(0, 1))) / np.maximum(np.ptp(img, axis=(0, 1)), 1e-12)
     lab = segmentation.felzenszwalb(img, scale=config.felzenszwalb_scale, sigma=0.8, min_size=min_cells)
     return _merge_small(lab, min_cells, False)
+
+
+def cell_texture_from_fine(gray_fine: np.ndarray, factor: int) -> np.ndarray:
+    """(H*f, W*f) fine grey image -> (H, W) std of grey within each f x f block (one cell)."""
+    g = np.asarray(gray_fine, dtype=np.float64)
+    if g.ndim != 2 or factor < 1 or g.shape[0] % factor or g.shape[1] % factor:
+        raise InputError(f"cell_texture_from_fine: shape {g.shape} not a multiple of factor {factor}")
+    h, w = g.shape[0] // factor, g.shape[1] // factor
+    return g.reshape(h, factor, w, factor).std(axis=(1, 3))
 
 
 def best_cluster_iou(labels: np.ndarray, mask: np.ndarray) -> float:

@@ -193,6 +193,7 @@ class GlobalScene:
         rock_mask: (H, W) bool, the rock field region.
         true_cost: (H, W) float32 cost a local costmap would see [cost units].
         resolution_m: cell size [m].
+        cell_texture: (H, W) grey std within each cell of the fine render.
     """
 
     rgb: np.ndarray
@@ -201,6 +202,7 @@ class GlobalScene:
     rock_mask: np.ndarray
     true_cost: np.ndarray
     resolution_m: float
+    cell_texture: np.ndarray | None = None
 
 
 def rock_field_scene(rng: np.random.Generator, shape: tuple[int, int] = (135, 275), resolution_m: float = 2.0,
@@ -253,4 +255,5 @@ def rock_field_scene(rng: np.random.Generator, shape: tuple[int, int] = (135, 27
     true_cost = np.minimum(20 * std_h + 10 * rng_h, lethal_cost)
     true_cost[rng_h >= 0.2] = lethal_cost
     rock_mask = field_fine[c::sub, c::sub]
-    return GlobalScene(rgb, height_c, features, rock_mask, true_cost.astype(np.float32), resolution_m)
+    cell_tex = shaded.reshape(h, sub, w, sub).std(axis=(1, 3))
+    return GlobalScene(rgb, height_c, features, rock_mask, true_cost.astype(np.float32), resolution_m, cell_tex)
