@@ -160,14 +160,14 @@ def bench_clusters() -> None:
               ("medium rocks seed 1", rock_field_scene(np.random.default_rng(1))),
               ("medium rocks seed 2", rock_field_scene(np.random.default_rng(2))),
               ("small rocks seed 3", rock_field_scene(np.random.default_rng(3), rock_h_m=(0.1, 0.2)))]
-    cfgs = [("kmeans k=3 sigma 5 m (default)", ClusterConfig()),
-            ("kmeans, w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
+    cfgs = [("kmeans k=3 sigma 3 m w 0.3/0.3 (default)", ClusterConfig()),
+            ("kmeans sigma 5 m, w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0, feature_sigma_m=5.0)),
             ("kmeans k=2", ClusterConfig(n_clusters=2)),
             ("kmeans k=4", ClusterConfig(n_clusters=4)),
-            ("kmeans sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
+            ("kmeans sigma 5 m", ClusterConfig(feature_sigma_m=5.0)),
             ("kmeans no split", ClusterConfig(split_connected=False)),
             ("felzenszwalb scale 1000 sigma 3 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0)),
-            ("felzenszwalb scale 1000 sigma 5 m", ClusterConfig(method="felzenszwalb"))]
+            ("felzenszwalb scale 1000 sigma 5 m", ClusterConfig(method="felzenszwalb", feature_sigma_m=5.0))]
     print("| method | input | " + " | ".join(n for n, _ in scenes) + " | min | ms |")
     print("|---|---|" + "---|" * (len(scenes) + 2))
     for name, cfg in cfgs:
@@ -293,9 +293,10 @@ def bench_sim_clusters() -> None:
     from nerf_nav.sim import World, load_scenario
 
     root = __import__("pathlib").Path(__file__).resolve().parents[1]
-    cfgs = [("default (k=3, w_albedo 0.3, w_rough 0.3)", ClusterConfig()), ("k=2", ClusterConfig(n_clusters=2)),
-            ("k=4", ClusterConfig(n_clusters=4)), ("w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
-            ("sigma 3 m", ClusterConfig(feature_sigma_m=3.0)),
+    cfgs = [("default (k=3, sigma 3 m, w_albedo 0.3, w_rough 0.3)", ClusterConfig()),
+            ("k=2", ClusterConfig(n_clusters=2)), ("k=4", ClusterConfig(n_clusters=4)),
+            ("w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
+            ("sigma 5 m", ClusterConfig(feature_sigma_m=5.0)),
             ("felzenszwalb", ClusterConfig(method="felzenszwalb", feature_sigma_m=3.0))]
     print("\n## Cluster IoU on the simulator (top-down render 0.1 m/px -> 1 m cells)\n")
     print("| scenario | config | IoU, 1 m render only | IoU, + sub-cell texture |")

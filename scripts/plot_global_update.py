@@ -84,7 +84,7 @@ def main() -> None:
     ax = axes[0, 1]
     ax.imshow(labels, origin="lower", extent=ext, cmap="tab20", interpolation="nearest")
     ax.contour(sc.rock_mask, levels=[0.5], colors="k", origin="lower", extent=ext, linewidths=1.0)
-    ax.set_title(f"clusters ({labels.max() + 1}, k-means + components); best IoU with the field = {iou:.2f}")
+    ax.set_title(f"clusters ({labels.max() + 1}; k-means on render + sub-cell texture); best IoU with the field = {iou:.2f}")
     ax = axes[1, 0]
     im = ax.imshow(prior.data, origin="lower", extent=ext, cmap="magma")
     fig.colorbar(im, ax=ax, shrink=0.8, label="cost [cost units]")

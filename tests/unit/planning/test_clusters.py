@@ -13,7 +13,7 @@ def scene():
 
 
 def test_clusters_isolate_rock_field_without_sub_cell_texture(scene):
-    cfg = ClusterConfig(w_albedo=1.0, w_rough=1.0)  # the weights that suit a render-only input
+    cfg = ClusterConfig(w_albedo=1.0, w_rough=1.0, feature_sigma_m=5.0)  # the settings that suit a render-only input
     lab = segment_terrain(scene.rgb, scene.height_m, scene.resolution_m, cfg)
     assert lab.shape == scene.rock_mask.shape and lab.dtype == np.int32
     assert lab.min() == 0

@@ -25,7 +25,7 @@ costmap_updater:
       # k-means classes [count]
       n_clusters: 3
       # Gaussian std of the local feature window [m]
-      feature_sigma_m: 5.0
+      feature_sigma_m: 3.0
       # weight of the standardised albedo feature [-]
       w_albedo: 0.3
       # weight of the standardised texture (local grey std) feature [-]

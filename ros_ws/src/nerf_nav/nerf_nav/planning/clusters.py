@@ -40,7 +40,7 @@ class ClusterConfig:
 
     method: str = doc_field("kmeans", "'kmeans' (features + k-means + connected components) or 'felzenszwalb'")
     n_clusters: int = doc_field(3, "k-means classes [count]")
-    feature_sigma_m: float = doc_field(5.0, "Gaussian std of the local feature window [m]")
+    feature_sigma_m: float = doc_field(3.0, "Gaussian std of the local feature window [m]")
     w_albedo: float = doc_field(0.3, "weight of the standardised albedo feature [-]")
     w_texture: float = doc_field(1.0, "weight of the standardised texture (local grey std) feature [-]")
     w_slope: float = doc_field(0.5, "weight of the standardised slope feature [-]")
