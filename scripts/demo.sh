@@ -3,13 +3,8 @@
 # the small-rocks site with NeRF-map replanning (builds the NeRF map on first use).
 #   scripts/demo.sh [launch.py args...]     e.g. scripts/demo.sh --scenario tiny.yaml
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$ROOT/scripts/setup.sh"
-set +u
 # shellcheck disable=SC1091
-source "$ROOT/env.sh"
-set -u
-cd "$ROOT"
+source "$(dirname "${BASH_SOURCE[0]}")/_env.sh"
 if [ "$#" -eq 0 ]; then
   set -- --scenario small_rocks.yaml --method krr_nerf
 fi

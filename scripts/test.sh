@@ -3,13 +3,8 @@
 #   scripts/test.sh [pytest args...]
 # Exit status is pytest's, except that "no tests collected" (5) is a failure too.
 set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$ROOT/scripts/setup.sh"
-set +u
 # shellcheck disable=SC1091
-source "$ROOT/env.sh"
-set -u
-cd "$ROOT"
+source "$(dirname "${BASH_SOURCE[0]}")/_env.sh"
 status=0
 python -m pytest "$@" || status=$?
 if [ "$status" -eq 5 ]; then

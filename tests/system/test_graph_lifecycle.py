@@ -46,6 +46,15 @@ def _node_pids(module: str, domain_id: int) -> list[int]:
     return pids
 
 
+def _follow_until_running(test_node, launcher: subprocess.Popen, out: Path) -> list:
+    """Subscribe to /rover/status and wait until the mission has published two frames."""
+    statuses: list = []
+    test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
+    wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin, "the run to start")
+    assert launcher.poll() is None, _log(out)
+    return statuses
+
+
 def _log(out: Path) -> str:
     return (out / "launch.log").read_text(errors="replace")[-4000:]
 
@@ -53,11 +62,7 @@ def _log(out: Path) -> str:
 def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
     try:
-        statuses = []
-        test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
-        wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin,
-                   "the run to start")
-        assert launcher.poll() is None, _log(tmp_path)
+        statuses = _follow_until_running(test_node, launcher, tmp_path)
         check_contract(test_node, test_node.spin,
                        {"sim_node", "stereo_costmap", "costmap_updater", "global_planner", "arc_selector",
                         "launcher"})
@@ -86,11 +91,7 @@ def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph
 def test_sigint_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
     try:
-        statuses = []
-        test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
-        wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin,
-                   "the run to start")
-        assert launcher.poll() is None, _log(tmp_path)
+        statuses = _follow_until_running(test_node, launcher, tmp_path)
         launcher.send_signal(signal.SIGINT)
         code = launcher.wait(timeout=60)
     finally:

@@ -50,7 +50,10 @@ class TrainConfig:
     auto_outer_margin: bool = doc_field(True, "Size the far-field margin from the camera frusta (replaces model.outer_margin_m).")
     max_outer_margin_m: float = doc_field(600.0, "Upper bound of the automatic far-field margin [m].")
     checkpoint_every: int = doc_field(500, "Steps between checkpoints (0: never) [-].")
-    time_budget_s: float = doc_field(0.0, "Stop early after this much training wall time (0: no limit) [s].")
+    time_budget_s: float = doc_field(0.0, "Stop after this much training wall time (0: no limit) [s].")
+    schedule_by_time: bool = doc_field(
+        False, "Schedules (lr, s, coarse-to-fine) follow max(step / n_steps, elapsed / time_budget_s): "
+        "the run ends on time with a complete schedule, but depends on the machine's speed (not bit-reproducible).")
     device: str = doc_field("auto", "auto | cpu | cuda.")
     seed: int = doc_field(0, "Seed of every RNG of the run [-].")
 
@@ -69,6 +72,8 @@ class TrainConfig:
         require(self.max_outer_margin_m >= 0, n, "max_outer_margin_m", self.max_outer_margin_m, "must be >= 0")
         require(self.checkpoint_every >= 0, n, "checkpoint_every", self.checkpoint_every, "must be >= 0")
         require(self.time_budget_s >= 0, n, "time_budget_s", self.time_budget_s, "must be >= 0")
+        require(not self.schedule_by_time or self.time_budget_s > 0, n, "schedule_by_time", self.schedule_by_time,
+                "needs time_budget_s > 0")
         require(self.device in ("auto", "cpu", "cuda"), n, "device", self.device, "must be auto|cpu|cuda")
 
     def to_dict(self) -> dict[str, Any]:
@@ -93,7 +98,10 @@ PRESETS: dict[str, TrainConfig] = {
         time_budget_s=45.0,
     ),
     # Benchmark: ~10 min on 2 cores for the ~600 m x 300 m default scenario.
-    "default": TrainConfig(n_steps=3000, rays_per_step=4096, time_budget_s=840.0),
+    # Benchmark: 10 min of training on 2 cores for the ~600 m x 300 m default scenario
+    # (~5000 steps on an idle machine; a shared machine gets fewer, on the same schedule).
+    "default": TrainConfig(model=ModelConfig(footprint_scale=2.0), n_steps=6000, rays_per_step=4096,
+                           time_budget_s=600.0, schedule_by_time=True),
 }
 
 
@@ -159,17 +167,25 @@ def frustum_margin_m(cap: Capture, max_margin_m: float) -> float:
     return min(max_margin_m, worst)
 
 
-def sharpness_at(cfg: TrainConfig, step: int) -> float:
-    """Annealed surface sharpness s [1/m] at `step` (geometric ramp, then constant)."""
-    frac = min(1.0, step / max(1.0, cfg.sharpness_anneal_frac * cfg.n_steps))
+def progress_at(cfg: TrainConfig, step: int, elapsed_s: float) -> float:
+    """Schedule position in [0, 1]: step / n_steps, or the time fraction when larger (schedule_by_time)."""
+    p = step / cfg.n_steps
+    if cfg.schedule_by_time:
+        p = max(p, elapsed_s / cfg.time_budget_s)
+    return min(1.0, p)
+
+
+def sharpness_at(cfg: TrainConfig, progress: float) -> float:
+    """Annealed surface sharpness s [1/m] at schedule position `progress` (geometric ramp, then constant)."""
+    frac = min(1.0, progress / cfg.sharpness_anneal_frac)
     return cfg.sharpness_start * (cfg.sharpness_end / cfg.sharpness_start) ** frac
 
 
-def active_levels(n_levels: int, cfg: TrainConfig, step: int) -> int:
-    """Number of (coarsest-first) grid levels switched on at `step`."""
+def active_levels(n_levels: int, cfg: TrainConfig, progress: float) -> int:
+    """Number of (coarsest-first) grid levels switched on at schedule position `progress`."""
     if cfg.coarse_to_fine_frac <= 0:
         return n_levels
-    frac = min(1.0, step / (cfg.coarse_to_fine_frac * cfg.n_steps))
+    frac = min(1.0, progress / cfg.coarse_to_fine_frac)
     return max(1, min(n_levels, 1 + int(frac * (n_levels - 1) + 1e-9)))
 
 
@@ -231,12 +247,13 @@ def fit(
     bar = tqdm(range(start, cfg.n_steps), initial=start, total=cfg.n_steps, disable=not progress, desc="nerf", unit="step")
     step = start
     for step in bar:
-        model.n_active_color = active_levels(len(model.color_grids), cfg, step)
-        model.n_active_height = active_levels(len(model.height_grids), cfg, step)
-        decay = cfg.lr_final_factor ** (step / max(1, cfg.n_steps - 1))
+        prog = progress_at(cfg, step, time.perf_counter() - t_start)
+        model.n_active_color = active_levels(len(model.color_grids), cfg, prog)
+        model.n_active_height = active_levels(len(model.height_grids), cfg, prog)
+        decay = cfg.lr_final_factor**prog
         for g, l0 in zip(opt.param_groups, lr0):
             g["lr"] = l0 * decay
-        s = sharpness_at(cfg, step)
+        s = sharpness_at(cfg, prog)
         o, d, rgb = source.sample(cfg.rays_per_step, gen)
         out = model.render_rays(o, d, s, perturb=True, generator=gen,
                                 pixel_scale=source.pixel_scale if cfg.anti_alias else None)
@@ -259,13 +276,14 @@ def fit(
             LOG.warning("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
             break
     bar.close()
+    s_final = sharpness_at(cfg, progress_at(cfg, step + 1, elapsed))
     model.n_active_color = len(model.color_grids)
     model.n_active_height = len(model.height_grids)
     metrics = {
         "train_s": time.perf_counter() - t_start,
         "steps": step + 1 if cfg.n_steps > start else start,
         "train_psnr_db": -10 * math.log10(max(loss_ema or 1.0, 1e-10)),
-        "final_sharpness_per_m": sharpness_at(cfg, step),
+        "final_sharpness_per_m": s_final,
         "n_train_views": int(train_idx.size),
         "n_params": model.n_params(),
         "device": str(device),
