@@ -22,7 +22,7 @@ RUN python3 -m venv --system-site-packages /opt/nerf_nav_venv \
  && /opt/nerf_nav_venv/bin/pip install 'numpy<2' \
       torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu --extra-index-url https://pypi.org/simple \
  && /opt/nerf_nav_venv/bin/pip install 'numpy<2' moderngl==5.13.0 pytorch-msssim==1.0.0 \
-      rosbags==0.11.9 mcap==1.6.0 pytest-timeout==2.4.0
+      rosbags==0.11.9 mcap==1.6.0 pytest-timeout==2.4.0 numba==0.68.0 pycolmap==4.2.1
 ENV PATH=/opt/nerf_nav_venv/bin:$PATH
 
 WORKDIR /nerf_nav

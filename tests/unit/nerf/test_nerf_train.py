@@ -13,7 +13,7 @@ from nerf_nav.nerf.capture import load_capture
 from nerf_nav.nerf.evaluate import evaluate_map
 from nerf_nav.nerf.map import NerfMap
 from nerf_nav.nerf.model import ModelConfig
-from nerf_nav.nerf.train import TrainConfig, active_levels, fit, preset, sharpness_at, train_nerf
+from nerf_nav.nerf.train import TrainConfig, active_levels, fit, preset, progress_at, sharpness_at, train_nerf
 
 SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, height_levels=5,
                           n_search_samples=16, n_samples=8)
@@ -63,12 +63,20 @@ def test_train_nerf_writes_loadable_map(terrain_capture_dir, tmp_path):
 def test_schedules():
     cfg = TrainConfig(n_steps=100, sharpness_start=1.0, sharpness_end=16.0, sharpness_anneal_frac=0.5,
                       coarse_to_fine_frac=0.5)
-    assert sharpness_at(cfg, 0) == pytest.approx(1.0)
-    assert sharpness_at(cfg, 25) == pytest.approx(4.0)  # geometric: half way -> sqrt(16)
-    assert sharpness_at(cfg, 90) == pytest.approx(16.0)
-    assert active_levels(5, cfg, 0) == 1
-    assert active_levels(5, cfg, 50) == 5
-    assert [active_levels(5, cfg, s) for s in range(0, 60, 5)] == sorted(active_levels(5, cfg, s) for s in range(0, 60, 5))
+    assert sharpness_at(cfg, 0.0) == pytest.approx(1.0)
+    assert sharpness_at(cfg, 0.25) == pytest.approx(4.0)  # geometric: half way -> sqrt(16)
+    assert sharpness_at(cfg, 0.9) == pytest.approx(16.0)
+    assert active_levels(5, cfg, 0.0) == 1
+    assert active_levels(5, cfg, 0.5) == 5
+    levels = [active_levels(5, cfg, p / 100) for p in range(0, 60, 5)]
+    assert levels == sorted(levels)
+    # step-based by default; with schedule_by_time the time fraction wins when larger
+    assert progress_at(cfg, 30, elapsed_s=1e6) == pytest.approx(0.3)
+    timed = dataclasses.replace(cfg, time_budget_s=100.0, schedule_by_time=True)
+    assert progress_at(timed, 30, elapsed_s=50.0) == pytest.approx(0.5)
+    assert progress_at(timed, 80, elapsed_s=50.0) == pytest.approx(0.8)
+    with pytest.raises(ConfigError, match="schedule_by_time"):
+        TrainConfig(schedule_by_time=True, time_budget_s=0.0)
 
 
 def test_config_validation_names_field():

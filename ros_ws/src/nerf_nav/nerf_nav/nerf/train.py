@@ -272,8 +272,9 @@ def fit(
         done = step + 1
         if ckpt_path is not None and cfg.checkpoint_every and done % cfg.checkpoint_every == 0 and done < cfg.n_steps:
             _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture)
-        if cfg.time_budget_s and elapsed > cfg.time_budget_s:
-            LOG.warning("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
+        if cfg.time_budget_s and elapsed >= cfg.time_budget_s:
+            log = LOG.info if cfg.schedule_by_time else LOG.warning
+            log("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
             break
     bar.close()
     s_final = sharpness_at(cfg, progress_at(cfg, step + 1, elapsed))
