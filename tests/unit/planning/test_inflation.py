@@ -27,3 +27,12 @@ def test_inflation_decay_band_below_lethal_and_noop_without_lethal():
     np.testing.assert_allclose(g.data[0, :5], [10, 10, 1.0, 0.0, 0.0], atol=1e-6)
     free = Grid2D(np.ones((3, 3), np.float32), 1.0)
     assert inflate(free, 10.0, InflationConfig()) is free
+
+
+def test_cell_texture_from_features_is_grey_std_over_rays():
+    from nerf_nav.planning.clusters import cell_texture_from_features
+
+    # one cell, 4 rays: grey values 0.1, 0.3, 0.1, 0.3 (rgb equal), depths irrelevant -> std 0.1
+    rays = np.array([[0.1] * 3 + [5.0], [0.3] * 3 + [9.0], [0.1] * 3 + [1.0], [0.3] * 3 + [2.0]])
+    f = rays.reshape(1, 1, 16)
+    np.testing.assert_allclose(cell_texture_from_features(f), [[0.1]])

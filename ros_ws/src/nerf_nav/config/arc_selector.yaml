@@ -21,8 +21,8 @@ arc_selector:
     lethal_cost: 10.0
     # unknown samples: 'reject' (too many -> inadmissible), 'allow' (cost 0), 'cost' (unknown_cost)
     unknown_policy: cost
-    # cost of an unknown sample under 'cost'/'reject' [cost units]
-    unknown_cost: 1.0
+    # cost of an unknown sample under 'cost'/'reject' [cost units] (~ rock-free sim terrain, 1.8)
+    unknown_cost: 2.0
     # 'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]
     max_unknown_fraction: 0.5
     # when no arc is admissible: 'turn' in place toward the goal, or 'stop'

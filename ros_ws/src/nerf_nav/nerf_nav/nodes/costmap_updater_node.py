@@ -1,9 +1,10 @@
 """costmap_updater: /local_costmap -> /global_costmap (method.md sections 6-7, the contribution).
 
 Start-up (asynchronous, never blocking the executor): ask the NeRF server for a
-top-down render of the global region (-> the paper's intensity prior and the
-terrain clusters) and, for 'krr_nerf', for the features Phi of every cell centre
-(in chunks); then publish the prior on /global_costmap (latched; the launcher
+top-down render of the global region (-> the paper's intensity prior) and for the
+features Phi of every cell centre (in chunks; the KRR regressors of 'krr_nerf' and,
+for every method, the sub-cell texture of the clusters); segment the clusters;
+then publish the prior on /global_costmap (latched; the launcher
 waits for it) and the labels on /global_costmap/clusters. A service that is down
 or slow is logged once and retried with exponential backoff.
 
@@ -28,7 +29,7 @@ from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import float_image_to_array, grid_to_occupancy, image_to_array, occupancy_to_arrays
 from nerf_nav.nodes.params import declare_config, describe_config
 from nerf_nav.nodes.runtime import run_node, wall_timer
-from nerf_nav.planning.clusters import ClusterConfig, segment_terrain
+from nerf_nav.planning.clusters import ClusterConfig, cell_texture_from_features, segment_terrain
 from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater, initial_costmap_from_top_down
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import cost_to_occupancy, occupancy_to_cost
@@ -91,7 +92,7 @@ class CostmapUpdaterNode(Node):
             return
         if self.prior is None:
             self._call(self.render_client, self._render_request())
-        elif self.config.method == "krr_nerf" and self.features is None:
+        elif self.features is None:
             self._call(self.features_client, self._features_request())
         else:
             self._finish_init()
@@ -142,15 +143,18 @@ class CostmapUpdaterNode(Node):
             self.get_logger().info(f"feature raster {self.features.shape} received")
 
     def _set_prior(self, response) -> None:
-        rgb = image_to_array(response.rgb).astype(np.float32) / 255.0
-        depth = float_image_to_array(response.depth)
+        self._rgb = image_to_array(response.rgb).astype(np.float32) / 255.0
+        self._height = response.camera_z_m - float_image_to_array(response.depth)
         o = response.info.origin.position
-        self.prior = initial_costmap_from_top_down(rgb, self.cell_size_m, o.x, o.y, scale=self.prior_scale)
-        height = response.camera_z_m - depth
-        self.labels = segment_terrain(rgb, height, self.cell_size_m, self.cluster_config)
-        self.get_logger().info(f"prior {self.prior.shape} and {int(self.labels.max()) + 1} clusters from the NeRF render")
+        self.prior = initial_costmap_from_top_down(self._rgb, self.cell_size_m, o.x, o.y, scale=self.prior_scale)
+        self.get_logger().info(f"prior {self.prior.shape} from the NeRF top-down render")
 
     def _finish_init(self) -> None:
+        # Clusters (the paper: Segment Anything; here unsupervised, docs/planning.md) from
+        # the top-down rgb + height and the sub-cell texture of the feature rays: rock
+        # fields are invisible at 1 m per pixel but raise the spread within a cell.
+        self.labels = segment_terrain(self._rgb, self._height, self.cell_size_m, self.cluster_config,
+                                      cell_texture=cell_texture_from_features(self.features))
         oracle = None
         if self.config.method == "oracle":
             oracle = self._oracle_cost()

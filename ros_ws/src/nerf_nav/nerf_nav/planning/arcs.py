@@ -50,7 +50,7 @@ class ArcSelectorConfig:
     w_goal: float = doc_field(1.0, "weight of the arc-end to local-goal distance [per m]")
     lethal_cost: float = doc_field(10.0, "a sample with cost >= this makes the arc inadmissible [cost units]")
     unknown_policy: str = doc_field("cost", "unknown samples: 'reject' (too many -> inadmissible), 'allow' (cost 0), 'cost' (unknown_cost)")
-    unknown_cost: float = doc_field(1.0, "cost of an unknown sample under 'cost'/'reject' [cost units]")
+    unknown_cost: float = doc_field(2.0, "cost of an unknown sample under 'cost'/'reject' [cost units] (~ rock-free sim terrain, 1.8)")
     max_unknown_fraction: float = doc_field(0.5, "'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]")
     no_arc_action: str = doc_field("turn", "when no arc is admissible: 'turn' in place toward the goal, or 'stop'")
     turn_in_place_tol_rad: float = doc_field(0.1, "'turn': bearing error below which the rover just stops [rad]")

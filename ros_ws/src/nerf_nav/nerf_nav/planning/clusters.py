@@ -188,6 +188,20 @@ def cell_texture_from_fine(gray_fine: np.ndarray, factor: int) -> np.ndarray:
     return g.reshape(h, factor, w, factor).std(axis=(1, 3))
 
 
+def cell_texture_from_features(features: np.ndarray) -> np.ndarray:
+    """(H, W, 4 N_rays) NeRF features [r, g, b, d] per ray -> (H, W) grey std over each cell's rays.
+
+    The N_rays downward rays of Phi(x) sample the cell on a sub-metre patch, so their
+    grey spread is the sub-cell texture that `cell_texture_from_fine` gets from a
+    fine render, at no extra rendering cost.
+    """
+    f = np.asarray(features, dtype=np.float64)
+    if f.ndim != 3 or f.shape[2] % 4 or f.shape[2] < 8:
+        raise InputError(f"cell_texture_from_features: need (H, W, 4*N_rays) with N_rays >= 2, got {f.shape}")
+    rays = f.reshape(f.shape[0], f.shape[1], -1, 4)
+    return rays[..., :3].mean(axis=3).std(axis=2)
+
+
 def best_cluster_iou(labels: np.ndarray, mask: np.ndarray) -> float:
     """Largest IoU between one cluster (labels == k) and a boolean mask (e.g. the rock field)."""
     labels = np.asarray(labels)
