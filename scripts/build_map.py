@@ -42,6 +42,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
+    p.add_argument("--time-budget", type=float, default=None, help="override the preset's training time budget [s]")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing training checkpoint")
     p.add_argument("--publish", action="store_true", help="also write docs/results/nerf_metrics.json + docs/images/nerf_heldout.png")
@@ -55,7 +56,8 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
     meta_path = out_dir / "transforms.json"
     if meta_path.is_file() and not recapture:
         meta = json.loads(meta_path.read_text())
-        if len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height):
+        same_seed = seed is None or meta.get("seed") == seed
+        if len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height) and same_seed:
             logging.info("reusing capture %s", out_dir)
             return 0.0
     from nerf_nav.sim.aerial import capture_aerial
@@ -68,6 +70,24 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
     world = World.from_scenario(load_scenario(scenario_path, seed=seed))
     capture_aerial(world, out_dir, n_images=n_images, width=width, height=height)
     return time.perf_counter() - t0
+
+
+def by_altitude(capture_dir: Path, per_view: list[dict]) -> dict[str, dict[str, float]]:
+    """Mean held-out metrics per capture ring altitude (frames carry `altitude_m`)."""
+    frames = json.loads((capture_dir / "transforms.json").read_text())["frames"]
+    groups: dict[str, list[dict]] = {}
+    for row in per_view:
+        alt = frames[row["frame"]].get("altitude_m")
+        if alt is not None:
+            groups.setdefault(f"{float(alt):g}", []).append(row)
+    out = {}
+    for alt, rows in sorted(groups.items(), key=lambda kv: float(kv[0])):
+        out[alt] = {"n_views": len(rows)}
+        for key in ("psnr_db", "ssim", "depth_mae_m"):
+            vals = [r[key] for r in rows if key in r]
+            if vals:
+                out[alt][key] = float(sum(vals) / len(vals))
+    return out
 
 
 def status(value: float, required: float, aim: float, higher_better: bool = True) -> str:
@@ -110,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
         overrides["seed"] = args.seed
     if args.steps:
         overrides["n_steps"] = args.steps
+    if args.time_budget:
+        overrides["time_budget_s"] = args.time_budget
     cfg = preset(args.preset, **overrides)
     train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet)
 
@@ -156,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
         "finest_height_cell_m": nmap.model.finest_height_cell_m,
         "per_view": ev["per_view"],
     }
+    metrics["by_altitude"] = by_altitude(train_dir, ev["per_view"])
     if sfm_stats is not None:
         metrics["sfm"] = sfm_stats
     stem = out.with_suffix("")

@@ -135,7 +135,7 @@ def test_astar_errors():
 
 def test_astar_path_waypoints_and_headings():
     g = Grid2D(np.zeros((3, 21), np.float32), 1.0, 10.0, 20.0)
-    r = plan(g, (10.5, 21.5), (30.5, 21.5), AStarConfig(waypoint_spacing_m=5.0))
+    r = plan(g, (10.5, 21.5), (30.5, 21.5), AStarConfig(waypoint_spacing_m=5.0, base_cost=1.0))
     # straight 20 m path along +x: waypoints every 5 m, heading 0
     assert np.allclose(r.path_xy[:, 0], [10.5, 15.5, 20.5, 25.5, 30.5]) and np.allclose(r.path_xy[:, 1], 21.5)
     assert np.allclose(r.headings_rad, 0.0)

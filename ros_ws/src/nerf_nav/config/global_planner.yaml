@@ -4,7 +4,7 @@ global_planner:
     # neighbourhood: 4 (paper) or 8 [count]
     connectivity: 4
     # cost per metre of driving on a zero-cost cell [cost units per m]
-    base_cost: 1.0
+    base_cost: 0.25
     # cells with cost >= this are impassable [cost units]
     lethal_cost: 10.0
     # cost of an unknown (NaN) cell [cost units]

@@ -127,13 +127,14 @@ def comparison_figure(capture: Capture, renders: dict[str, Any], path: str | Pat
         dp = np.where(np.isfinite(renders["depth"][n]), renders["depth"][n], np.nan)
         finite = dg[np.isfinite(dg)]
         vmin, vmax = (np.percentile(finite, [2, 98]) if finite.size else (0, 1))
+        err_max = max(1.0, 0.01 * float(np.median(finite))) if finite.size else 1.0  # 1 % of the range
         p = psnr(pr, gt.astype(np.float32) / 255)
         panels = [
             (gt, f"held-out frame {i}: ground truth", {}),
             (pr, f"NeRF render ({p:.1f} dB)", {}),
             (dg, "true depth [m]", {"cmap": "viridis", "vmin": vmin, "vmax": vmax}),
             (dp, "NeRF depth [m]", {"cmap": "viridis", "vmin": vmin, "vmax": vmax}),
-            (np.abs(dp - dg), "|depth error| [m]", {"cmap": "magma", "vmin": 0, "vmax": 2.0}),
+            (np.abs(dp - dg), "|depth error| [m]", {"cmap": "magma", "vmin": 0, "vmax": err_max}),
         ]
         for col, (img, name, kw) in enumerate(panels):
             ax = axes[row, col]

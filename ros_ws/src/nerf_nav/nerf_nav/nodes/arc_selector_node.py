@@ -55,6 +55,8 @@ class ArcSelectorNode(Node):
 
     def on_goal(self, msg: PoseStamped) -> None:
         self.goal_xy = (msg.pose.position.x, msg.pose.position.y)
+        if self.pending is not None and self.plan_stamp == stamp_key(self.pending[0].header.stamp):
+            self.answer(self.pending[0])
 
     def on_odom(self, msg: Odometry) -> None:
         self.odom[stamp_key(msg.header.stamp)] = pose2d_from_pose(msg.pose.pose)
@@ -68,11 +70,12 @@ class ArcSelectorNode(Node):
             self.get_logger().warning(f"plan ignored: {exc}", throttle_duration_sec=5.0)
             return
         self.plan_stamp = stamp_key(msg.header.stamp)
-        if self.pending is not None and stamp_key(self.pending[0].header.stamp) == self.plan_stamp:
+        if (self.pending is not None and stamp_key(self.pending[0].header.stamp) == self.plan_stamp
+                and self.goal_xy is not None):
             self.answer(self.pending[0])
 
     def on_costmap(self, msg: OccupancyGrid) -> None:
-        if self.lockstep and self.plan_stamp != stamp_key(msg.header.stamp):
+        if self.lockstep and (self.plan_stamp != stamp_key(msg.header.stamp) or self.goal_xy is None):
             self.pending = (msg, time.monotonic())  # wait for the plan of this frame
             return
         self.answer(msg)

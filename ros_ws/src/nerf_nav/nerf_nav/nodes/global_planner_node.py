@@ -20,7 +20,9 @@ from rclpy.node import Node
 
 from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
-from nerf_nav.nodes.conversions import occupancy_to_arrays, path_msg, pose2d_from_pose, seconds_from_stamp
+from nerf_nav.nodes.conversions import (
+    occupancy_to_arrays, path_msg, pose2d_from_pose, seconds_from_stamp, stamp_key,
+)
 from nerf_nav.nodes.params import declare_config, describe_config
 from nerf_nav.nodes.runtime import run_node
 from nerf_nav.planning import astar
@@ -39,6 +41,8 @@ class GlobalPlannerNode(Node):
         astar.warmup()
         self.costmap: Grid2D | None = None
         self.pose: tuple[float, float, float] | None = None
+        self.poses: dict[tuple[int, int], tuple[float, float, float]] = {}  # odometry by stamp
+        self.waiting: OccupancyGrid | None = None  # a costmap that came before the goal
         self.goal_xy: tuple[float, float] | None = None
         self.current: astar.PlanResult | None = None
         self.last_plan_time_s = -math.inf
@@ -51,12 +55,17 @@ class GlobalPlannerNode(Node):
                                f"replace_margin={self.replace_margin}; {describe_config(self.config)}; {describe_config(self.inflation)}")
 
     def on_odom(self, msg: Odometry) -> None:
-        self.pose = pose2d_from_pose(msg.pose.pose)
+        self.poses[stamp_key(msg.header.stamp)] = pose2d_from_pose(msg.pose.pose)
+        while len(self.poses) > 20:
+            self.poses.pop(next(iter(self.poses)))
 
     def on_goal(self, msg: PoseStamped) -> None:
         self.goal_xy = (msg.pose.position.x, msg.pose.position.y)
         self.current = None  # a new goal always replans
         self.last_plan_time_s = -math.inf
+        if self.waiting is not None:  # answer the costmap that came first
+            msg, self.waiting = self.waiting, None
+            self.on_costmap(msg)
 
     def on_costmap(self, msg: OccupancyGrid) -> None:
         try:
@@ -66,7 +75,11 @@ class GlobalPlannerNode(Node):
         except NerfNavError as exc:
             self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
             return
+        # The rover pose of this costmap's frame (lockstep: same stamp), else the latest.
+        self.pose = self.poses.get(stamp_key(msg.header.stamp)) or (
+            next(reversed(self.poses.values())) if self.poses else None)
         if self.goal_xy is None or self.pose is None:
+            self.waiting = msg  # answered once the goal / odometry is there
             return
         now_s = seconds_from_stamp(msg.header.stamp)
         if self.current is not None and now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:

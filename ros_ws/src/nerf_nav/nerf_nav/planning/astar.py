@@ -58,7 +58,8 @@ class AStarConfig:
     """Parameters of the global A* planner (method.md section 6)."""
 
     connectivity: int = doc_field(4, "neighbourhood: 4 (paper) or 8 [count]")
-    base_cost: float = doc_field(1.0, "cost per metre of driving on a zero-cost cell [cost units per m]")
+    base_cost: float = doc_field(0.25, "cost per metre of driving on a zero-cost cell [cost units per m]; small, "
+                                 "as in the authors' code (edge cost ~ cell cost), so hazards outweigh detours")
     lethal_cost: float = doc_field(10.0, "cells with cost >= this are impassable [cost units]")
     unknown_cost: float = doc_field(1.0, "cost of an unknown (NaN) cell [cost units]")
     unknown_impassable: bool = doc_field(False, "treat unknown (NaN) cells as impassable instead of unknown_cost [-]")
