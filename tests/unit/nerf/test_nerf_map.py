@@ -133,3 +133,16 @@ def test_load_missing_and_corrupt_files(known_map, tmp_path):
     torch.save(payload, future)
     with pytest.raises(MapLoadError, match="version"):
         NerfMap.load(future)
+
+
+def test_server_yaml_matches_config():
+    from pathlib import Path
+
+    import yaml
+
+    from nerf_nav.config_utils import from_mapping
+    from nerf_nav.nerf.map import NerfServerConfig
+
+    path = Path(__file__).resolve().parents[3] / "ros_ws/src/nerf_nav/config/nerf_server.yaml"
+    params = yaml.safe_load(path.read_text())["nerf_server"]["ros__parameters"]
+    assert from_mapping(NerfServerConfig, params) == NerfServerConfig()  # defaults written once

@@ -27,7 +27,8 @@ def _xy(prior, ii, jj):
 
 def test_global_costmap_cluster_restriction():
     prior, labels, feats = _toy()
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    # calibration off: it shifts unobserved cells on purpose (tested below)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(prior_calibration="none"), prior, labels, feats)
     ii, jj = np.mgrid[5:10, 12:16]  # inside cluster 1 only
     r = up.update(_xy(prior, ii, jj), np.full(ii.size, 4.0))
     assert r.touched_clusters == (1,) and r.n_samples == ii.size
@@ -72,7 +73,8 @@ def test_global_costmap_methods_none_naive_oracle():
     xy, c = _xy(prior, ii, jj), np.full(4, 3.0)
     none = GlobalCostmapUpdater(GlobalCostmapConfig(method="none"), prior, labels, feats).update(xy, c)
     assert np.array_equal(none.costmap.data, prior.data)
-    naive = GlobalCostmapUpdater(GlobalCostmapConfig(method="naive"), prior, labels).update(xy, c)
+    naive = GlobalCostmapUpdater(GlobalCostmapConfig(method="naive", prior_calibration="none"), prior,
+                                 labels).update(xy, c)
     changed = naive.costmap.data != prior.data
     assert changed.sum() == 4 and np.all(naive.costmap.data[ii, jj] == 3.0)
     oracle = np.full(prior.shape, 7.0, np.float32)
@@ -145,3 +147,18 @@ def test_initial_costmap_from_top_down_intensity():
     assert (g.resolution_m, g.origin_x_m, g.origin_y_m) == (2.0, 5.0, 6.0)
     flipped = initial_costmap_from_top_down(rgb, 2.0, row0_is_max_y=True)
     assert flipped.data[1, 0] == pytest.approx(0.1)
+
+
+def test_global_costmap_prior_calibration_shifts_only_unseen_unpredicted_cells():
+    prior, labels, feats = _toy()
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(prior_calibration="offset"), prior, labels, feats)
+    ii, jj = np.mgrid[5:10, 12:16]  # inside cluster 1 only
+    r = up.update(_xy(prior, ii, jj), np.full(ii.size, 4.0))
+    # hand-computed: offset = median(observed 4.0) - median(prior at those cells)
+    offset = 4.0 - float(np.median(prior.data[ii, jj]))
+    out = labels != 1
+    np.testing.assert_allclose(r.costmap.data[out], np.minimum(prior.data[out] + offset, 9.9), atol=1e-5)
+    assert np.allclose(r.costmap.data[labels == 1], 4.0, atol=1e-5)  # the fitted cluster is untouched by it
+    assert up.prior_offset_ == pytest.approx(offset, abs=1e-6)
+    none = GlobalCostmapUpdater(GlobalCostmapConfig(method="none"), prior, labels, feats)
+    assert np.array_equal(none.update(_xy(prior, ii, jj), np.full(ii.size, 4.0)).costmap.data, prior.data)

@@ -19,6 +19,8 @@ costmap_updater:
     max_predicted_cost: 9.9
     # cells with this cluster label never receive predictions [-]
     ignore_label: -1
+    # 'offset': cells not yet observed or predicted take prior + median(observed - prior), 'none': the raw prior (see module docstring)
+    prior_calibration: none
     clusters:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans

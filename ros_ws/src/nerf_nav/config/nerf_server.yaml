@@ -1,11 +1,10 @@
 # nerf_server: serves /nerf/get_features and /nerf/render_top_down from a NeRF map
-# (docs/nerf.md). Fields = nerf_nav.nerf.map.NerfServerConfig (units in the names).
+# (docs/nerf.md). Same fields and defaults as nerf_nav.nerf.map.NerfServerConfig.
+# Feature layout (n_rays, patch_size_m, camera_z_m) is stored in the map file.
 nerf_server:
   ros__parameters:
-    map_path: data/maps/small_rocks.nerfmap   # relative to $NERF_NAV_ROOT
-    n_rays: 9              # rays per feature patch, 3 x 3 [-]
-    patch_size_m: 1.0      # side of the square patch the rays cover [m]
-    device: cpu            # auto | cpu | cuda
-    cache_dir: data/cache/features   # feature raster cache ('' disables)
-    max_points: 500000     # largest GetTerrainFeatures request [points]
-    max_render_cells: 4000000  # largest RenderTopDown request [cells]
+    map_path: data/maps/small_rocks.nerfmap   # NeRF map (scripts/build_map.py); relative to the cwd
+    max_points: 65536        # largest GetTerrainFeatures request [points]
+    max_pixels: 4000000      # largest RenderTopDown request [cells]
+    cache_entries: 64        # feature responses kept in the LRU cache [-]
+    torch_threads: 1         # torch.set_num_threads of the server [-]

@@ -80,23 +80,21 @@ class FeatureConfig:
 
 @dataclasses.dataclass(frozen=True)
 class NerfServerConfig:
-    """Settings of a process serving a NeRF map (the `nerf_server` node reads these)."""
+    """Parameters of the `nerf_server` node (config/nerf_server.yaml; same names)."""
 
-    map_path: str = doc_field("data/maps/small_rocks.nerfmap", "Map file; relative paths are under $NERF_NAV_ROOT.")
-    n_rays: int = doc_field(9, "Rays per feature patch (square number) [-].")
-    patch_size_m: float = doc_field(1.0, "Side of the feature patch [m].")
-    device: str = doc_field("cpu", "auto | cpu | cuda.")
-    cache_dir: str = doc_field("data/cache/features", "Feature raster cache; empty string disables it.")
-    max_points: int = doc_field(500_000, "Largest feature request [points].")
-    max_render_cells: int = doc_field(4_000_000, "Largest top-down render [cells].")
+    map_path: str = doc_field("data/maps/small_rocks.nerfmap", "NeRF map file (scripts/build_map.py writes it).")
+    max_points: int = doc_field(65536, "Largest GetTerrainFeatures request [points].")
+    max_pixels: int = doc_field(4_000_000, "Largest RenderTopDown request [cells].")
+    cache_entries: int = doc_field(64, "Feature responses kept in the in-memory LRU cache [-].")
+    torch_threads: int = doc_field(1, "torch.set_num_threads of the server [-].")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
         require(bool(self.map_path), n, "map_path", self.map_path, "must not be empty")
-        FeatureConfig(n_rays=self.n_rays, patch_size_m=self.patch_size_m)  # validates both
-        require(self.device in ("auto", "cpu", "cuda"), n, "device", self.device, "must be auto|cpu|cuda")
         require(self.max_points >= 1, n, "max_points", self.max_points, "must be >= 1")
-        require(self.max_render_cells >= 1, n, "max_render_cells", self.max_render_cells, "must be >= 1")
+        require(self.max_pixels >= 1, n, "max_pixels", self.max_pixels, "must be >= 1")
+        require(self.cache_entries >= 0, n, "cache_entries", self.cache_entries, "must be >= 0")
+        require(self.torch_threads >= 1, n, "torch_threads", self.torch_threads, "must be >= 1")
 
 
 def default_camera_z(aabb: np.ndarray) -> float:

@@ -16,7 +16,18 @@ computed once per map), each ``update(samples_xy, costs)``:
    'max' writes max(C_prior, c_hat) (never lowers the prior);
 5. finally every observed cell takes its observed cost.
 
-Cells of untouched clusters keep their current value (the cluster restriction).
+Cells of untouched clusters keep their current value (the cluster restriction),
+except for the prior calibration: the paper's intensity prior (0.1 mean(RGB), i.e.
+0..0.1) and the stereo cost (about 1-2 on benign ground: slope, roughness and the
+stereo noise floor) are on different scales. Uncalibrated, every observed cluster
+looks worse than every unobserved one and the planner keeps heading into the
+unknown ("the grass is greener"; measured: +88 % distance on small_rocks). With
+prior_calibration 'offset', cells neither observed nor predicted yet take
+prior + max(0, median(observed) - median(prior at the observed cells)), a global
+shift that keeps the prior's spatial pattern. Measured on the simulator it removes
+the detours but also most of the rock field's contrast (stereo sees small rocks as
+about 2x the benign-ground cost), so the rover drove through the field (true cost
++17 % over uncalibrated, 103 collisions): the default is 'none', the paper's.
 
 Methods (the experiment's switch): 'krr_nerf' (the paper: NeRF features),
 'krr_position' (the same KRR on features (x, y) of the cell centre in map metres,
@@ -54,6 +65,8 @@ class GlobalCostmapConfig:
     lethal_cost: float = doc_field(10.0, "cost of a lethal cell [cost units]")
     max_predicted_cost: float = doc_field(9.9, "KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]")
     ignore_label: int = doc_field(-1, "cells with this cluster label never receive predictions [-]")
+    prior_calibration: str = doc_field("none", "'offset': cells not yet observed or predicted take prior + "
+                                       "median(observed - prior), 'none': the raw prior (see module docstring)")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -61,6 +74,8 @@ class GlobalCostmapConfig:
         require(isinstance(self.lambda_, (int, float)) and math.isfinite(self.lambda_) and self.lambda_ > 0, n,
                 "lambda_", self.lambda_, "must be finite and > 0")
         require(self.merge_policy in ("replace", "max"), n, "merge_policy", self.merge_policy, "'replace' or 'max'")
+        require(self.prior_calibration in ("offset", "none"), n, "prior_calibration", self.prior_calibration,
+                "'offset' or 'none'")
         require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
                 "max_samples_per_cluster", self.max_samples_per_cluster, "int >= 1")
         require(isinstance(self.min_samples_to_fit, int) and self.min_samples_to_fit >= 1, n,
@@ -160,6 +175,7 @@ class GlobalCostmapUpdater:
         self._observed = np.full(h * w, np.nan, np.float32)
         self._history: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._batch = 0
+        self._predicted = np.zeros(h * w, bool)  # cells written by a cluster prediction
 
     @property
     def costmap(self) -> Grid2D:
@@ -205,6 +221,8 @@ class GlobalCostmapUpdater:
                 if self._refit(int(lab), cells[sel], vals[sel]):
                     touched.append(int(lab))
         obs = np.isfinite(self._observed)
+        if self.config.prior_calibration == "offset":
+            self._calibrate_prior(obs)
         self._current[obs] = self._observed[obs]
         logger.debug("update: %d samples, %d cells, clusters %s", n_used, cells.size, touched)
         return UpdateResult(self.costmap, tuple(touched), n_used)
@@ -235,11 +253,20 @@ class GlobalCostmapUpdater:
         model = LinearKRR(cfg.lambda_, cfg.fit_intercept).fit(self._feat_sorted[pos], vals)
         pred = np.clip(model.predict(self._feat_sorted[s:e]), 0.0, cfg.max_predicted_cost).astype(np.float32)
         idx = self._order[s:e]
+        self._predicted[idx] = True
         if cfg.merge_policy == "replace":
             self._current[idx] = pred
         else:
             self._current[idx] = np.maximum(self.prior.data.ravel()[idx], pred)
         return True
+
+    def _calibrate_prior(self, obs: np.ndarray) -> None:
+        """Shift the prior of never-observed, never-predicted cells onto the observed scale."""
+        prior = self.prior.data.ravel()
+        offset = max(0.0, float(np.median(self._observed[obs]) - np.median(prior[obs])))
+        untouched = ~obs & ~self._predicted
+        self._current[untouched] = np.minimum(prior[untouched] + offset, self.config.max_predicted_cost)
+        self.prior_offset_ = offset
 
     def _rank_of(self, cells: np.ndarray) -> np.ndarray:
         if not hasattr(self, "_rank"):
