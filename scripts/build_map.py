@@ -99,7 +99,6 @@ def status(value: float, required: float, aim: float, higher_better: bool = True
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
-    import numpy as np
     import torch
 
     from nerf_nav.nerf.capture import load_capture

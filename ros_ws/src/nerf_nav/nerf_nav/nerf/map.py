@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import io
 import json
 import logging
 import math
@@ -103,7 +102,11 @@ def default_camera_z(aabb: np.ndarray) -> float:
 
 
 class NerfMap:
-    """A loaded NeRF map. Build with `NerfMap.load(path)` or `NerfMap.from_model`."""
+    """A loaded NeRF map. Build with `NerfMap.load(path)` or `NerfMap.from_model`.
+
+    The constructor takes ownership of `model`: it is frozen (no grad, eval mode) and its
+    weights are rounded to fp16 in place, so the in-memory map equals its saved file.
+    """
 
     def __init__(
         self,
@@ -350,9 +353,3 @@ class NerfMap:
                 rgb[n, s : s + _CHUNK // 2] = out.rgb.clamp(0, 1).cpu().numpy()
                 depth[n, s : s + _CHUNK // 2] = dd.cpu().numpy()
         return rgb.reshape(-1, height, width, 3), depth.reshape(-1, height, width)
-
-    def file_size_estimate(self) -> int:
-        """Bytes the map file takes (serialises to memory)."""
-        buf = io.BytesIO()
-        torch.save({k: v.half() for k, v in self.model.state_dict().items()}, buf)
-        return buf.tell()
