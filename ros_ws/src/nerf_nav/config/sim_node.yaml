@@ -11,7 +11,7 @@ sim_node:
     physics_dt_s: 0.05            # rover integration step [s]
     cost_cell_m: 1.0              # cell of the true-cost grid C* integrated along the path [m]
     stop_at_goal: true            # freeze the rover within goal_tolerance_m of the goal
-    max_sim_time_s: 0.0           # sim-time budget, state 'timeout' after it [s] (0 = none)
+    max_sim_time_s: 900.0         # sim-time budget, state "timeout" after it [s] (0 = none); 3x the paper's runs
     render_depth: true            # render the left z-depth with every frame
     shadow_map_size: 1024         # sun shadow map side [texels]
     shadow_max_distance_m: 40.0   # shadows computed up to this distance from the camera [m]

@@ -41,7 +41,8 @@ class SimulationConfig:
     physics_dt_s: float = doc_field(0.05, "integration step of the rover [s]")
     cost_cell_m: float = doc_field(1.0, "cell size of the true-cost grid C* integrated along the path [m]")
     stop_at_goal: bool = doc_field(True, "freeze the rover once within goal_tolerance_m of the goal")
-    max_sim_time_s: float = doc_field(0.0, "sim-time budget; state 'timeout' after it [s] (0 = none)")
+    max_sim_time_s: float = doc_field(900.0, "sim-time budget; state 'timeout' after it [s] (0 = none); 900 s is "
+                                      "3x the paper's runs")
     render_depth: bool = doc_field(True, "render the left z-depth image with each sensor frame")
     shadow_map_size: int = doc_field(1024, "side of the sun shadow map [texels]")
     shadow_max_distance_m: float = doc_field(40.0, "shadows are computed up to this distance from the camera [m]")
