@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import AABB, linear_color, linear_height, make_known_map
+from nerf_known_map import AABB, linear_color, linear_height, make_known_map
 from nerf_nav.errors import InputError, MapLoadError, OutOfMapError
 from nerf_nav.nerf.map import MAP_VERSION, FeatureConfig, NerfMap
 

@@ -18,11 +18,20 @@ SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, 
                           n_search_samples=16, n_samples=8)
 
 
+@pytest.fixture(autouse=True)
+def one_thread():
+    """Small tensors: one thread is as fast and immune to a loaded machine's OpenMP stalls."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
+
+
 def test_flat_plane_depth_recovered(flat_capture_dir):
     cap = load_capture(flat_capture_dir)
     # Start the elevation 0.5 m off the truth (base = mid of z range = -0.5 m; plane at 0).
     cap.aabb = cap.aabb + np.array([[0, 0, -3.0], [0, 0, 2.0]])
-    cfg = TrainConfig(model=SMALL_MODEL, n_steps=150, rays_per_step=2048, sharpness_end=10.0,
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=100, rays_per_step=1024, sharpness_end=10.0,
                       checkpoint_every=0, device="cpu", seed=0)
     model, metrics = fit(cap, cfg, progress=False)
     nmap = NerfMap.from_model(model, metrics["final_sharpness_per_m"])
