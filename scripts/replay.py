@@ -175,25 +175,42 @@ def rerun(args) -> int:
     node.create_subscription(OccupancyGrid, "/global_costmap", lambda m: ready.append(1), qos.LATCHED)
     worst = 0.0
     compared = 0
+    mismatches: list[str] = []
     try:
         for name in PLANNING_NODES:
             group.start_python(name, node_argv(name, params[name], log_dir / "params"))
         wait_until(lambda: bool(ready) or (group.assert_alive() or False), 180.0, spin, "the planning nodes")
         if run.goal is not None:
             pubs["/goal_pose"].publish(run.goal)
-        wait_until(lambda: pubs["/odom"].get_subscription_count() >= 3, 30.0, spin, "subscribers of /odom")
+        wait_until(lambda: pubs["/odom"].get_subscription_count() >= 3
+                   and pubs["/stereo/left/image_rect"].get_subscription_count() >= 1, 30.0, spin,
+                   "the planning nodes' subscriptions")
         for k, frame in enumerate(run.frames):
-            if frame.clock is not None:
-                pubs["/clock"].publish(frame.clock)
-            for topic_name in ("/odom", "/stereo/left/camera_info", "/stereo/right/camera_info",
-                               "/stereo/left/image_rect", "/stereo/right/image_rect"):
-                pubs[topic_name].publish(frame.raw[topic_name])
-            wait_until(lambda: frame.stamp in answers or (group.assert_alive() or False),
-                       args.frame_timeout_s, spin, f"the command answering frame {k}")
+            # Images are best effort: a frame lost in transit is sent again (same stamp, so
+            # the nodes' answer is the same) rather than waited for forever.
+            deadline = time.monotonic() + args.frame_timeout_s
+            while frame.stamp not in answers:
+                if frame.clock is not None:
+                    pubs["/clock"].publish(frame.clock)
+                for topic_name in ("/odom", "/stereo/left/camera_info", "/stereo/right/camera_info",
+                                   "/stereo/left/image_rect", "/stereo/right/image_rect"):
+                    pubs[topic_name].publish(frame.raw[topic_name])
+                resend_at = min(deadline, time.monotonic() + 10.0)
+                wait_until(lambda: frame.stamp in answers or time.monotonic() > resend_at
+                           or (group.assert_alive() or False), args.frame_timeout_s + 1, spin,
+                           f"the command answering frame {k}")
+                if frame.stamp not in answers and time.monotonic() > deadline:
+                    raise TimeoutError(f"no command answering frame {k} within {args.frame_timeout_s:.0f} s")
+                if frame.stamp not in answers:
+                    continue
             if frame.stamp in run.commands:
                 v0, w0 = run.commands[frame.stamp]
                 v1, w1 = answers[frame.stamp]
-                worst = max(worst, abs(v1 - v0), abs(w1 - w0))
+                diff = max(abs(v1 - v0), abs(w1 - w0))
+                if diff > args.tolerance and len(mismatches) < 5:
+                    mismatches.append(f"frame {k} (t={frame.stamp[0]}.{frame.stamp[1]:09d}): recorded "
+                                      f"v={v0:.3f} w={w0:.3f}, re-run v={v1:.3f} w={w1:.3f}")
+                worst = max(worst, diff)
                 compared += 1
     except (TimeoutError, AssertionError) as exc:
         print(f"replay: re-run failed: {exc}", file=sys.stderr)
@@ -204,6 +221,8 @@ def rerun(args) -> int:
         node.destroy_node()
         rclpy.try_shutdown(context=context)
     ok = compared > 0 and worst <= args.tolerance
+    for line in mismatches:
+        print(f"replay --rerun: {line}")
     print(f"replay --rerun: {compared} frames compared, max |command difference| {worst:.2e} "
           f"(tolerance {args.tolerance:g}): {'MATCH' if ok else 'MISMATCH'}")
     return 0 if ok else 1

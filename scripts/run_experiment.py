@@ -42,6 +42,7 @@ def parse_args(argv=None):
     ap.add_argument("--record-first-seed", action="store_true", help="record a bag of the first seed's runs")
     ap.add_argument("--timeout-s", type=float, default=900.0, help="wall limit per run [s]")
     ap.add_argument("--map-preset", default=None, help="build_map.py preset for missing maps")
+    ap.add_argument("--params", type=Path, help="parameter override YAML passed to every launch.py run")
     ap.add_argument("--domain-base", type=int, default=110, help="first ROS_DOMAIN_ID of the runs (+ job slot)")
     return ap.parse_args(argv)
 
@@ -65,6 +66,8 @@ def run_one(job: dict, slot: int, args) -> dict:
            "--run-dir", str(run_dir), "--domain-id", str(args.domain_base + slot),
            "--timeout-s", str(args.timeout_s), "--quiet"]
     cmd += ["--record", str(run_dir / "bag")] if job["record"] else ["--no-record"]
+    if args.params is not None:
+        cmd += ["--params", str(args.params)]
     run_dir.mkdir(parents=True, exist_ok=True)
     with open(run_dir / "launch.log", "w") as log:
         code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode

@@ -25,7 +25,8 @@ def tiny_run(tmp_path_factory, repo_root):
     bag = out / "bag"
     cmd = [sys.executable, str(repo_root / "scripts" / "launch.py"), "--scenario", "tiny.yaml",
            "--method", "krr_nerf", "--record", str(bag), "--run-dir", str(out / "run"),
-           "--domain-id", str(next_domain_id()), "--timeout-s", "600", "--quiet"]
+           "--domain-id", str(next_domain_id()), "--timeout-s", "600", "--quiet",
+           "--params", str(repo_root / "tests" / "system" / "tiny_cycle.yaml")]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=1500)
     summary_file = out / "run" / "summary.json"
     assert proc.returncode == 0, f"launcher failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"

@@ -82,7 +82,10 @@ class GlobalPlannerNode(Node):
             self.waiting = msg  # answered once the goal / odometry is there
             return
         now_s = seconds_from_stamp(msg.header.stamp)
-        if self.current is not None and now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:
+        # Rate limit in sim time; a costmap of the same instant as the last plan (the prior
+        # and frame 0 both at t = 0) always replans, so the answer does not depend on
+        # which of them reached this node first.
+        if self.current is not None and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:
             self.publish(self.current, msg)  # rate limit: answer with the current path
             return
         self.last_plan_time_s = now_s
