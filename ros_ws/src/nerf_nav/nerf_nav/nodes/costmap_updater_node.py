@@ -184,9 +184,7 @@ class CostmapUpdaterNode(Node):
         try:
             values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
             local = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
-            known = np.isfinite(local.data)
-            samples = local.cell_centers_map()[known]
-            result = self.core.update(samples, local.data[known])
+            result = self.core.update(*local.known_cells_map())
         except NerfNavError as exc:
             self.get_logger().warning(f"local costmap ignored: {exc}", throttle_duration_sec=5.0)
             result = None
