@@ -183,10 +183,21 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
         pubs["left"].publish(array_to_image(frame.left_rgb, stamp, "stereo_left_optical"))
         pubs["right"].publish(array_to_image(right_rgb, stamp, "stereo_right_optical"))
 
+    def send_until_costmap(t_s: float) -> None:
+        # best-effort images: resend the same stamp if nothing comes back (a loaded machine loses frames)
+        stamp = stamp_from_seconds(t_s)
+        for _ in range(6):
+            send(t_s, frame.right_rgb)
+            try:
+                wait_until(lambda: grids and grids[-1].header.stamp == stamp, 10, test_node.spin, f"costmap {t_s}")
+                return
+            except TimeoutError:
+                ros_graph.assert_alive()
+        raise TimeoutError(f"no local costmap for the frame stamped {t_s} s")
+
     for _ in range(10):
         test_node.spin(0.05)
-    send(2.0, frame.right_rgb)
-    wait_until(lambda: grids, 60, test_node.spin, "a local costmap")
+    send_until_costmap(2.0)
     g = grids[0]
     assert g.header.stamp == stamp_from_seconds(2.0) and g.header.frame_id == "map"
     assert (g.info.resolution, g.info.width, g.info.height) == (1.0, 20, 40)  # 20 m ahead x 40 m across
@@ -196,12 +207,23 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
     assert abs(g.info.origin.position.x - ox) < 1e-6 and abs(g.info.origin.position.y - oy) < 1e-6
     values = np.frombuffer(g.data, dtype=np.int8)
     assert (values >= 0).sum() > 20 and set(np.unique(values)) <= set(range(-1, 101))
-    send(3.0, frame.right_rgb[:, :-8])  # mismatched size: rejected with a warning, node goes on
-    send(4.0, frame.right_rgb)
-    wait_until(lambda: grids[-1].header.stamp == stamp_from_seconds(4.0), 60, test_node.spin, "the next costmap")
-    assert stamp_from_seconds(3.0) not in [m.header.stamp for m in grids]
+    # Mismatched size: rejected with a warning, node goes on. Images are best-effort (sensor-data
+    # QoS), so a frame can be lost on a loaded machine: resend (new stamps) until the warning shows.
+    bad_stamps = []
+    log = ros_graph.children[0]
+    for attempt in range(5):
+        bad_t = 3.0 + 0.1 * attempt
+        bad_stamps.append(stamp_from_seconds(bad_t))
+        send(bad_t, frame.right_rgb[:, :-8])
+        try:
+            wait_until(lambda: "frame rejected" in log.log_tail(), 10, test_node.spin, "the rejection warning")
+            break
+        except TimeoutError:
+            ros_graph.assert_alive()
+    assert "frame rejected" in log.log_tail()
+    send_until_costmap(4.0)
+    assert not [m for m in grids if m.header.stamp in bad_stamps]
     ros_graph.assert_alive()
-    assert "frame rejected" in ros_graph.children[0].log_tail()
 
 
 @pytest.mark.parametrize("method", ["krr_nerf", "none"])

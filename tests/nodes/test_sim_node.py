@@ -59,7 +59,9 @@ def test_sim_node_lockstep_answers_move_rover(ros_graph, test_node):
     last = statuses[-1]
     assert last.frames >= 5 and last.distance_m > 6.0 and last.state == RoverStatus.STATE_DRIVING
     wait_until(lambda: lefts and infos, 30, test_node.spin, "images and camera info")
-    assert lefts[0].encoding == "rgb8" and lefts[0].header.stamp == odoms[0].header.stamp
+    # images are best-effort: one may be lost, but each carries the stamp of its frame's odometry
+    assert lefts[0].encoding == "rgb8"
+    assert stamp_key(lefts[0].header.stamp) in {stamp_key(o.header.stamp) for o in odoms}
     p = list(infos[0].p)
     assert p[3] < 0  # right camera: P[0,3] = -fx * baseline
 
