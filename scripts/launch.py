@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -28,6 +29,9 @@ from pathlib import Path
 from nerf_nav.launch.processes import ProcessGroup
 from nerf_nav.launch.graph import ALL_NODES, graph_params, node_argv
 from nerf_nav.paths import REPO_ROOT, scenario_path
+
+#: the --params override file, copied into a recorded bag (read by replay.py --rerun)
+RUN_PARAMS_FILE = "nerf_nav_params.yaml"
 
 METHODS = ("krr_nerf", "none", "naive", "krr_position", "oracle")
 # Nodes whose death after start-up does not end the run: the updater holds the
@@ -179,6 +183,9 @@ def main(argv=None) -> int:
     if bag_path is not None and (bag_path / "metadata.yaml").exists():
         # How the bag was made, for `replay.py --rerun` (rosbag2 ignores extra files).
         run_info = {k: summary[k] for k in ("scenario_file", "method", "seed", "lockstep", "map")}
+        if args.params is not None:  # the run's parameter overrides travel with the bag
+            shutil.copyfile(args.params, bag_path / RUN_PARAMS_FILE)
+            run_info["params_file"] = RUN_PARAMS_FILE
         (bag_path / "nerf_nav_run.json").write_text(json.dumps(run_info, indent=1))
     print(f"[launch] {result.outcome.upper()}: time {result.time_s:.1f} s, distance {result.distance_m:.1f} m, "
           f"true cost {result.true_cost:.2f}, perceived cost {result.perceived_cost:.2f}, "

@@ -25,7 +25,7 @@ from nerf_nav.planning import astar  # noqa: E402
 from nerf_nav.planning.clusters import best_cluster_iou, segment_terrain  # noqa: E402
 from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,  # noqa: E402
                                               initial_costmap_from_top_down)
-from nerf_nav.planning.synthetic import rock_field_scene  # noqa: E402
+from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -49,7 +49,7 @@ def main() -> None:
     ap.add_argument("--merge", default=GlobalCostmapConfig().merge_policy)
     args = ap.parse_args()
     sc = rock_field_scene(np.random.default_rng(args.seed))
-    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cell_texture=sc.cell_texture)
+    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, TEXTURE_LED_CLUSTERS, cell_texture=sc.cell_texture)
     iou = best_cluster_iou(labels, sc.rock_mask)
     prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
     h, w = prior.shape

@@ -155,6 +155,12 @@ def rerun(args) -> int:
     domain_id = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "43"))
     log_dir = args.log_dir or REPO_ROOT / "runs" / f"rerun-{args.bag.name}"
     params = graph_params(scenario_file, map_path, info["method"], True, info.get("seed"), None)
+    # the recorded run's --params overrides (copied into the bag by scripts/launch.py)
+    overrides = args.bag / info["params_file"] if info.get("params_file") else None
+    if overrides is not None and not overrides.exists():
+        print(f"replay: {overrides} missing: the run used parameter overrides the bag no longer holds",
+              file=sys.stderr)
+        return 2
     group = ProcessGroup(domain_id=domain_id, log_dir=log_dir)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
@@ -178,7 +184,7 @@ def rerun(args) -> int:
     mismatches: list[str] = []
     try:
         for name in PLANNING_NODES:
-            group.start_python(name, node_argv(name, params[name], log_dir / "params"))
+            group.start_python(name, node_argv(name, params[name], log_dir / "params", overrides))
         wait_until(lambda: bool(ready) or (group.assert_alive() or False), 180.0, spin, "the planning nodes")
         if run.goal is not None:
             pubs["/goal_pose"].publish(run.goal)

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import platform
 import subprocess
 import sys
 import time
@@ -45,6 +47,19 @@ def parse_args(argv=None):
     ap.add_argument("--params", type=Path, help="parameter override YAML passed to every launch.py run")
     ap.add_argument("--domain-base", type=int, default=110, help="first ROS_DOMAIN_ID of the runs (+ job slot)")
     return ap.parse_args(argv)
+
+
+def machine_description() -> str:
+    """CPU model and core count, for the results' provenance."""
+    model = platform.processor() or "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores"
 
 
 def ensure_map(scenario: str, preset: str | None) -> Path:
@@ -81,7 +96,9 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     seeds = args.seed_list if args.seed_list is not None else list(range(args.seeds))
     runs_dir = args.out / "runs"
+    t_maps = time.monotonic()
     maps = {s: ensure_map(s, args.map_preset) for s in args.scenarios}
+    maps_s = time.monotonic() - t_maps
     jobs = []
     for scenario in args.scenarios:
         for seed in seeds:
@@ -121,8 +138,12 @@ def main(argv=None) -> int:
     (args.out / "table.json").write_text(json.dumps(table, indent=1))
     (args.out / "table.md").write_text(markdown_table(table))
     print(markdown_table(table))
-    print(f"[experiment] {len(rows)} runs in the table, {failures} failed, {time.monotonic() - t0:.0f} s; "
-          f"-> {args.out}/runs.csv, table.md")
+    runs_s = time.monotonic() - t0
+    timing = {"maps_s": round(maps_s, 1), "runs_s": round(runs_s, 1), "runs_done": len(jobs), "jobs": args.jobs,
+              "machine": machine_description()}
+    (args.out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+    print(f"[experiment] {len(rows)} runs in the table, {failures} failed; maps {maps_s:.0f} s, "
+          f"{len(jobs)} runs {runs_s:.0f} s -> {args.out}/runs.csv, table.md, timing.json")
     return 1 if failures else 0
 
 

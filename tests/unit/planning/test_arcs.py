@@ -74,14 +74,53 @@ def test_arc_selector_avoids_lethal_cell_ahead():
 
 
 def test_arc_selector_none_admissible_turns_in_place():
-    cfg = ArcSelectorConfig()
+    cfg = ArcSelectorConfig(rotate_in_place_rad=0.0)
     m = _local_map((0, 0), cost=cfg.lethal_cost)
     ch = ArcSelector(cfg).select(m, (0.0, 0.0, 0.0), (0.0, 10.0))
-    assert ch.index == -1 and ch.v_m_s == 0.0
+    assert ch.index == -1 and ch.v_m_s == 0.0 and ch.mode == "blocked"
     assert ch.omega_rad_s == pytest.approx(cfg.omega_max_rad_s)
     assert "no admissible arc" in ch.reason and "turning" in ch.reason
-    stop = ArcSelector(ArcSelectorConfig(no_arc_action="stop")).select(m, (0.0, 0.0, 0.0), (0.0, 10.0))
+    stop = ArcSelector(ArcSelectorConfig(no_arc_action="stop", rotate_in_place_rad=0.0)).select(
+        m, (0.0, 0.0, 0.0), (0.0, 10.0))
     assert stop.omega_rad_s == 0.0 and "stopping" in stop.reason
+
+
+def test_arc_selector_rotates_in_place_toward_a_goal_behind():
+    cfg = ArcSelectorConfig()  # rotate_in_place_rad 1.2
+    m = _local_map((0, 0))
+    behind_right = ArcSelector(cfg).select(m, (0.0, 0.0, 0.0), (-10.0, -5.0))
+    assert behind_right.mode == "rotate" and behind_right.v_m_s == 0.0
+    assert behind_right.omega_rad_s == pytest.approx(-cfg.omega_max_rad_s)  # clockwise: the short way round
+    ahead_left = ArcSelector(cfg).select(m, (0.0, 0.0, 0.0), (10.0, 10.0))  # bearing 0.79 rad < 1.2: drive an arc
+    assert ahead_left.mode == "arc" and ahead_left.v_m_s > 0 and ahead_left.omega_rad_s > 0
+    off = ArcSelector(ArcSelectorConfig(rotate_in_place_rad=0.0)).select(m, (0.0, 0.0, 0.0), (-10.0, -5.0))
+    assert off.mode == "arc" and off.v_m_s > 0
+
+
+def test_arc_selector_global_layer_steers_around_hazards_the_stereo_map_missed():
+    cfg = ArcSelectorConfig()
+    local = _local_map((0, 0))  # stereo sees nothing ahead
+    big = Grid2D(np.full((100, 100), 0.05, np.float32), 1.0, -50.0, -50.0, 0.0)
+    d = big.data.copy()
+    d[48:52, 56:59] = 6.0  # KRR-spread high cost 6..9 m ahead, y in [-2, 2)
+    d[49:51, 62:64] = cfg.lethal_cost  # and a lethal rock 12..14 m ahead
+    glob = big.with_data(d)
+    straight = cfg.n_arcs // 2
+    alone = ArcSelector(cfg).select(local, (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert alone.index == straight  # the local map alone drives straight in
+    fused = ArcSelector(cfg).select(local, (0.0, 0.0, 0.0), (17.5, 0.0), glob)
+    assert not fused.admissible[straight] and fused.index != straight and fused.v_m_s > 0
+    assert np.all(glob.sample(fused.arcs_xy[fused.index]) < cfg.lethal_cost)
+    assert fused.trav_costs[fused.index] < fused.trav_costs[straight]  # the global cost counted
+    # 'none' ignores the global map (the paper's arc selector)
+    off = ArcSelector(ArcSelectorConfig(global_layer="none")).select(local, (0.0, 0.0, 0.0), (17.5, 0.0), glob)
+    assert off.index == straight
+    # a never-updated near-zero prior (the 'none' baseline) changes nothing
+    prior = big.with_data(np.full((100, 100), 0.05, np.float32))
+    base = ArcSelector(cfg).select(local, (0.0, 0.0, 0.0), (17.5, 0.0), prior)
+    assert base.index == straight and np.allclose(base.scores, alone.scores)
+    with pytest.raises(ConfigError):
+        ArcSelectorConfig(global_layer="min")
 
 
 def test_arc_selector_unknown_policies():

@@ -4,7 +4,7 @@ import pytest
 
 from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.planning.clusters import ClusterConfig, best_cluster_iou, segment_terrain
-from nerf_nav.planning.synthetic import rock_field_scene
+from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_clusters_bad_input():
 
 
 def test_clusters_with_sub_cell_texture_isolate_rock_field(scene):
-    lab = segment_terrain(scene.rgb, scene.height_m, scene.resolution_m, cell_texture=scene.cell_texture)
+    lab = segment_terrain(scene.rgb, scene.height_m, scene.resolution_m, TEXTURE_LED_CLUSTERS, cell_texture=scene.cell_texture)
     assert best_cluster_iou(lab, scene.rock_mask) >= 0.7
 
 

@@ -7,7 +7,7 @@ from nerf_nav.planning.clusters import segment_terrain
 from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,
                                               initial_costmap_from_top_down)
 from nerf_nav.planning.grid import Grid2D
-from nerf_nav.planning.synthetic import rock_field_scene
+from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
 
 
 def _toy(h=20, w=30, d=3, seed=0):
@@ -49,7 +49,7 @@ def test_global_costmap_recovers_linear_cost_in_cluster():
 
 def test_global_costmap_raises_whole_rock_cluster_after_seeing_its_edge():
     sc = rock_field_scene(np.random.default_rng(0), shape=(80, 160), resolution_m=2.0, sub=6)
-    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, cell_texture=sc.cell_texture)
+    labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, TEXTURE_LED_CLUSTERS, cell_texture=sc.cell_texture)
     prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
     up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, sc.features)
     # a local-costmap footprint (40 x 20 m) on the west edge of the field

@@ -12,6 +12,13 @@ from nerf_nav.planning.stereo_costmap import (StereoCostmap, StereoCostmapConfig
 from nerf_nav.planning.synthetic import random_texture
 
 
+#: No stereo-noise subtraction: the raw plane-fit terms (the default).
+RAW = dict(noise_slope_per_m=0.0, noise_rough_m=0.0, noise_rough_per_m=0.0, noise_step_m=0.0, noise_step_per_m=0.0)
+#: The medians measured on the simulator's rock-free ground (docs/planning.md).
+MEASURED_NOISE = dict(noise_slope_per_m=0.016, noise_rough_m=0.002, noise_rough_per_m=0.003, noise_step_m=0.012,
+                      noise_step_per_m=0.0085)
+
+
 def _plane_points(rng, slope_x, slope_y, n=40000, d=20.0, noise=0.0):
     x = rng.uniform(0, d, n)
     y = rng.uniform(-d, d, n)
@@ -21,7 +28,7 @@ def _plane_points(rng, slope_x, slope_y, n=40000, d=20.0, noise=0.0):
 
 def test_stereo_costmap_plane_gives_slope_cost():
     rng = np.random.default_rng(0)
-    cfg = StereoCostmapConfig(w_slope=1.0, w_rough=0.0, w_step=0.0)
+    cfg = StereoCostmapConfig(w_slope=1.0, w_rough=0.0, w_step=0.0, **RAW)
     g = StereoCostmap(cfg).grid_from_points(_plane_points(rng, 0.2, -0.1))
     # rise over run of z = 0.2 x - 0.1 y is sqrt(0.2^2 + 0.1^2) = 0.2236 [m/m], in every cell
     assert g.data.shape == (40, 20)
@@ -33,7 +40,7 @@ def test_stereo_costmap_slope_is_independent_of_cell_size():
     rng = np.random.default_rng(1)
     p = _plane_points(rng, 0.3, 0.0)
     for cell in (0.5, 1.0, 2.0):
-        cfg = StereoCostmapConfig(cell_size_m=cell, w_rough=0.0, w_step=0.0)
+        cfg = StereoCostmapConfig(cell_size_m=cell, w_rough=0.0, w_step=0.0, **RAW)
         g = StereoCostmap(cfg).grid_from_points(p)
         assert np.nanmax(np.abs(g.data - 0.3)) < 1e-6, cell
 
@@ -54,6 +61,21 @@ def test_stereo_costmap_rock_is_lethal_in_its_cell():
     assert np.nanmax(others) < 1.0
 
 
+def test_stereo_costmap_removes_range_noise_so_benign_ground_costs_the_same_far_and_near():
+    rng = np.random.default_rng(4)
+    p = _plane_points(rng, 0.0, 0.0, n=80000)
+    rng_m = np.hypot(p[:, 0], p[:, 1])
+    p[:, 2] += 0.003 * rng_m * rng.standard_normal(len(p))  # height noise growing with range, like stereo's
+    raw = StereoCostmap(StereoCostmapConfig(**RAW)).grid_from_points(p)
+    net = StereoCostmap(StereoCostmapConfig(**MEASURED_NOISE)).grid_from_points(p)
+    c = raw.cell_centers_map()
+    cell_range = np.hypot(c[..., 0], c[..., 1])
+    near, far = cell_range < 5.0, (cell_range > 14.0) & (cell_range < 20.0)
+    assert np.nanmedian(raw.data[far]) > 3 * np.nanmedian(raw.data[near])  # raw cost is mostly range noise
+    assert np.nanmedian(net.data[far]) < 0.5 * np.nanmedian(raw.data[far])
+    assert np.nanmedian(net.data[far]) < np.nanmedian(raw.data[near]) + 0.5
+
+
 def test_stereo_costmap_too_few_points_unknown():
     p = np.array([[0.5, 0.5, 0.0], [0.6, 0.5, 0.0], [0.5, 0.7, 0.1]])
     g = StereoCostmap().grid_from_points(p)
@@ -64,7 +86,7 @@ def test_stereo_costmap_too_few_points_unknown():
 def test_stereo_costmap_vectorised_matches_loop_reference(window):
     rng = np.random.default_rng(3)
     p = _plane_points(rng, 0.1, 0.05, n=3000, noise=0.05)
-    cfg = StereoCostmapConfig(step_quantile=1.0, ground_window_cells=window)
+    cfg = StereoCostmapConfig(step_quantile=1.0, ground_window_cells=window, **MEASURED_NOISE)
     g = StereoCostmap(cfg).grid_from_points(p)
     # slow reference: lstsq per cell (slope, roughness) and per k x k window (ground for the step)
     j = np.floor(p[:, 0]).astype(int)
@@ -85,8 +107,12 @@ def test_stereo_costmap_vectorised_matches_loop_reference(window):
             coef_w, *_ = np.linalg.lstsq(aw, win[:, 2], rcond=None)
             res_g = q[:, 2] - a @ coef_w
             step = max(res_g.max(), -res_g.min())
-            cost = cfg.w_slope * math.hypot(coef[0], coef[1]) + cfg.w_rough * np.sqrt(np.mean(res ** 2)) + cfg.w_step * step
             range_m = math.hypot(cj + 0.5, ci + 0.5 - 20.0)  # cell centre to base_link
+            # the part of each term the range-dependent stereo noise does not explain
+            slope_x = math.sqrt(max(0.0, math.hypot(coef[0], coef[1]) ** 2 - (cfg.noise_slope_per_m * range_m) ** 2))
+            rough_x = max(0.0, np.sqrt(np.mean(res ** 2)) - cfg.noise_rough_m - cfg.noise_rough_per_m * range_m)
+            step_x = max(0.0, step - cfg.noise_step_m - cfg.noise_step_per_m * range_m)
+            cost = cfg.w_slope * slope_x + cfg.w_rough * rough_x + cfg.w_step * step_x
             if step >= cfg.lethal_step_height_m + cfg.lethal_step_per_m * range_m:
                 cost = cfg.lethal_cost
             assert g.data[ci, cj] == pytest.approx(min(cost, cfg.lethal_cost), rel=1e-4, abs=1e-5)
@@ -129,7 +155,8 @@ def test_stereo_costmap_sgbm_depth_on_warped_plane():
 def test_stereo_costmap_compute_flat_ground_is_cheap():
     rng = np.random.default_rng(5)
     left, right, k, t, b, _ = _warped_plane_pair(rng)
-    g = StereoCostmap().compute(np.dstack([left] * 3), np.dstack([right] * 3), k, b, t)
+    g = StereoCostmap(StereoCostmapConfig(max_depth_m=25.0)).compute(np.dstack([left] * 3), np.dstack([right] * 3),
+                                                                    k, b, t)
     known = g.data[np.isfinite(g.data)]
     assert known.size > 50
     assert np.median(known) < 1.0 and np.all(known < StereoCostmapConfig().lethal_cost)

@@ -29,6 +29,18 @@ arc_selector:
     no_arc_action: turn
     # 'turn': bearing error below which the rover just stops [rad]
     turn_in_place_tol_rad: 0.1
+    # 'max': sample cost = max(local, global costmap) (Nav2 static layer); 'none': the local costmap alone (the paper)
+    global_layer: max
+    # halo of the global costmap's lethal cells for arc scoring (planning/inflation.py): no lethal growth,
+    # an extra cost falling from decay_cost at the cell to 0 at decay_radius_m
+    global_inflation:
+      radius_m: 0.0               # [m]
+      decay_radius_m: 3.0         # [m]
+      decay_cost: 2.0             # [cost units]
+      halo_slope_per_m: 1.5       # cone halo of every cost [cost units per m]
+      halo_radius_m: 5.0          # [m]
+    # local goal bearing beyond which the rover turns in place toward it instead of driving an arc [rad]; 0 disables
+    rotate_in_place_rad: 1.2
     # distance along the global path of the local goal [m]
     lookahead_m: 15.0
     # the mission goal counts as reached within this distance [m] (paper: 10)

@@ -25,17 +25,17 @@ costmap_updater:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans
       # k-means classes [count]
-      n_clusters: 3
+      n_clusters: 4
       # Gaussian std of the local feature window [m]
       feature_sigma_m: 3.0
       # weight of the standardised albedo feature [-]
-      w_albedo: 0.3
+      w_albedo: 0.1
       # weight of the standardised texture (local grey std) feature [-]
-      w_texture: 1.0
+      w_texture: 0.3
       # weight of the standardised slope feature [-]
-      w_slope: 0.5
+      w_slope: 0.3
       # weight of the standardised height roughness feature [-]
-      w_rough: 0.3
+      w_rough: 1.0
       # split every class into 8-connected components (spatial clusters) [-]
       split_connected: true
       # components smaller than this are merged into the nearest larger one [m^2]

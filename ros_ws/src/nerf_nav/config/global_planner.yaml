@@ -19,3 +19,11 @@ global_planner:
     waypoint_spacing_m: 2.0
     # search budget: give up (NoPathFoundError) after this many expansions; 0 = unlimited [count]
     max_expansions: 0
+    # lethal cells grow by the footprint, then a cost halo keeps paths off hazards (planning/inflation.py):
+    # the rover tracks the path with 15 m look-ahead arcs and cuts corners by a few metres
+    inflation:
+      radius_m: 1.2               # footprint 0.6 m + half a 1 m cell [m]
+      decay_radius_m: 5.0         # [m]
+      decay_cost: 3.0             # extra cost at radius_m, 0 at decay_radius_m [cost units]
+      halo_slope_per_m: 1.5       # every cost casts a cone halo: neighbour cost - this * distance [cost units per m]
+      halo_radius_m: 5.0          # [m]

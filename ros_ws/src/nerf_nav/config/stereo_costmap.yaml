@@ -6,7 +6,7 @@ stereo_costmap:
     # grid extent ahead of the rover; the grid is d_thresh ahead x 2*d_thresh across [m]
     d_thresh_m: 20.0
     # points with depth (optical z) beyond this are dropped [m]
-    max_depth_m: 25.0
+    max_depth_m: 10.0
     # cells with fewer 3-D points are unknown (NaN) [count]
     min_points: 10
     # weight of the plane-fit slope (rise over run) [cost units per m/m]
@@ -15,6 +15,17 @@ stereo_costmap:
     w_rough: 20.0
     # weight of the step height (robust peak-to-peak residual) [cost units per m]
     w_step: 10.0
+    # range-dependent stereo noise removed from each term (0 = raw terms; measured medians in docs/planning.md)
+    # stereo slope noise per metre of range, removed in quadrature [m/m per m]
+    noise_slope_per_m: 0.0
+    # stereo roughness noise at zero range, subtracted [m]
+    noise_rough_m: 0.0
+    # stereo roughness noise growth per metre of range, subtracted [m/m]
+    noise_rough_per_m: 0.0
+    # stereo step noise at zero range, subtracted [m]
+    noise_step_m: 0.0
+    # stereo step noise growth per metre of range, subtracted [m/m]
+    noise_step_per_m: 0.0
     # step height at or above which a cell is lethal, at zero range [m] (sim clearance)
     lethal_step_height_m: 0.12
     # the lethal step threshold grows by this per metre of cell range (stereo noise) [m/m]

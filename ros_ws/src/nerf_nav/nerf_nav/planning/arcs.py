@@ -18,6 +18,18 @@ Admissibility: an arc with any sample whose cost >= lethal_cost is rejected. Unk
 samples (NaN cells or outside the local grid) follow ``unknown_policy``:
 'allow' (cost 0), 'cost' (cost unknown_cost), 'reject' (the arc is rejected when more
 than max_unknown_fraction of its samples are unknown; the rest cost unknown_cost).
+Global layer (``global_layer='max'``, Nav2's static layer under its obstacle layer):
+when the global costmap is given, every sample's cost is max(local or unknown cost,
+global cost), so hazards the global map knows (KRR-spread cluster cost, the oracle's
+rocks) shape the arc choice where the stereo map misses them (its hazard recall is
+low; docs/planning.md); with the never-updated prior of the 'none' baseline
+(cost ~0) this changes nothing. A global sample >= lethal_cost also makes the arc
+inadmissible. The caller passes the global map with the halo it wants
+(`planning.inflation` with radius 0: lethal cells stay the cells the map marks, so
+a rover that brushed past one is not walled in by its inflated disk).
+When the local goal is more than rotate_in_place_rad off the heading, the rover turns
+in place toward it (v = 0, omega = +-omega_max; Nav2's rotation shim) instead of
+driving an 11.7 m-radius loop after a re-plan that reversed the route.
 When no arc is admissible the rover stops (v = 0) and, with no_arc_action='turn',
 turns in place at omega_max toward the local goal (if the goal bearing exceeds
 turn_in_place_tol_rad), else omega = 0; ``ArcChoice.reason`` says which.
@@ -32,8 +44,15 @@ import numpy as np
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
 from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.inflation import InflationConfig
 
 _UNKNOWN_POLICIES = ("reject", "allow", "cost")
+_GLOBAL_LAYERS = ("max", "none")
+
+#: Halo of the global costmap for arc scoring: lethal cells stay as marked (no growth:
+#: a rover that brushed past one is not walled in by its disk), an extra cost falls
+#: from 2 at the cell to 0 at 3 m.
+GLOBAL_LAYER_INFLATION = InflationConfig(radius_m=0.0, decay_radius_m=3.0, decay_cost=2.0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,6 +73,10 @@ class ArcSelectorConfig:
     max_unknown_fraction: float = doc_field(0.5, "'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]")
     no_arc_action: str = doc_field("turn", "when no arc is admissible: 'turn' in place toward the goal, or 'stop'")
     turn_in_place_tol_rad: float = doc_field(0.1, "'turn': bearing error below which the rover just stops [rad]")
+    global_layer: str = doc_field("max", "'max': sample cost = max(local, global costmap) (Nav2 static layer); "
+                                         "'none': the local costmap alone (the paper)")
+    rotate_in_place_rad: float = doc_field(1.2, "local goal bearing beyond which the rover turns in place toward it "
+                                                "instead of driving an arc [rad]; 0 disables")
     lookahead_m: float = doc_field(15.0, "distance along the global path of the local goal [m]")
     goal_tolerance_m: float = doc_field(10.0, "the mission goal counts as reached within this distance [m] (paper: 10)")
 
@@ -62,7 +85,8 @@ class ArcSelectorConfig:
         for f in ("v_m_s", "arc_horizon_s", "dt_s", "lethal_cost", "lookahead_m", "goal_tolerance_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
-        for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad"):
+        for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad",
+                  "rotate_in_place_rad"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(isinstance(self.n_arcs, int) and self.n_arcs >= 1, n, "n_arcs", self.n_arcs, "must be an int >= 1")
@@ -70,6 +94,7 @@ class ArcSelectorConfig:
         require(self.unknown_policy in _UNKNOWN_POLICIES, n, "unknown_policy", self.unknown_policy,
                 f"one of {_UNKNOWN_POLICIES}")
         require(0.0 <= self.max_unknown_fraction <= 1.0, n, "max_unknown_fraction", self.max_unknown_fraction, "in [0, 1]")
+        require(self.global_layer in _GLOBAL_LAYERS, n, "global_layer", self.global_layer, f"one of {_GLOBAL_LAYERS}")
         require(self.no_arc_action in ("turn", "stop"), n, "no_arc_action", self.no_arc_action, "'turn' or 'stop'")
 
 
@@ -88,6 +113,8 @@ class ArcChoice:
         admissible: (K,) bool.
         arcs_xy: (K, T, 2) arc polylines in the costmap frame (map) [m], t = dt..horizon.
         reason: '' when an arc was chosen; otherwise why not and what was done.
+        mode: 'arc' (an arc was chosen), 'rotate' (turning in place toward a local goal
+            behind), 'blocked' (no admissible arc).
     """
 
     v_m_s: float
@@ -100,6 +127,7 @@ class ArcChoice:
     admissible: np.ndarray
     arcs_xy: np.ndarray
     reason: str = ""
+    mode: str = "arc"
 
 
 def arc_points(v: float, omega, horizon: float, dt: float, x: float, y: float, yaw: float) -> np.ndarray:
@@ -167,11 +195,13 @@ class ArcSelector:
         self.omegas_rad_s = (np.linspace(-c.omega_max_rad_s, c.omega_max_rad_s, c.n_arcs)
                              if c.n_arcs > 1 else np.zeros(1))
 
-    def select(self, local_costmap: Grid2D, pose, local_goal) -> ArcChoice:
+    def select(self, local_costmap: Grid2D, pose, local_goal, global_costmap: Grid2D | None = None) -> ArcChoice:
         """Choose an arc.
 
         Args:
             local_costmap: Grid2D in map (NaN unknown).
+            global_costmap: optional Grid2D in map (NaN unknown = no contribution); used
+                when config.global_layer == 'max'.
             pose: (x [m], y [m], yaw [rad]) of the rover in map.
             local_goal: (x, y) in map [m].
         Raises:
@@ -189,6 +219,10 @@ class ArcSelector:
             lethal = np.any(cost >= c.lethal_cost, axis=1)
         fill = 0.0 if c.unknown_policy == "allow" else c.unknown_cost
         cost = np.where(unknown, fill, cost)
+        if global_costmap is not None and c.global_layer == "max":
+            g = np.nan_to_num(global_costmap.sample(arcs).astype(np.float64), nan=0.0)
+            lethal |= np.any(g >= c.lethal_cost, axis=1)
+            cost = np.maximum(cost, g)
         admissible = ~lethal
         if c.unknown_policy == "reject":
             admissible &= unknown.mean(axis=1) <= c.max_unknown_fraction
@@ -198,17 +232,21 @@ class ArcSelector:
         dist = np.hypot(end[:, 0] - gx, end[:, 1] - gy)
         scores = c.w_steer * np.abs(self.omegas_rad_s) + c.w_trav * trav + c.w_goal * dist
         scores = np.where(admissible, scores, np.inf)
+        bearing = _wrap(math.atan2(gy - y, gx - x) - yaw)
+        if c.rotate_in_place_rad > 0 and abs(bearing) > c.rotate_in_place_rad:
+            omega = math.copysign(c.omega_max_rad_s, bearing)
+            return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs,
+                             f"local goal at bearing {bearing:+.2f} rad: turning in place", "rotate")
         if np.any(admissible):
             k = int(np.argmin(scores))
             return ArcChoice(c.v_m_s, float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(), scores, trav, dist,
                              admissible, arcs, "")
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
-        bearing = _wrap(math.atan2(gy - y, gx - x) - yaw)
         omega = 0.0
         if c.no_arc_action == "turn" and abs(bearing) > c.turn_in_place_tol_rad:
             omega = math.copysign(c.omega_max_rad_s, bearing)
             why += f"; turning in place toward the goal (bearing {bearing:+.2f} rad)"
         else:
             why += "; stopping"
-        return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why)
+        return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why, "blocked")

@@ -39,12 +39,15 @@ class ClusterConfig:
     """Parameters of the unsupervised terrain segmentation."""
 
     method: str = doc_field("kmeans", "'kmeans' (features + k-means + connected components) or 'felzenszwalb'")
-    n_clusters: int = doc_field(3, "k-means classes [count]")
+    n_clusters: int = doc_field(4, "k-means classes [count]")
     feature_sigma_m: float = doc_field(3.0, "Gaussian std of the local feature window [m]")
-    w_albedo: float = doc_field(0.3, "weight of the standardised albedo feature [-]")
-    w_texture: float = doc_field(1.0, "weight of the standardised texture (local grey std) feature [-]")
-    w_slope: float = doc_field(0.5, "weight of the standardised slope feature [-]")
-    w_rough: float = doc_field(0.3, "weight of the standardised height roughness feature [-]")
+    # Weights chosen on the NeRF renders (scripts/eval_clusters.py, docs/planning.md): the NeRF's
+    # colour texture also rises wherever the drone flew low (capture density), while the
+    # height roughness of its depth follows the rocks, so roughness leads.
+    w_albedo: float = doc_field(0.1, "weight of the standardised albedo feature [-]")
+    w_texture: float = doc_field(0.3, "weight of the standardised texture (local grey std) feature [-]")
+    w_slope: float = doc_field(0.3, "weight of the standardised slope feature [-]")
+    w_rough: float = doc_field(1.0, "weight of the standardised height roughness feature [-]")
     split_connected: bool = doc_field(True, "split every class into 8-connected components (spatial clusters) [-]")
     min_cluster_area_m2: float = doc_field(200.0, "components smaller than this are merged into the nearest larger one [m^2]")
     kmeans_iters: int = doc_field(30, "k-means Lloyd iterations [count]")

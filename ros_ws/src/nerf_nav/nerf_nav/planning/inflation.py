@@ -7,6 +7,12 @@ touch only some cells would look passable between them. So every cell whose
 centre lies within `radius_m` of a lethal cell's centre is made lethal too, and
 (optionally) cells within `decay_radius_m` get a cost that falls off linearly
 from `decay_cost` to 0, which keeps paths off the edge of hazards.
+
+High but passable cost (a KRR-predicted rock field is 5-9, not lethal) gets a halo
+too, when `halo_slope_per_m` > 0: every cell takes at least max over its
+neighbours of (neighbour cost - halo_slope_per_m * distance), a grey dilation with
+a cone (scipy.ndimage.grey_dilation). A* otherwise routes along the field's very
+edge, and the rover, which follows the path with look-ahead arcs, clips the corner.
 """
 from __future__ import annotations
 
@@ -26,8 +32,12 @@ class InflationConfig:
 
     radius_m: float = doc_field(1.2, "cells whose centre is within this of a lethal cell become lethal "
                                      "(footprint radius 0.6 m + half a 1 m cell) [m]; 0 disables")
-    decay_radius_m: float = doc_field(0.0, "beyond radius_m, cells up to this distance get a decaying extra cost [m]")
-    decay_cost: float = doc_field(1.0, "extra cost at radius_m, falling linearly to 0 at decay_radius_m [cost units]")
+    decay_radius_m: float = doc_field(5.0, "beyond radius_m, cells up to this distance get a decaying extra cost [m] "
+                                           "(the rover's look-ahead arcs cut path corners by a few metres)")
+    decay_cost: float = doc_field(3.0, "extra cost at radius_m, falling linearly to 0 at decay_radius_m [cost units]")
+    halo_slope_per_m: float = doc_field(1.5, "cone halo of every cost: a cell costs at least a neighbour's cost minus "
+                                             "this per metre of distance [cost units per m]; 0 disables")
+    halo_radius_m: float = doc_field(5.0, "the cone halo reaches at most this far [m]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -35,6 +45,9 @@ class InflationConfig:
         require(math.isfinite(self.decay_radius_m) and self.decay_radius_m >= 0, n, "decay_radius_m",
                 self.decay_radius_m, "must be >= 0")
         require(math.isfinite(self.decay_cost) and self.decay_cost >= 0, n, "decay_cost", self.decay_cost, ">= 0")
+        for f in ("halo_slope_per_m", "halo_radius_m"):
+            v = getattr(self, f)
+            require(math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
 
 
 def inflate(grid: Grid2D, lethal_cost: float, config: InflationConfig) -> Grid2D:
@@ -45,8 +58,10 @@ def inflate(grid: Grid2D, lethal_cost: float, config: InflationConfig) -> Grid2D
     data = grid.data
     with np.errstate(invalid="ignore"):
         lethal = data >= lethal_cost
+    if config.halo_slope_per_m > 0 and config.halo_radius_m >= grid.resolution_m:
+        data = _cone_halo(data, grid.resolution_m, lethal_cost, config)
     if not lethal.any() or (config.radius_m <= 0 and config.decay_radius_m <= 0):
-        return grid
+        return grid if data is grid.data else grid.with_data(data)
     # distance [m] from every cell centre to the nearest lethal cell centre
     dist = ndimage.distance_transform_edt(~lethal, sampling=grid.resolution_m)
     out = data.copy()
@@ -57,3 +72,18 @@ def inflate(grid: Grid2D, lethal_cost: float, config: InflationConfig) -> Grid2D
         base = np.nan_to_num(out[band], nan=0.0)
         out[band] = np.minimum(base + extra, np.nextafter(np.float32(lethal_cost), np.float32(0)))
     return grid.with_data(out)
+
+
+def _cone_halo(data: np.ndarray, resolution_m: float, lethal_cost: float, config: InflationConfig) -> np.ndarray:
+    """max(cost, max over the disk of (neighbour cost - slope * distance)), below lethal; NaN kept."""
+    r = int(math.floor(config.halo_radius_m / resolution_m))
+    di, dj = np.mgrid[-r:r + 1, -r:r + 1]
+    dist = np.hypot(di, dj) * resolution_m
+    # outside the disk: a drop no cost survives
+    structure = np.where(dist <= config.halo_radius_m + 1e-9, -config.halo_slope_per_m * dist, -2.0 * lethal_cost - 1.0)
+    known = np.isfinite(data)
+    filled = np.where(known, np.minimum(data, lethal_cost), 0.0).astype(np.float64)
+    halo = ndimage.grey_dilation(filled, structure=structure, mode="nearest")
+    below_lethal = np.nextafter(np.float32(lethal_cost), np.float32(0))
+    out = np.where(known, np.maximum(data, np.minimum(halo, below_lethal)), data)
+    return out.astype(data.dtype)

@@ -17,7 +17,17 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
        slope      = sqrt(a^2 + b^2)                [m/m, rise over run, = tan(incline)]
        roughness  = sqrt(mean((z - plane)^2))      [m, residual RMS about the plane]
        step       = q_hi(z - plane) - q_lo(z - plane)   [m, robust peak-to-peak residual]
-       cost       = w_slope * slope + w_rough * roughness + w_step * step     [cost units]
+       cost       = w_slope * slope_x + w_rough * rough_x + w_step * step_x   [cost units]
+   where the _x terms are what the stereo noise at the cell's range r does not explain:
+       slope_x = sqrt(max(0, slope^2 - (noise_slope_per_m r)^2)),
+       rough_x = max(0, roughness - (noise_rough_m + noise_rough_per_m r)),
+       step_x  = max(0, step - (noise_step_m + noise_step_per_m r)).
+   Depth noise grows with range, so on rock-free ground the raw terms grow about
+   linearly with r (measured on the simulator, docs/planning.md: the raw cost of benign
+   ground goes from 0.6 at 2 m to 4.8 at 20 m, true cost 0.15; medians: slope noise
+   0.016 r, roughness 0.002 + 0.003 r, step 0.012 + 0.0085 r [m]). The defaults are 0
+   (raw terms, the paper's): with the measured medians subtracted the closed loop was
+   worse (the rock fields' contrast at range went too), see docs/planning.md.
    and cost = lethal_cost when step >= lethal_step_height_m + lethal_step_per_m * range
    (a rock taller than the rover's clearance; the threshold grows with the cell's
    distance from base_link because stereo height noise does) or slope >= max_slope. Costs are clipped to
@@ -50,11 +60,19 @@ class StereoCostmapConfig:
 
     cell_size_m: float = doc_field(1.0, "edge of one local costmap cell [m]")
     d_thresh_m: float = doc_field(20.0, "grid extent ahead of the rover; the grid is d_thresh ahead x 2*d_thresh across [m]")
-    max_depth_m: float = doc_field(25.0, "points with depth (optical z) beyond this are dropped [m]")
+    # 10 m: beyond it the 320x240 rig's height noise is as large as a rock field's signal
+    # (docs/planning.md, "noise vs range"); with 25 m the KRR learnt range noise and the
+    # closed loop on small_rocks cost 2-3x more (measured, docs/planning.md).
+    max_depth_m: float = doc_field(10.0, "points with depth (optical z) beyond this are dropped [m]")
     min_points: int = doc_field(10, "cells with fewer 3-D points are unknown (NaN) [count]")
     w_slope: float = doc_field(1.0, "weight of the plane-fit slope (rise over run) [cost units per m/m]")
     w_rough: float = doc_field(20.0, "weight of the roughness (residual RMS about the plane) [cost units per m]")
     w_step: float = doc_field(10.0, "weight of the step height (robust peak-to-peak residual) [cost units per m]")
+    noise_slope_per_m: float = doc_field(0.0, "stereo slope noise per metre of range, removed in quadrature [m/m per m]")
+    noise_rough_m: float = doc_field(0.0, "stereo roughness noise at zero range, subtracted [m]")
+    noise_rough_per_m: float = doc_field(0.0, "stereo roughness noise growth per metre of range, subtracted [m/m]")
+    noise_step_m: float = doc_field(0.0, "stereo step noise at zero range, subtracted [m]")
+    noise_step_per_m: float = doc_field(0.0, "stereo step noise growth per metre of range, subtracted [m/m]")
     lethal_step_height_m: float = doc_field(0.12, "step height at or above which a cell is lethal, at zero range [m] (sim clearance)")
     lethal_step_per_m: float = doc_field(0.01, "the lethal step threshold grows by this per metre of cell range (stereo noise) [m/m]")
     drop_beyond_disparity_range: bool = doc_field(True, "drop pixels whose flat-ground disparity exceeds the SGBM search range [-]")
@@ -79,7 +97,8 @@ class StereoCostmapConfig:
         for f in ("cell_size_m", "d_thresh_m", "max_depth_m", "lethal_step_height_m", "max_slope", "lethal_cost"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
-        for f in ("w_slope", "w_rough", "w_step", "lethal_step_per_m"):
+        for f in ("w_slope", "w_rough", "w_step", "lethal_step_per_m", "noise_slope_per_m", "noise_rough_m",
+                  "noise_rough_per_m", "noise_step_m", "noise_step_per_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(self.d_thresh_m / self.cell_size_m >= 1, n, "d_thresh_m", self.d_thresh_m, "must be >= cell_size_m")
@@ -355,9 +374,12 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoC
         r_g = r
     lo, hi = _quantiles(r_g, cell, n, c.step_quantile)
     step = np.maximum(hi, -lo)  # height of a bump above / depth of a hole below the local ground [m]
-    cost = c.w_slope * slope + c.w_rough * rough + c.w_step * step
     cc = np.arange(h * w)
     range_m = np.hypot((cc % w + 0.5) * res, (cc // w + 0.5) * res - c.d_thresh_m)  # cell centre to base_link [m]
+    slope_x = np.sqrt(np.maximum(0.0, slope ** 2 - (c.noise_slope_per_m * range_m) ** 2))
+    rough_x = np.maximum(0.0, rough - (c.noise_rough_m + c.noise_rough_per_m * range_m))
+    step_x = np.maximum(0.0, step - (c.noise_step_m + c.noise_step_per_m * range_m))
+    cost = c.w_slope * slope_x + c.w_rough * rough_x + c.w_step * step_x
     lethal = (step >= c.lethal_step_height_m + c.lethal_step_per_m * range_m) | (slope >= c.max_slope)
     cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
     out[ok] = cost[ok]

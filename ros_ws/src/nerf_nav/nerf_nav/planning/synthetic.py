@@ -12,6 +12,8 @@ import dataclasses
 import numpy as np
 from scipy import ndimage
 
+from nerf_nav.planning.clusters import ClusterConfig
+
 
 @dataclasses.dataclass(frozen=True)
 class Terrain:
@@ -203,6 +205,12 @@ class GlobalScene:
     true_cost: np.ndarray
     resolution_m: float
     cell_texture: np.ndarray | None = None
+
+
+#: Cluster weights for `rock_field_scene`, whose rocks show in colour texture only (its
+#: height has no rock relief); the defaults are tuned on NeRF renders, where height
+#: roughness leads (planning/clusters.py).
+TEXTURE_LED_CLUSTERS = ClusterConfig(n_clusters=3, w_albedo=0.3, w_texture=1.0, w_slope=0.5, w_rough=0.3)
 
 
 def rock_field_scene(rng: np.random.Generator, shape: tuple[int, int] = (135, 275), resolution_m: float = 2.0,
