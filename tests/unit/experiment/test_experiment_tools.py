@@ -38,6 +38,7 @@ def test_aggregate_mean_std_rates_and_csv_round_trip(tmp_path):
     e = table[0]
     assert e["n"] == 4 and e["success_rate"] == 0.75 and e["stuck_rate"] == 0.25
     assert e["true_cost_mean"] == 1.5 and math.isclose(e["true_cost_std"], np.std([0, 1, 2, 3], ddof=1))
+    assert e["true_cost_reached_mean"] == (0 + 1 + 3) / 3 and e["distance_m_reached_mean"] == (100 + 101 + 103) / 3
     path = tmp_path / "runs.csv"
     write_csv(rows, path)
     header = path.read_text().splitlines()[0].split(",")

@@ -17,6 +17,9 @@ import numpy as np
 COLUMNS = ("scenario", "method", "seed", "reached", "stuck", "true_cost", "perceived_cost", "collisions",
            "time_s", "distance_m", "replans", "cycle_p95_ms", "cycle_p50_ms", "outcome", "wall_s")
 METRICS = ("true_cost", "perceived_cost", "collisions", "time_s", "distance_m", "replans", "cycle_p95_ms")
+#: Also averaged over the runs that reached the goal only: a run stuck or timed out early
+#: drove less, so its low cost would flatter the all-runs mean.
+REACHED_METRICS = ("true_cost", "collisions", "distance_m")
 
 
 def row_from_summary(summary: dict) -> dict:
@@ -68,6 +71,12 @@ def aggregate(rows: list[dict]) -> list[dict]:
             values = values[np.isfinite(values)]
             entry[f"{metric}_mean"] = float(values.mean()) if values.size else math.nan
             entry[f"{metric}_std"] = float(values.std(ddof=1)) if values.size > 1 else 0.0
+        reached = [m for m in members if m["reached"]]
+        for metric in REACHED_METRICS:
+            values = np.array([float(m[metric]) for m in reached], dtype=float)
+            values = values[np.isfinite(values)]
+            entry[f"{metric}_reached_mean"] = float(values.mean()) if values.size else math.nan
+            entry[f"{metric}_reached_std"] = float(values.std(ddof=1)) if values.size > 1 else 0.0
         table.append(entry)
     return table
 
@@ -75,15 +84,17 @@ def aggregate(rows: list[dict]) -> list[dict]:
 def markdown_table(table: list[dict]) -> str:
     """The headline table as Markdown (mean +- std over seeds)."""
     head = ("| scenario | method | n | success | stuck | true cost | perceived cost | collisions | time [s] | "
-            "distance [m] | replans | cycle p95 [ms] |")
-    lines = [head, "|" + "---|" * 12]
+            "distance [m] | replans | cycle p95 [ms] | true cost, reached | collisions, reached | "
+            "distance, reached [m] |")
+    lines = [head, "|" + "---|" * 15]
     for e in table:
         def ms(metric, digits=1):
             return f"{e[metric + '_mean']:.{digits}f} ± {e[metric + '_std']:.{digits}f}"
         lines.append(f"| {e['scenario']} | {e['method']} | {e['n']} | {100 * e['success_rate']:.0f}% | "
                      f"{100 * e['stuck_rate']:.0f}% | {ms('true_cost', 2)} | {ms('perceived_cost', 2)} | "
                      f"{ms('collisions')} | {ms('time_s')} | {ms('distance_m')} | {ms('replans')} | "
-                     f"{ms('cycle_p95_ms', 0)} |")
+                     f"{ms('cycle_p95_ms', 0)} | {ms('true_cost_reached', 2)} | {ms('collisions_reached')} | "
+                     f"{ms('distance_m_reached')} |")
     return "\n".join(lines) + "\n"
 
 
