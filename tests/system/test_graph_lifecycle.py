@@ -60,7 +60,7 @@ def _log(out: Path) -> str:
 
 
 def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root):
-    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
+    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
         statuses = _follow_until_running(test_node, launcher, tmp_path)
         check_contract(test_node, test_node.spin,
@@ -88,8 +88,18 @@ def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph
     assert summarize(tmp_path / "bag").message_count > 0  # bag closed and readable
 
 
+def _crawl_params(out: Path) -> str:
+    """The rover crawls and the mission ends on a 120 s sim-time budget, so it is still
+    running when the test acts on it (a tiny-site mission at full speed can end within
+    seconds of its first frames)."""
+    path = out / "crawl.yaml"
+    path.write_text("arc_selector:\n  ros__parameters:\n    v_m_s: 0.05\n"
+                    "sim_node:\n  ros__parameters:\n    max_sim_time_s: 120.0\n")
+    return str(path)
+
+
 def test_sigint_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root):
-    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id)
+    launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
         statuses = _follow_until_running(test_node, launcher, tmp_path)
         launcher.send_signal(signal.SIGINT)
