@@ -89,12 +89,11 @@ def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph
 
 
 def _crawl_params(out: Path) -> str:
-    """The rover crawls and the mission ends on a 120 s sim-time budget, so it is still
-    running when the test acts on it (a tiny-site mission at full speed can end within
-    seconds of its first frames)."""
+    """The rover crawls, so the mission (ended by the 900 s sim-time budget, 450 frames)
+    is still running when the test acts on it; a tiny-site mission at full speed can end
+    within seconds of its first frames."""
     path = out / "crawl.yaml"
-    path.write_text("arc_selector:\n  ros__parameters:\n    v_m_s: 0.05\n"
-                    "sim_node:\n  ros__parameters:\n    max_sim_time_s: 120.0\n")
+    path.write_text("arc_selector:\n  ros__parameters:\n    v_m_s: 0.05\n")
     return str(path)
 
 
