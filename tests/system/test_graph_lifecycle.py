@@ -27,7 +27,11 @@ def _launch(repo_root: Path, out: Path, domain_id: int, *extra: str) -> subproce
            "--run-dir", str(out / "run"), "--record", str(out / "bag"), "--domain-id", str(domain_id),
            "--timeout-s", "600", "--quiet", *extra]
     log = open(out / "launch.log", "wb")  # noqa: SIM115 - closed with the process
-    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    # SIGINT back to its default in the child: a test runner started in the background
+    # (nohup, `&` without job control) ignores SIGINT, the launcher would inherit that,
+    # and Python installs no KeyboardInterrupt handler for an ignored SIGINT.
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _node_pids(module: str, domain_id: int) -> list[int]:
