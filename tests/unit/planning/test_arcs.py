@@ -165,3 +165,22 @@ def test_arc_selector_bad_input_and_config():
         ArcSelectorConfig(unknown_policy="maybe")
     with pytest.raises(ConfigError, match="v_m_s"):
         ArcSelectorConfig(v_m_s=0.0)
+
+
+def test_arc_selector_blocked_keeps_turning_one_way_until_an_arc_is_free():
+    cfg = ArcSelectorConfig()
+    sel = ArcSelector(cfg)
+    wall = _local_map((0, 0), cost=cfg.lethal_cost)
+    # the goal bearing flips sign between frames (the rover overshoots it while turning)
+    first = sel.select(wall, (0.0, 0.0, 0.0), (10.0, 3.0))
+    second = sel.select(wall, (0.0, 0.0, 0.0), (10.0, -3.0))
+    assert first.mode == second.mode == "blocked"
+    assert first.omega_rad_s == second.omega_rad_s == pytest.approx(cfg.omega_max_rad_s)  # still left
+    # free again: it drives, and for recovery_drive_frames frames does not rotate back toward a goal behind
+    free = _local_map((0, 0))
+    drives = [sel.select(free, (0.0, 0.0, 0.0), (-10.0, -5.0)) for _ in range(cfg.recovery_drive_frames)]
+    assert all(d.mode == "arc" and d.v_m_s > 0 for d in drives)
+    assert sel.select(free, (0.0, 0.0, 0.0), (-10.0, -5.0)).mode == "rotate"
+    sel.reset()
+    again = sel.select(wall, (0.0, 0.0, 0.0), (10.0, -3.0))
+    assert again.omega_rad_s == pytest.approx(-cfg.omega_max_rad_s)  # a fresh choice: toward the goal

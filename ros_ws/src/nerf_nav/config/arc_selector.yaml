@@ -27,8 +27,10 @@ arc_selector:
     max_unknown_fraction: 0.5
     # when no arc is admissible: 'turn' in place toward the goal, or 'stop'
     no_arc_action: turn
-    # 'turn': bearing error below which the rover just stops [rad]
+    # 'turn': within this goal bearing the rover turns toward the freer side instead of the goal [rad]
     turn_in_place_tol_rad: 0.1
+    # after a blocked turn, frames on admissible arcs before the rotate-in-place shim may turn back toward the goal [count]
+    recovery_drive_frames: 3
     # 'max': sample cost = max(local, global costmap) (Nav2 static layer); 'none': the local costmap alone (the paper)
     global_layer: max
     # halo of the global costmap's lethal cells for arc scoring (planning/inflation.py): no lethal growth,

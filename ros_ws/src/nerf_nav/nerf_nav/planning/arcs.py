@@ -31,8 +31,14 @@ When the local goal is more than rotate_in_place_rad off the heading, the rover 
 in place toward it (v = 0, omega = +-omega_max; Nav2's rotation shim) instead of
 driving an 11.7 m-radius loop after a re-plan that reversed the route.
 When no arc is admissible the rover stops (v = 0) and, with no_arc_action='turn',
-turns in place at omega_max toward the local goal (if the goal bearing exceeds
-turn_in_place_tol_rad), else omega = 0; ``ArcChoice.reason`` says which.
+turns in place at omega_max: toward the local goal when its bearing exceeds
+turn_in_place_tol_rad, else toward the side with fewer lethal arcs, and it keeps
+that direction until an arc is admissible (re-choosing it every frame turned the
+rover back and forth in front of the hazard until the sim-time budget ran out).
+For recovery_drive_frames frames after such a turn the rotate-in-place shim is off,
+so the rover drives clear before it turns back toward the goal. With 'stop' it just
+stops. ``ArcChoice.reason`` says what was done. The selector therefore holds this
+much state between frames; ``reset()`` clears it.
 """
 from __future__ import annotations
 
@@ -72,7 +78,10 @@ class ArcSelectorConfig:
     unknown_cost: float = doc_field(2.0, "cost of an unknown sample under 'cost'/'reject' [cost units] (~ rock-free sim terrain, 1.8)")
     max_unknown_fraction: float = doc_field(0.5, "'reject': an arc with more unknown samples than this fraction is inadmissible [fraction]")
     no_arc_action: str = doc_field("turn", "when no arc is admissible: 'turn' in place toward the goal, or 'stop'")
-    turn_in_place_tol_rad: float = doc_field(0.1, "'turn': bearing error below which the rover just stops [rad]")
+    turn_in_place_tol_rad: float = doc_field(0.1, "'turn': within this goal bearing the rover turns toward the "
+                                                  "freer side instead of the goal [rad]")
+    recovery_drive_frames: int = doc_field(3, "after a blocked turn, frames on admissible arcs before the "
+                                              "rotate-in-place shim may turn back toward the goal [count]")
     global_layer: str = doc_field("max", "'max': sample cost = max(local, global costmap) (Nav2 static layer); "
                                          "'none': the local costmap alone (the paper)")
     rotate_in_place_rad: float = doc_field(1.2, "local goal bearing beyond which the rover turns in place toward it "
@@ -95,6 +104,8 @@ class ArcSelectorConfig:
                 f"one of {_UNKNOWN_POLICIES}")
         require(0.0 <= self.max_unknown_fraction <= 1.0, n, "max_unknown_fraction", self.max_unknown_fraction, "in [0, 1]")
         require(self.global_layer in _GLOBAL_LAYERS, n, "global_layer", self.global_layer, f"one of {_GLOBAL_LAYERS}")
+        require(isinstance(self.recovery_drive_frames, int) and self.recovery_drive_frames >= 0, n,
+                "recovery_drive_frames", self.recovery_drive_frames, "must be an int >= 0")
         require(self.no_arc_action in ("turn", "stop"), n, "no_arc_action", self.no_arc_action, "'turn' or 'stop'")
 
 
@@ -194,6 +205,12 @@ class ArcSelector:
         c = self.config
         self.omegas_rad_s = (np.linspace(-c.omega_max_rad_s, c.omega_max_rad_s, c.n_arcs)
                              if c.n_arcs > 1 else np.zeros(1))
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the recovery state (a new mission)."""
+        self._recovery_sign: float | None = None  # turn direction held while blocked
+        self._recovery_frames_left = 0  # frames before the rotate-in-place shim may act again
 
     def select(self, local_costmap: Grid2D, pose, local_goal, global_costmap: Grid2D | None = None) -> ArcChoice:
         """Choose an arc.
@@ -233,7 +250,11 @@ class ArcSelector:
         scores = c.w_steer * np.abs(self.omegas_rad_s) + c.w_trav * trav + c.w_goal * dist
         scores = np.where(admissible, scores, np.inf)
         bearing = _wrap(math.atan2(gy - y, gx - x) - yaw)
-        if c.rotate_in_place_rad > 0 and abs(bearing) > c.rotate_in_place_rad:
+        recovering = self._recovery_frames_left > 0
+        if np.any(admissible):
+            self._recovery_sign = None
+            self._recovery_frames_left = max(0, self._recovery_frames_left - 1)
+        if c.rotate_in_place_rad > 0 and abs(bearing) > c.rotate_in_place_rad and not recovering:
             omega = math.copysign(c.omega_max_rad_s, bearing)
             return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs,
                              f"local goal at bearing {bearing:+.2f} rad: turning in place", "rotate")
@@ -244,9 +265,18 @@ class ArcSelector:
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
         omega = 0.0
-        if c.no_arc_action == "turn" and abs(bearing) > c.turn_in_place_tol_rad:
-            omega = math.copysign(c.omega_max_rad_s, bearing)
-            why += f"; turning in place toward the goal (bearing {bearing:+.2f} rad)"
+        if c.no_arc_action == "turn":
+            if self._recovery_sign is None:
+                if abs(bearing) > c.turn_in_place_tol_rad:
+                    self._recovery_sign = math.copysign(1.0, bearing)
+                else:  # facing the goal: the side whose arcs are less lethal
+                    half = len(self.omegas_rad_s) // 2
+                    left, right = lethal[half + 1:].sum(), lethal[:half].sum()
+                    self._recovery_sign = 1.0 if left <= right else -1.0
+            self._recovery_frames_left = c.recovery_drive_frames
+            omega = self._recovery_sign * c.omega_max_rad_s
+            why += f"; turning in place {'left' if omega > 0 else 'right'} until an arc is free " \
+                   f"(goal bearing {bearing:+.2f} rad)"
         else:
             why += "; stopping"
         return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why, "blocked")
