@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import subprocess
 import sys
 import time
@@ -27,6 +25,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from nerf_nav.experiment.aggregate import aggregate, load_rows, markdown_table, write_csv
+from nerf_nav.machine import machine_description
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
 METHODS = ("none", "krr_nerf", "naive", "krr_position", "oracle")
@@ -47,19 +46,6 @@ def parse_args(argv=None):
     ap.add_argument("--params", type=Path, help="parameter override YAML passed to every launch.py run")
     ap.add_argument("--domain-base", type=int, default=110, help="first ROS_DOMAIN_ID of the runs (+ job slot)")
     return ap.parse_args(argv)
-
-
-def machine_description() -> str:
-    """CPU model and core count, for the results' provenance."""
-    model = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{model}, {os.cpu_count()} cores"
 
 
 def ensure_map(scenario: str, preset: str | None) -> Path:

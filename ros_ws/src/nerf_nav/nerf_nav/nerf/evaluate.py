@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import logging
 import math
-import platform
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 
+from nerf_nav.machine import cpu_model
 from nerf_nav.nerf.capture import Capture, pixel_directions_cam
 
 LOG = logging.getLogger(__name__)
@@ -39,18 +39,10 @@ def ssim(pred: np.ndarray, gt: np.ndarray) -> float:
 
 
 def cpu_name() -> str:
-    """CPU model string (from /proc/cpuinfo when present) and the core count."""
-    name = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                name = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    """CPU model string and the core count, with torch's thread count."""
     import os
 
-    return f"{name} ({os.cpu_count()} cores, torch threads {torch.get_num_threads()})"
+    return f"{cpu_model()} ({os.cpu_count()} cores, torch threads {torch.get_num_threads()})"
 
 
 def evaluate_map(nerf_map, capture: Capture, split: str = "test", depth_mode: str = "expected") -> dict[str, Any]:

@@ -39,7 +39,8 @@ class GlobalPlannerNode(Node):
         self.max_rate_hz = float(self.declare_parameter("max_rate_hz", 1.0).value)
         self.replace_margin = float(self.declare_parameter("replace_margin", 0.05).value)
         astar.warmup()
-        self.costmap: Grid2D | None = None
+        self.raw_costmap: Grid2D | None = None  # the latest /global_costmap, inflated only when A* runs
+        self.costmap: Grid2D | None = None  # the inflated map of the latest replan
         self.pose: tuple[float, float, float] | None = None
         self.poses: dict[tuple[int, int], tuple[float, float, float]] = {}  # odometry by stamp
         self.waiting: OccupancyGrid | None = None  # a costmap that came before the goal
@@ -71,7 +72,7 @@ class GlobalPlannerNode(Node):
         try:
             values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
             grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
-            self.costmap = inflate(grid, self.config.lethal_cost, self.inflation)
+            self.raw_costmap = grid
         except NerfNavError as exc:
             self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
             return
@@ -92,6 +93,9 @@ class GlobalPlannerNode(Node):
         self.publish(self.replan(), msg)
 
     def replan(self) -> astar.PlanResult | None:
+        # inflation (footprint, decay band, cone halo: ~40 ms on 600 x 300) only for a replan,
+        # not for the rate-limited costmaps answered with the current path
+        self.costmap = inflate(self.raw_costmap, self.config.lethal_cost, self.inflation)
         start = self.pose[:2]
         try:
             new = astar.plan(self.costmap, start, self.goal_xy, self.config)
