@@ -229,7 +229,10 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
 @pytest.mark.parametrize("method", ["krr_nerf", "none"])
 def test_costmap_updater_spreads_observations_or_not(ros_graph, test_node, tiny_map, method):
     _start(ros_graph, "nerf_server", {"map_path": str(tiny_map)})
-    _start(ros_graph, "costmap_updater", {"method": method, "scenario_path": str(scenario_path("tiny.yaml"))})
+    # calibration off: it lifts every unseen cell on purpose (unit-tested), which would hide the
+    # cluster restriction checked here
+    _start(ros_graph, "costmap_updater", {"method": method, "scenario_path": str(scenario_path("tiny.yaml")),
+                                          "prior_calibration": "none"})
     grids, clusters = [], []
     test_node.create_subscription(OccupancyGrid, "/global_costmap", grids.append, qos.LATCHED)
     test_node.create_subscription(OccupancyGrid, "/global_costmap/clusters", clusters.append, qos.LATCHED)

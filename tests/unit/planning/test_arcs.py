@@ -184,3 +184,24 @@ def test_arc_selector_blocked_keeps_turning_one_way_until_an_arc_is_free():
     sel.reset()
     again = sel.select(wall, (0.0, 0.0, 0.0), (10.0, -3.0))
     assert again.omega_rad_s == pytest.approx(-cfg.omega_max_rad_s)  # a fresh choice: toward the goal
+
+
+def test_arc_selector_slows_on_the_same_arc_near_high_cost():
+    cfg = ArcSelectorConfig()
+    free = ArcSelector(cfg).select(_local_map((0, 0), cost=1.0), (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert free.speed_scale == 1.0 and free.v_m_s == cfg.v_m_s and free.reason == ""
+    for peak, expect in ((7.5, 1.0 - (1.0 - cfg.min_speed_ratio) * 0.5), (4.0, 1.0)):
+        local = _local_map((0, 0), cost=1.0)
+        d = local.data.copy()
+        d[:, 27] = peak  # a band of cost `peak` 7-8 m ahead, across every arc
+        ch = ArcSelector(cfg).select(local.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0))
+        assert ch.mode == "arc" and ch.speed_scale == pytest.approx(expect)
+        assert ch.v_m_s == pytest.approx(expect * cfg.v_m_s)
+        # omega scales with v: the rover drives the scored arc's curvature, only slower
+        assert ch.omega_rad_s == pytest.approx(expect * ch.omegas_rad_s[ch.index])
+    beyond = _local_map((0, 0), cost=1.0)
+    d = beyond.data.copy()
+    d[:, 33] = 9.0  # 13 m ahead: past slow_distance_m
+    assert ArcSelector(cfg).select(beyond.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0)).speed_scale == 1.0
+    with pytest.raises(ConfigError, match="min_speed_ratio"):
+        ArcSelectorConfig(min_speed_ratio=0.0)

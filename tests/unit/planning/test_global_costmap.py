@@ -5,7 +5,7 @@ import pytest
 from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.planning.clusters import segment_terrain
 from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,
-                                              initial_costmap_from_top_down)
+                                              initial_costmap_from_top_down, relative_depth_features)
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
 
@@ -21,6 +21,11 @@ def _toy(h=20, w=30, d=3, seed=0):
     return prior, labels, feats
 
 
+def _cfg(**kw):
+    """Config for the toy's generic features (not the [r, g, b, depth] ray layout)."""
+    return GlobalCostmapConfig(depth_features="absolute", **kw)
+
+
 def _xy(prior, ii, jj):
     return prior.cell_centers_map()[ii, jj].reshape(-1, 2)
 
@@ -28,7 +33,7 @@ def _xy(prior, ii, jj):
 def test_global_costmap_cluster_restriction():
     prior, labels, feats = _toy()
     # calibration off: it shifts unobserved cells on purpose (tested below)
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(prior_calibration="none"), prior, labels, feats)
+    up = GlobalCostmapUpdater(_cfg(prior_calibration="none"), prior, labels, feats)
     ii, jj = np.mgrid[5:10, 12:16]  # inside cluster 1 only
     r = up.update(_xy(prior, ii, jj), np.full(ii.size, 4.0))
     assert r.touched_clusters == (1,) and r.n_samples == ii.size
@@ -41,7 +46,7 @@ def test_global_costmap_recovers_linear_cost_in_cluster():
     prior, labels, feats = _toy(d=4, seed=1)
     w = np.array([1.0, -2.0, 0.5, 3.0])
     truth = feats @ w + 2.0
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(lambda_=1e-6, max_predicted_cost=10.0), prior, labels, feats)
+    up = GlobalCostmapUpdater(_cfg(lambda_=1e-6, max_predicted_cost=10.0), prior, labels, feats)
     ii, jj = np.mgrid[0:20:2, 20:30:3]  # sparse samples in cluster 2
     r = up.update(_xy(prior, ii, jj), truth[ii, jj].ravel())
     assert np.allclose(r.costmap.data[labels == 2], np.clip(truth[labels == 2], 0, 10), atol=1e-3)
@@ -71,14 +76,14 @@ def test_global_costmap_methods_none_naive_oracle():
     prior, labels, feats = _toy()
     ii, jj = np.mgrid[5:7, 12:14]
     xy, c = _xy(prior, ii, jj), np.full(4, 3.0)
-    none = GlobalCostmapUpdater(GlobalCostmapConfig(method="none"), prior, labels, feats).update(xy, c)
+    none = GlobalCostmapUpdater(_cfg(method="none"), prior, labels, feats).update(xy, c)
     assert np.array_equal(none.costmap.data, prior.data)
-    naive = GlobalCostmapUpdater(GlobalCostmapConfig(method="naive", prior_calibration="none"), prior,
+    naive = GlobalCostmapUpdater(_cfg(method="naive", prior_calibration="none"), prior,
                                  labels).update(xy, c)
     changed = naive.costmap.data != prior.data
     assert changed.sum() == 4 and np.all(naive.costmap.data[ii, jj] == 3.0)
     oracle = np.full(prior.shape, 7.0, np.float32)
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="oracle"), prior, labels, oracle_cost=oracle)
+    up = GlobalCostmapUpdater(_cfg(method="oracle"), prior, labels, oracle_cost=oracle)
     assert np.all(up.costmap.data == 7.0) and np.all(up.update(xy, c).costmap.data == 7.0)
 
 
@@ -86,7 +91,7 @@ def test_global_costmap_krr_position_fits_plane():
     prior, labels, _ = _toy()
     centers = prior.cell_centers_map()
     truth = 0.1 * (centers[..., 0] - 100.0) + 0.05 * (centers[..., 1] - 200.0)
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="krr_position", lambda_=1e-6), prior, labels)
+    up = GlobalCostmapUpdater(_cfg(method="krr_position", lambda_=1e-6), prior, labels)
     ii, jj = np.mgrid[0:20:4, 0:10:3]
     r = up.update(_xy(prior, ii, jj), truth[ii, jj].ravel())
     assert np.allclose(r.costmap.data[labels == 0], truth[labels == 0], atol=1e-3)
@@ -94,7 +99,7 @@ def test_global_costmap_krr_position_fits_plane():
 
 def test_global_costmap_newest_sample_wins_and_history_bound():
     prior, labels, feats = _toy()
-    cfg = GlobalCostmapConfig(max_samples_per_cluster=6, min_samples_to_fit=1)
+    cfg = _cfg(max_samples_per_cluster=6, min_samples_to_fit=1)
     up = GlobalCostmapUpdater(cfg, prior, labels, feats)
     ii, jj = np.mgrid[0:2, 0:4]
     up.update(_xy(prior, ii, jj), np.full(8, 1.0))
@@ -107,7 +112,7 @@ def test_global_costmap_newest_sample_wins_and_history_bound():
 def test_global_costmap_max_policy_never_lowers_prior():
     prior, labels, feats = _toy()
     prior = prior.with_data(np.full(prior.shape, 2.0, np.float32))
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(merge_policy="max"), prior, labels, feats)
+    up = GlobalCostmapUpdater(_cfg(merge_policy="max"), prior, labels, feats)
     ii, jj = np.mgrid[0:5, 0:5]
     r = up.update(_xy(prior, ii, jj), np.full(25, 0.5))
     unobserved = (labels == 0)
@@ -117,7 +122,7 @@ def test_global_costmap_max_policy_never_lowers_prior():
 
 def test_global_costmap_ignores_outside_and_nan_samples():
     prior, labels, feats = _toy()
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+    up = GlobalCostmapUpdater(_cfg(), prior, labels, feats)
     r = up.update(np.array([[0.0, 0.0], [105.5, 205.5]]), np.array([3.0, np.nan]))
     assert r.n_samples == 0 and r.touched_clusters == ()
 
@@ -125,12 +130,12 @@ def test_global_costmap_ignores_outside_and_nan_samples():
 def test_global_costmap_bad_input():
     prior, labels, feats = _toy()
     with pytest.raises(InputError):
-        GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels[:, :5], feats)
+        GlobalCostmapUpdater(_cfg(), prior, labels[:, :5], feats)
     with pytest.raises(InputError):
-        GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, None)
+        GlobalCostmapUpdater(_cfg(), prior, labels, None)
     with pytest.raises(InputError):
-        GlobalCostmapUpdater(GlobalCostmapConfig(method="oracle"), prior, labels)
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, feats)
+        GlobalCostmapUpdater(_cfg(method="oracle"), prior, labels)
+    up = GlobalCostmapUpdater(_cfg(), prior, labels, feats)
     with pytest.raises(InputError):
         up.update(np.zeros((3, 3)), np.zeros(3))
     with pytest.raises(ConfigError, match="merge_policy"):
@@ -151,7 +156,7 @@ def test_initial_costmap_from_top_down_intensity():
 
 def test_global_costmap_prior_calibration_shifts_only_unseen_unpredicted_cells():
     prior, labels, feats = _toy()
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(prior_calibration="offset"), prior, labels, feats)
+    up = GlobalCostmapUpdater(_cfg(prior_calibration="offset"), prior, labels, feats)
     ii, jj = np.mgrid[5:10, 12:16]  # inside cluster 1 only
     r = up.update(_xy(prior, ii, jj), np.full(ii.size, 4.0))
     # hand-computed: offset = median(observed 4.0) - median(prior at those cells)
@@ -160,5 +165,61 @@ def test_global_costmap_prior_calibration_shifts_only_unseen_unpredicted_cells()
     np.testing.assert_allclose(r.costmap.data[out], np.minimum(prior.data[out] + offset, 9.9), atol=1e-5)
     assert np.allclose(r.costmap.data[labels == 1], 4.0, atol=1e-5)  # the fitted cluster is untouched by it
     assert up.prior_offset_ == pytest.approx(offset, abs=1e-6)
-    none = GlobalCostmapUpdater(GlobalCostmapConfig(method="none"), prior, labels, feats)
+    none = GlobalCostmapUpdater(_cfg(method="none"), prior, labels, feats)
     assert np.array_equal(none.update(_xy(prior, ii, jj), np.full(ii.size, 4.0)).costmap.data, prior.data)
+
+
+def test_prior_calibration_quantile_of_terrain_cost_ignores_lethal_cells():
+    prior, labels, feats = _toy()
+    cfg = _cfg(prior_calibration="offset", prior_calibration_quantile=0.9)
+    ii, jj = np.mgrid[5:10, 12:16]  # 20 cells of cluster 1
+    costs = np.linspace(1.0, 3.0, ii.size)
+    costs[:3] = cfg.lethal_cost  # 15 % lethal: a plain 0.9-quantile would be the lethal cost
+    up = GlobalCostmapUpdater(cfg, prior, labels, feats)
+    up.update(_xy(prior, ii, jj), costs)
+    expect = float(np.quantile(costs[3:], 0.9)) - float(np.median(prior.data[ii, jj]))
+    assert up.prior_offset_ == pytest.approx(expect, abs=1e-5) and up.prior_offset_ < 3.0
+    laxer = GlobalCostmapUpdater(_cfg(prior_calibration="offset", prior_calibration_quantile=0.5), prior,
+                                  labels, feats)
+    laxer.update(_xy(prior, ii, jj), costs)
+    assert laxer.prior_offset_ < up.prior_offset_  # a higher quantile is warier of unseen ground
+    with pytest.raises(ConfigError, match="prior_calibration_quantile"):
+        GlobalCostmapConfig(prior_calibration_quantile=1.5)
+
+
+def test_relative_depth_features_drop_altitude_keep_shape():
+    rng = np.random.default_rng(3)
+    rays = rng.uniform(0, 1, (5, 7, 9, 4)).astype(np.float32)  # (H, W, N_rays, [r, g, b, d])
+    f = rays.reshape(5, 7, 36)
+    lifted = rays.copy()
+    lifted[..., 3] += 40.0  # the same patches 40 m lower
+    out, out_lifted = relative_depth_features(f), relative_depth_features(lifted.reshape(5, 7, 36))
+    assert np.allclose(out, out_lifted, atol=1e-4)  # altitude gone
+    o = out.reshape(5, 7, 9, 4)
+    assert np.allclose(o[..., :3], rays[..., :3])  # colours kept
+    assert np.allclose(o[..., 3], rays[..., 3] - rays[..., 3].mean(-1, keepdims=True), atol=1e-5)  # shape kept
+    with pytest.raises(InputError):
+        relative_depth_features(np.zeros((2, 2, 6)))
+
+
+def test_krr_nerf_relative_depth_does_not_turn_relief_into_cost():
+    """A cost trend seen on a small part of a tilted cluster: absolute depth extrapolates it as an
+    altitude ramp over the whole cluster, relative depth spreads about the observed mean."""
+    h, w, n = 40, 200, 9
+    rng = np.random.default_rng(4)
+    labels = np.zeros((h, w), np.int32)
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    rays = np.empty((h, w, n, 4), np.float32)
+    rays[..., :3] = rng.uniform(0.3, 0.35, (h, w, n, 3))
+    depth = 100.0 - 0.05 * np.arange(w)[None, :, None] + rng.normal(0, 0.02, (h, w, n))  # a 10 m rise west -> east
+    rays[..., 3] = depth
+    # benign cost seen in the west 20 columns, rising a little eastward (e.g. a crater rim)
+    cost = 1.5 + 0.02 * np.arange(20)[None, :] + rng.normal(0, 0.3, (h, 20))
+    ii, jj = np.mgrid[0:h, 0:20]
+    xy = _xy(prior, ii, jj)
+    spread = {}
+    for mode in ("absolute", "relative"):
+        up = GlobalCostmapUpdater(GlobalCostmapConfig(depth_features=mode), prior, labels, rays.reshape(h, w, 4 * n))
+        east = up.update(xy, cost.ravel()).costmap.data[:, 150:]
+        spread[mode] = abs(float(east.mean()) - 1.5)
+    assert spread["relative"] < 0.5 < 1.5 < spread["absolute"]

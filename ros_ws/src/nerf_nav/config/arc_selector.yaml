@@ -43,6 +43,12 @@ arc_selector:
       halo_radius_m: 5.0          # [m]
     # local goal bearing beyond which the rover turns in place toward it instead of driving an arc [rad]; 0 disables
     rotate_in_place_rad: 1.2
+    # peak cost on the chosen arc's first slow_distance_m above which v and omega are scaled down (same arc, slower); >= lethal_cost disables [cost units]
+    slow_cost: 5.0
+    # the part of the chosen arc whose peak cost regulates the speed [m]
+    slow_distance_m: 10.0
+    # speed scale as the peak cost reaches lethal_cost [fraction]
+    min_speed_ratio: 0.3
     # distance along the global path of the local goal [m]
     lookahead_m: 15.0
     # the mission goal counts as reached within this distance [m] (paper: 10)

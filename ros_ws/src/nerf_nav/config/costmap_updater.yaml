@@ -19,8 +19,12 @@ costmap_updater:
     max_predicted_cost: 9.9
     # cells with this cluster label never receive predictions [-]
     ignore_label: -1
-    # 'offset': cells not yet observed or predicted take prior + median(observed - prior), 'none': the raw prior (see module docstring)
-    prior_calibration: none
+    # 'krr_nerf' regressors: 'relative' (each ray's depth minus its patch mean, i.e. local shape) or 'absolute' (the paper's raw depth; see module docstring)
+    depth_features: relative
+    # 'offset': cells not yet observed or predicted take prior + quantile(observed) - median(prior there), 'none': the raw prior (the paper; see module docstring)
+    prior_calibration: offset
+    # 'offset' lifts the prior to this quantile of the observed non-lethal costs [fraction] (higher = warier of unseen terrain)
+    prior_calibration_quantile: 0.95
     clusters:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans

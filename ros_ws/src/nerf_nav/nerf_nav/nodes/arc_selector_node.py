@@ -9,7 +9,9 @@ on /cmd_vel_stamped (the simulator's lockstep handshake).
 With global_layer='max' the arcs are also scored on /global_costmap (the
 updater's map of the same frame; lethal cells kept as marked, a decaying cost
 halo around them from global_inflation.*), the Nav2 static layer under the
-stereo obstacle layer (planning/arcs.py says why).
+stereo obstacle layer (planning/arcs.py says why). The local costmap's lethal
+cells are grown by the footprint first (local_inflation.*, planning/arcs.py
+LOCAL_LAYER_INFLATION): the arcs are checked at the rover's centre.
 
 Lockstep: the answer to frame t uses the /plan the planner computed from frame
 t's update (the planner stamps /plan with the costmap stamp) and the
@@ -33,7 +35,7 @@ from nerf_nav.nodes.conversions import occupancy_to_arrays, path_to_xy, pose2d_f
 from nerf_nav.nodes.params import declare_config, describe_config
 from nerf_nav.nodes.runtime import run_node, wall_timer
 from nerf_nav.planning.arcs import (
-    GLOBAL_LAYER_INFLATION, ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path,
+    GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path,
 )
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate
@@ -48,6 +50,8 @@ class ArcSelectorNode(Node):
         self.plan_wait_s = float(self.declare_parameter("plan_wait_s", 10.0).value)
         self.global_inflation = declare_config(self, InflationConfig, prefix="global_inflation.",
                                                **dataclasses.asdict(GLOBAL_LAYER_INFLATION))
+        self.local_inflation = declare_config(self, InflationConfig, prefix="local_inflation.",
+                                              **dataclasses.asdict(LOCAL_LAYER_INFLATION))
         self.core = ArcSelector(self.config)
         self.use_global = self.config.global_layer != "none"
         self.global_maps: dict[tuple[int, int], Grid2D] = {}  # inflated /global_costmap by stamp
@@ -68,7 +72,8 @@ class ArcSelectorNode(Node):
         # Fallback for a plan that never comes (planner down): checked at 5 Hz, idle otherwise.
         wall_timer(self, 0.2, self.check_pending)
         self.get_logger().info(f"arc selector: lockstep={self.lockstep}; {describe_config(self.config)}; "
-                               f"global_inflation: {describe_config(self.global_inflation)}")
+                               f"global_inflation: {describe_config(self.global_inflation)}; "
+                               f"local_inflation: {describe_config(self.local_inflation)}")
 
     def _ready(self, msg: OccupancyGrid) -> bool:
         """Lockstep: this frame's plan and (global layer) global costmap are here."""
@@ -113,7 +118,15 @@ class ArcSelectorNode(Node):
         except NerfNavError as exc:
             self.get_logger().warning(f"plan ignored: {exc}", throttle_duration_sec=5.0)
             return
-        self.plan_stamp = stamp_key(msg.header.stamp)
+        key = stamp_key(msg.header.stamp)
+        if self.lockstep and self.use_global and key not in self.global_maps:
+            # The plan the planner made from the prior when the goal came shares t = 0 with
+            # frame 0's update (sim time starts with the goal): it is kept as the latest plan
+            # but does not count as frame 0's, or which of the two answered frame 0 would
+            # be a race (seen in `replay.py --rerun` once the calibrated prior and the
+            # frame-0 update differed everywhere).
+            return
+        self.plan_stamp = key
         self._answer_pending_if_ready()
 
     def on_costmap(self, msg: OccupancyGrid) -> None:
@@ -141,6 +154,7 @@ class ArcSelectorNode(Node):
             try:
                 values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
                 grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
+                grid = inflate(grid, self.config.lethal_cost, self.local_inflation)
                 local_goal = local_goal_from_path(self.plan_xy, pose, self.config.lookahead_m, self.goal_xy)
                 global_map = None
                 if self.use_global:

@@ -46,7 +46,7 @@ class CostmapUpdaterNode(Node):
         self.prior_scale = float(self.declare_parameter("prior_intensity_scale", 0.1).value)
         self.scenario_path = self.declare_parameter("scenario_path", "").value
         self.seed = int(self.declare_parameter("seed", -1).value)
-        self.chunk_points = int(self.declare_parameter("feature_chunk_points", 16384).value)
+        self.chunk_points = int(self.declare_parameter("feature_chunk_points", 65536).value)
         self.call_timeout_s = float(self.declare_parameter("service_timeout_s", 60.0).value)
         if not self.scenario_path:
             raise NerfNavError("parameter scenario_path is empty: the updater needs the global region")
@@ -79,15 +79,17 @@ class CostmapUpdaterNode(Node):
 
     # --- start-up state machine ------------------------------------------
     def step_init(self) -> None:
+        if self.core is not None:  # a late done-callback after start-up finished
+            return
         now = time.monotonic()
         if self._future is not None:
-            if self._future.done():
-                future, self._future = self._future, None
-                self._on_response(future.result())
-            elif now > self._future_deadline:
-                self._future = None
-                self._fail(f"no answer within {self.call_timeout_s:.0f} s")
-            return
+            if not self._future.done():
+                if now > self._future_deadline:
+                    self._future = None
+                    self._fail(f"no answer within {self.call_timeout_s:.0f} s")
+                return
+            future, self._future = self._future, None
+            self._on_response(future.result())
         if now < self._retry_at:
             return
         if self.prior is None:
@@ -117,6 +119,9 @@ class CostmapUpdaterNode(Node):
             return
         self._future = client.call_async(request)
         self._future_deadline = time.monotonic() + self.call_timeout_s
+        # the next request goes out as soon as this answer is in, not on the next timer tick
+        # (11 feature chunks at two 0.2 s ticks each were most of a run's start-up)
+        self._future.add_done_callback(lambda _: self.step_init())
 
     def _fail(self, why: str) -> None:
         if not self._warned:

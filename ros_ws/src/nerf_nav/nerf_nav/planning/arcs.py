@@ -27,6 +27,14 @@ low; docs/planning.md); with the never-updated prior of the 'none' baseline
 inadmissible. The caller passes the global map with the halo it wants
 (`planning.inflation` with radius 0: lethal cells stay the cells the map marks, so
 a rover that brushed past one is not walled in by its inflated disk).
+Cost-regulated speed (Nav2's Regulated Pure Pursuit): when the peak sample cost on
+the first slow_distance_m of the chosen arc exceeds slow_cost, v and omega are both
+scaled by 1 - (1 - min_speed_ratio) * (peak - slow_cost) / (lethal_cost - slow_cost),
+so the rover drives the same (scored) arc, slower. Why: a stereo frame comes every
+replan period (2 s, 7 m at 3.5 m/s) and 0.12-0.24 m rocks show as lethal only within
+a few metres (docs/planning.md), so at full speed the rover is inside a rock field
+before the frame that would have stopped it; near high cost it now takes more frames
+per metre.
 When the local goal is more than rotate_in_place_rad off the heading, the rover turns
 in place toward it (v = 0, omega = +-omega_max; Nav2's rotation shim) instead of
 driving an 11.7 m-radius loop after a re-plan that reversed the route.
@@ -60,6 +68,12 @@ _GLOBAL_LAYERS = ("max", "none")
 #: from 2 at the cell to 0 at 3 m.
 GLOBAL_LAYER_INFLATION = InflationConfig(radius_m=0.0, decay_radius_m=3.0, decay_cost=2.0)
 
+#: Footprint of the local (stereo) costmap for arc scoring: the arcs are checked at the
+#: rover's centre, so a lethal cell grows into its 4-neighbours (centres 1 m away; the
+#: 0.6 m footprint reaches a rock near the shared edge). No decay, no halo.
+LOCAL_LAYER_INFLATION = InflationConfig(radius_m=1.0, decay_radius_m=0.0, decay_cost=0.0, halo_slope_per_m=0.0,
+                                        halo_radius_m=0.0)
+
 
 @dataclasses.dataclass(frozen=True)
 class ArcSelectorConfig:
@@ -86,18 +100,25 @@ class ArcSelectorConfig:
                                          "'none': the local costmap alone (the paper)")
     rotate_in_place_rad: float = doc_field(1.2, "local goal bearing beyond which the rover turns in place toward it "
                                                 "instead of driving an arc [rad]; 0 disables")
+    slow_cost: float = doc_field(5.0, "peak cost on the chosen arc's first slow_distance_m above which v and omega "
+                                      "are scaled down (same arc, slower); >= lethal_cost disables [cost units]")
+    slow_distance_m: float = doc_field(10.0, "the part of the chosen arc whose peak cost regulates the speed [m]")
+    min_speed_ratio: float = doc_field(0.3, "speed scale as the peak cost reaches lethal_cost [fraction]")
     lookahead_m: float = doc_field(15.0, "distance along the global path of the local goal [m]")
     goal_tolerance_m: float = doc_field(10.0, "the mission goal counts as reached within this distance [m] (paper: 10)")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
-        for f in ("v_m_s", "arc_horizon_s", "dt_s", "lethal_cost", "lookahead_m", "goal_tolerance_m"):
+        for f in ("v_m_s", "arc_horizon_s", "dt_s", "lethal_cost", "lookahead_m", "goal_tolerance_m", "slow_cost",
+                  "slow_distance_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
         for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad",
                   "rotate_in_place_rad"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
+        require(isinstance(self.min_speed_ratio, (int, float)) and 0.0 < self.min_speed_ratio <= 1.0, n,
+                "min_speed_ratio", self.min_speed_ratio, "must be in (0, 1]")
         require(isinstance(self.n_arcs, int) and self.n_arcs >= 1, n, "n_arcs", self.n_arcs, "must be an int >= 1")
         require(self.dt_s <= self.arc_horizon_s, n, "dt_s", self.dt_s, "must be <= arc_horizon_s")
         require(self.unknown_policy in _UNKNOWN_POLICIES, n, "unknown_policy", self.unknown_policy,
@@ -123,9 +144,10 @@ class ArcChoice:
         goal_dists_m: (K,) arc end to local goal [m].
         admissible: (K,) bool.
         arcs_xy: (K, T, 2) arc polylines in the costmap frame (map) [m], t = dt..horizon.
-        reason: '' when an arc was chosen; otherwise why not and what was done.
+        reason: '' when an arc was chosen at full speed; otherwise why not and what was done.
         mode: 'arc' (an arc was chosen), 'rotate' (turning in place toward a local goal
             behind), 'blocked' (no admissible arc).
+        speed_scale: the cost-regulated scale of v and omega of the chosen arc [fraction].
     """
 
     v_m_s: float
@@ -139,6 +161,7 @@ class ArcChoice:
     arcs_xy: np.ndarray
     reason: str = ""
     mode: str = "arc"
+    speed_scale: float = 1.0
 
 
 def arc_points(v: float, omega, horizon: float, dt: float, x: float, y: float, yaw: float) -> np.ndarray:
@@ -260,8 +283,15 @@ class ArcSelector:
                              f"local goal at bearing {bearing:+.2f} rad: turning in place", "rotate")
         if np.any(admissible):
             k = int(np.argmin(scores))
-            return ArcChoice(c.v_m_s, float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(), scores, trav, dist,
-                             admissible, arcs, "")
+            near = max(1, int(math.ceil(c.slow_distance_m / ds)))
+            peak = float(cost[k, :near].max())
+            scale = 1.0
+            if peak > c.slow_cost and c.slow_cost < c.lethal_cost:
+                f = min(1.0, (peak - c.slow_cost) / (c.lethal_cost - c.slow_cost))
+                scale = 1.0 - (1.0 - c.min_speed_ratio) * f
+            why = f"peak cost {peak:.1f} ahead: speed x{scale:.2f}" if scale < 1.0 else ""
+            return ArcChoice(scale * c.v_m_s, scale * float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(),
+                             scores, trav, dist, admissible, arcs, why, speed_scale=scale)
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
         omega = 0.0

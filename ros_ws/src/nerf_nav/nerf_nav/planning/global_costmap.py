@@ -19,15 +19,30 @@ computed once per map), each ``update(samples_xy, costs)``:
 Cells of untouched clusters keep their current value (the cluster restriction),
 except for the prior calibration: the paper's intensity prior (0.1 mean(RGB), i.e.
 0..0.1) and the stereo cost (about 1-2 on benign ground: slope, roughness and the
-stereo noise floor) are on different scales. Uncalibrated, every observed cluster
-looks worse than every unobserved one and the planner keeps heading into the
-unknown ("the grass is greener"; measured: +88 % distance on small_rocks). With
-prior_calibration 'offset', cells neither observed nor predicted yet take
-prior + max(0, median(observed) - median(prior at the observed cells)), a global
-shift that keeps the prior's spatial pattern. Measured on the simulator it removes
-the detours but also most of the rock field's contrast (stereo sees small rocks as
-about 2x the benign-ground cost), so the rover drove through the field (true cost
-+17 % over uncalibrated, 103 collisions): the default is 'none', the paper's.
+stereo noise floor) are on different scales. Uncalibrated ('none', the paper), every
+observed cluster looks worse than every unobserved one and the planner keeps heading
+into the unknown ("the grass is greener"): the rock field's cluster, unseen until the
+rover reaches its edge, is the cheapest ground on the map. With prior_calibration
+'offset' (default), cells neither observed nor predicted yet take
+prior + max(0, quantile_q(observed terrain cost) - median(prior at the observed cells)),
+a global shift that keeps the prior's spatial pattern; lethal observed cells are left
+out of the quantile (with 5-10 % of the cells lethal, a 0.9-0.95 quantile of all cells
+jumped between ~3 and the lethal cost as that share moved). q sets how wary the planner
+is of unseen terrain. Measured closed loop, ``krr_nerf``, 10 seeds per site (goal
+reached on medium rocks; mean true cost / collisions on small rocks):
+'none' 4/10, 165 / 32 (before the relative depth and the regulated speed);
+q 0.75: 2/10, 278 / 99 (unseen ground costs about as much as seen ground, so the
+straight route through the field wins); q 0.9 of all cells: 7/10, 144 / 27;
+**q 0.95 of the terrain cost: 7/10, 119 / 15** (the default).
+
+Regressors of 'krr_nerf' (``depth_features``): the paper's Phi holds each ray's
+colour and depth. The absolute depth is the cell's altitude below the virtual camera,
+and a linear fit on a few hundred observed cells turns the site's relief (2.5 m RMS
+over hundreds of metres) into a cost ramp across a cluster of tens of thousands of
+cells: measured on small_rocks, after the first frame the 58 000-cell cluster was
+predicted at 2.9 mean with its top 5 % at the 9.9 clip, from observations of 1.2
+mean and 2.4 max. The default 'relative' subtracts each patch's mean depth, which
+keeps the patch's shape and drops the altitude (same frame: 1.1 mean, 1.5 top 5 %).
 
 Methods (the experiment's switch): 'krr_nerf' (the paper: NeRF features),
 'krr_position' (the same KRR on features (x, y) of the cell centre in map metres,
@@ -65,17 +80,27 @@ class GlobalCostmapConfig:
     lethal_cost: float = doc_field(10.0, "cost of a lethal cell [cost units]")
     max_predicted_cost: float = doc_field(9.9, "KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]")
     ignore_label: int = doc_field(-1, "cells with this cluster label never receive predictions [-]")
-    prior_calibration: str = doc_field("none", "'offset': cells not yet observed or predicted take prior + "
-                                       "median(observed - prior), 'none': the raw prior (see module docstring)")
+    prior_calibration: str = doc_field("offset", "'offset': cells not yet observed or predicted take prior + "
+                                       "quantile(observed) - median(prior there), 'none': the raw prior (the "
+                                       "paper; see module docstring)")
+    depth_features: str = doc_field("relative", "'krr_nerf' regressors: 'relative' (each ray's depth minus its patch "
+                                    "mean, i.e. local shape) or 'absolute' (the paper's raw depth; see module docstring)")
+    prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
+                                                  "non-lethal costs [fraction] (higher = warier of unseen terrain)")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
         require(self.method in METHODS, n, "method", self.method, f"one of {METHODS}")
         require(isinstance(self.lambda_, (int, float)) and math.isfinite(self.lambda_) and self.lambda_ > 0, n,
                 "lambda_", self.lambda_, "must be finite and > 0")
+        require(self.depth_features in ("relative", "absolute"), n, "depth_features", self.depth_features,
+                "'relative' or 'absolute'")
         require(self.merge_policy in ("replace", "max"), n, "merge_policy", self.merge_policy, "'replace' or 'max'")
         require(self.prior_calibration in ("offset", "none"), n, "prior_calibration", self.prior_calibration,
                 "'offset' or 'none'")
+        require(isinstance(self.prior_calibration_quantile, (int, float))
+                and 0.0 <= self.prior_calibration_quantile <= 1.0, n, "prior_calibration_quantile",
+                self.prior_calibration_quantile, "must be in [0, 1]")
         require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
                 "max_samples_per_cluster", self.max_samples_per_cluster, "int >= 1")
         require(isinstance(self.min_samples_to_fit, int) and self.min_samples_to_fit >= 1, n,
@@ -121,6 +146,20 @@ def initial_costmap_from_top_down(rgb: np.ndarray, resolution_m: float, origin_x
     return Grid2D((scale * a.mean(axis=2)).astype(np.float32), resolution_m, origin_x_m, origin_y_m, origin_yaw_rad)
 
 
+def relative_depth_features(features: np.ndarray) -> np.ndarray:
+    """(..., 4 N_rays) NeRF features [r, g, b, d] per ray -> the same with d minus the patch's mean d.
+
+    The depths of a patch's rays carry its local shape (slope, bumps) and, in their
+    mean, the cell's altitude; only the shape relates to traversability.
+    """
+    f = np.array(features, dtype=np.float32)
+    if f.shape[-1] % 4 or f.shape[-1] < 4:
+        raise InputError(f"relative_depth_features: need (..., 4*N_rays), got {f.shape}")
+    rays = f.reshape(*f.shape[:-1], -1, 4)
+    rays[..., 3] -= rays[..., 3].mean(axis=-1, keepdims=True)
+    return rays.reshape(f.shape)
+
+
 class GlobalCostmapUpdater:
     """Pushes local observations into the global costmap (see module docstring).
 
@@ -150,6 +189,8 @@ class GlobalCostmapUpdater:
                 raise InputError(f"features must be (H, W, D) with (H, W)={(h, w)}, got {f.shape}")
             if not np.all(np.isfinite(f)):
                 raise InputError("features hold NaN/inf")
+            if config.depth_features == "relative":
+                f = relative_depth_features(f)
         elif m == "krr_position":
             f = prior.cell_centers_map().astype(np.float32)
         else:
@@ -263,7 +304,15 @@ class GlobalCostmapUpdater:
     def _calibrate_prior(self, obs: np.ndarray) -> None:
         """Shift the prior of never-observed, never-predicted cells onto the observed scale."""
         prior = self.prior.data.ravel()
-        offset = max(0.0, float(np.median(self._observed[obs]) - np.median(prior[obs])))
+        # the quantile of the terrain cost, lethal cells left out: with 5-10 % of the observed
+        # cells lethal (rocks, stereo outliers) a high quantile of all cells jumps to the
+        # lethal cost and back as that share crosses 1 - q
+        q = self.config.prior_calibration_quantile
+        seen = self._observed[obs]
+        terrain = seen[seen < self.config.lethal_cost]
+        if terrain.size == 0:
+            return
+        offset = max(0.0, float(np.quantile(terrain, q) - np.median(prior[obs])))
         untouched = ~obs & ~self._predicted
         self._current[untouched] = np.minimum(prior[untouched] + offset, self.config.max_predicted_cost)
         self.prior_offset_ = offset
