@@ -28,12 +28,9 @@ prior + max(0, quantile_q(observed terrain cost) - median(prior at the observed 
 a global shift that keeps the prior's spatial pattern; lethal observed cells are left
 out of the quantile (with 5-10 % of the cells lethal, a 0.9-0.95 quantile of all cells
 jumped between ~3 and the lethal cost as that share moved). q sets how wary the planner
-is of unseen terrain. Measured closed loop, ``krr_nerf``, 10 seeds per site (goal
-reached on medium rocks; mean true cost / collisions on small rocks):
-'none' 4/10, 165 / 32 (before the relative depth and the regulated speed);
-q 0.75: 2/10, 278 / 99 (unseen ground costs about as much as seen ground, so the
-straight route through the field wins); q 0.9 of all cells: 7/10, 144 / 27;
-**q 0.95 of the terrain cost: 7/10, 119 / 15** (the default).
+is of unseen terrain: below ~0.8 unseen ground costs about what seen ground does and
+the short route through the field wins again (closed-loop measurements in
+docs/planning.md, "Prior calibration").
 
 Regressors of 'krr_nerf' (``depth_features``): the paper's Phi holds each ray's
 colour and depth. The absolute depth is the cell's altitude below the virtual camera,
