@@ -21,8 +21,11 @@ def check_contract(node, spin, publishers_of: set[str], timeout_s: float = 60.0)
     wanted = [t for t in TOPICS if t.publisher in publishers_of]
 
     def all_published():
+        # wait for the publishing node's name too: DDS can report an endpoint before the
+        # node that owns it (its name is unknown for a moment on a loaded machine)
         types = dict(node.get_topic_names_and_types())
-        return all(t.name in types and node.count_publishers(t.name) > 0 for t in wanted)
+        return all(t.name in types and any(i.node_name == t.publisher
+                                           for i in node.get_publishers_info_by_topic(t.name)) for t in wanted)
 
     wait_until(all_published, timeout_s, spin, "every contract topic to have a publisher")
     types = dict(node.get_topic_names_and_types())
