@@ -6,8 +6,10 @@
                             [--record-first-seed] [--timeout-s 900]
 
 Each (scenario, method, seed) is one `scripts/launch.py` run in lockstep, in its
-own ROS domain, in parallel up to --jobs. Finished runs (their summary.json) are
-skipped, so an interrupted experiment resumes. Writes <out>/runs.csv (one row per
+own ROS domain, in parallel up to --jobs. Runs finished in this checkout (a
+summary.json with a terminal outcome next to their launch.log) are skipped, so an
+interrupted experiment resumes. The committed summaries have no launch.log (it is
+not committed), so a fresh clone re-runs every run instead of reusing them. Writes <out>/runs.csv (one row per
 run), <out>/table.md and <out>/table.json (aggregate: success rate, stuck rate,
 mean +- std of every metric). Seeds perturb rock placement, terrain detail and
 sensor noise, not the scenario's intent; the NeRF map is built once per scenario.
@@ -60,6 +62,17 @@ def ensure_map(scenario: str, preset: str | None) -> Path:
     return map_path
 
 
+def finished_here(run_dir: Path) -> bool:
+    """A run this checkout finished: terminal summary plus its (uncommitted) launch log."""
+    summary, log = run_dir / "summary.json", run_dir / "launch.log"
+    if not (summary.exists() and log.exists()):
+        return False
+    try:
+        return json.loads(summary.read_text()).get("outcome") in ("reached", "stuck", "timeout")
+    except json.JSONDecodeError:
+        return False  # a run killed while writing: do it again
+
+
 def run_one(job: dict, slot: int, args) -> dict:
     run_dir = job["run_dir"]
     cmd = [sys.executable, str(REPO_ROOT / "scripts" / "launch.py"), "--scenario", job["scenario"],
@@ -70,9 +83,10 @@ def run_one(job: dict, slot: int, args) -> dict:
     if args.params is not None:
         cmd += ["--params", str(args.params)]
     run_dir.mkdir(parents=True, exist_ok=True)
+    summary_file = run_dir / "summary.json"
+    summary_file.unlink(missing_ok=True)  # a committed or stale summary must not stand in for this run
     with open(run_dir / "launch.log", "w") as log:
         code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
-    summary_file = run_dir / "summary.json"
     summary = json.loads(summary_file.read_text()) if summary_file.exists() else {"outcome": "crashed"}
     summary["exit_code"] = code
     return summary
@@ -90,8 +104,7 @@ def main(argv=None) -> int:
         for seed in seeds:
             for method in args.methods:
                 run_dir = runs_dir / f"{scenario}_{method}_s{seed}"
-                done = run_dir / "summary.json"
-                if done.exists() and json.loads(done.read_text()).get("outcome") in ("reached", "stuck", "timeout"):
+                if finished_here(run_dir):
                     continue  # resumable
                 jobs.append({"scenario": scenario, "method": method, "seed": seed, "map": maps[scenario],
                              "run_dir": run_dir, "record": args.record_first_seed and seed == seeds[0]})

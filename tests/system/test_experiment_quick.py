@@ -22,15 +22,19 @@ pytestmark = pytest.mark.system
 
 def test_quick_experiment_reproduces_the_papers_result(tmp_path, repo_root):
     out = tmp_path / "experiment"
-    medium_cmd = [sys.executable, str(repo_root / "scripts" / "run_experiment.py"), "--scenarios", "tiny",
-                  "--methods", "none", "krr_nerf", "--seed-list", "0", "1", "2", "--out", str(out),
-                  "--map-preset", "tiny", "--timeout-s", "600", "--jobs", "2",
-                  "--params", str(repo_root / "tests" / "system" / "tiny_cycle.yaml")]
-    small_cmd = medium_cmd.copy()
-    small_cmd[3] = "tiny_small_rocks"  # the --scenarios value
-    for c in (medium_cmd, small_cmd):
-        proc = subprocess.run(c, capture_output=True, text=True, timeout=1800)
+
+    def experiment(scenario):
+        cmd = [sys.executable, str(repo_root / "scripts" / "run_experiment.py"), "--scenarios", scenario,
+               "--methods", "none", "krr_nerf", "--seed-list", "0", "1", "2", "--out", str(out),
+               "--map-preset", "tiny", "--timeout-s", "600", "--jobs", "2",
+               "--params", str(repo_root / "tests" / "system" / "tiny_cycle.yaml")]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=1800)
         assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+        return proc.stdout
+
+    experiment("tiny")  # medium rocks
+    experiment("tiny_small_rocks")
+    assert "[experiment] 0 runs to do" in experiment("tiny")  # resumed: the finished runs are kept
     rows = read_csv(out / "runs.csv")
     assert len(rows) == 12
     medium = {(r["method"], r["seed"]): r for r in rows if r["scenario"] == "tiny"}

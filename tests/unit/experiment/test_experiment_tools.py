@@ -46,3 +46,25 @@ def test_aggregate_mean_std_rates_and_csv_round_trip(tmp_path):
     back = read_csv(path)
     assert [r["seed"] for r in back] == [0, 1, 2, 3] and back[3]["distance_m"] == 103.0
     assert "| s | m | 4 | 75% | 25% |" in markdown_table(table)
+
+
+def test_resume_skips_only_runs_finished_in_this_checkout(tmp_path):
+    import json
+
+    import run_experiment
+
+    def run_dir(name, summary=None, log=True):
+        d = tmp_path / name
+        d.mkdir()
+        if summary is not None:
+            (d / "summary.json").write_text(summary if isinstance(summary, str) else json.dumps(summary))
+        if log:
+            (d / "launch.log").write_text("...")
+        return d
+
+    assert run_experiment.finished_here(run_dir("done", {"outcome": "stuck"}))
+    # a committed summary (no launch log: logs are not committed) is re-run, not reused
+    assert not run_experiment.finished_here(run_dir("cloned", {"outcome": "reached"}, log=False))
+    assert not run_experiment.finished_here(run_dir("crashed", {"outcome": "crashed"}))
+    assert not run_experiment.finished_here(run_dir("killed_mid_write", '{"outcome": "rea'))
+    assert not run_experiment.finished_here(run_dir("never_started", None))
