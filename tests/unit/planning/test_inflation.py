@@ -1,5 +1,7 @@
 import numpy as np
+import pytest
 
+from nerf_nav.errors import InputError
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate
 
@@ -37,6 +39,9 @@ def test_cell_texture_from_features_is_grey_std_over_rays():
     rays = np.array([[0.1] * 3 + [5.0], [0.3] * 3 + [9.0], [0.1] * 3 + [1.0], [0.3] * 3 + [2.0]])
     f = rays.reshape(1, 1, 16)
     np.testing.assert_allclose(cell_texture_from_features(f), [[0.1]])
+    for bad in (f.reshape(1, 16), np.zeros((1, 1, 4)), np.zeros((1, 1, 10))):  # not (H, W, ...), 1 ray, not 4k
+        with pytest.raises(InputError, match="cell_texture_from_features"):
+            cell_texture_from_features(bad)
 
 
 def test_cone_halo_keeps_paths_off_high_but_passable_cost():

@@ -191,6 +191,21 @@ def cell_texture_from_fine(gray_fine: np.ndarray, factor: int) -> np.ndarray:
     return g.reshape(h, factor, w, factor).std(axis=(1, 3))
 
 
+def feature_rays(features: np.ndarray, dtype=np.float32, min_rays: int = 1, ndim: int | None = None,
+                 who: str = "feature_rays") -> np.ndarray:
+    """(..., 4 N_rays) NeRF features -> a copy shaped (..., N_rays, 4), each ray [r, g, b, d].
+
+    The one place that knows Phi(x)'s layout (nerf/map.py: rays side by side, each
+    colour then depth). `ndim` (of the input) and `min_rays` are checked, with `who`
+    named in the error.
+    """
+    f = np.array(features, dtype=dtype)
+    if (ndim is not None and f.ndim != ndim) or f.ndim < 1 or f.shape[-1] % 4 or f.shape[-1] < 4 * min_rays:
+        dims = "" if ndim is None else f"{ndim}-D "
+        raise InputError(f"{who}: need a {dims}(..., 4*N_rays) array with N_rays >= {min_rays}, got {f.shape}")
+    return f.reshape(*f.shape[:-1], -1, 4)
+
+
 def cell_texture_from_features(features: np.ndarray) -> np.ndarray:
     """(H, W, 4 N_rays) NeRF features [r, g, b, d] per ray -> (H, W) grey std over each cell's rays.
 
@@ -198,10 +213,7 @@ def cell_texture_from_features(features: np.ndarray) -> np.ndarray:
     grey spread is the sub-cell texture that `cell_texture_from_fine` gets from a
     fine render, at no extra rendering cost.
     """
-    f = np.asarray(features, dtype=np.float64)
-    if f.ndim != 3 or f.shape[2] % 4 or f.shape[2] < 8:
-        raise InputError(f"cell_texture_from_features: need (H, W, 4*N_rays) with N_rays >= 2, got {f.shape}")
-    rays = f.reshape(f.shape[0], f.shape[1], -1, 4)
+    rays = feature_rays(features, np.float64, min_rays=2, ndim=3, who="cell_texture_from_features")
     return rays[..., :3].mean(axis=3).std(axis=2)
 
 

@@ -56,6 +56,7 @@ import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
+from nerf_nav.planning.clusters import feature_rays
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.krr import LinearKRR
 
@@ -149,12 +150,9 @@ def relative_depth_features(features: np.ndarray) -> np.ndarray:
     The depths of a patch's rays carry its local shape (slope, bumps) and, in their
     mean, the cell's altitude; only the shape relates to traversability.
     """
-    f = np.array(features, dtype=np.float32)
-    if f.shape[-1] % 4 or f.shape[-1] < 4:
-        raise InputError(f"relative_depth_features: need (..., 4*N_rays), got {f.shape}")
-    rays = f.reshape(*f.shape[:-1], -1, 4)
+    rays = feature_rays(features, who="relative_depth_features")
     rays[..., 3] -= rays[..., 3].mean(axis=-1, keepdims=True)
-    return rays.reshape(f.shape)
+    return rays.reshape(*rays.shape[:-2], -1)
 
 
 class GlobalCostmapUpdater:
