@@ -104,11 +104,16 @@ def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test
     data = np.zeros((30, 50), np.float32)
     data[:, 25] = 10.0  # a lethal wall across x = 25..26 m ...
     data[24:27, 25] = 0.0  # ... with a gap at y = 24..27 m
-    odom_pub.publish(_odom(5.5, 5.5, 0.0, 1.0))
     goal_pub.publish(pose_stamped(45.5, 5.5, 0.0, stamp_from_seconds(1.0)))
     for _ in range(10):
         test_node.spin(0.05)
+    # the frame's costmap before its odometry (a planner that subscribed late): it waits for
+    # the pose of that frame instead of dropping the frame
     costmap_pub.publish(_grid_msg(data, 1.0))
+    for _ in range(10):
+        test_node.spin(0.05)
+    assert not plans
+    odom_pub.publish(_odom(5.5, 5.5, 0.0, 1.0))
     wait_until(lambda: any(p.poses for p in plans), 60, test_node.spin, "a plan")
     plan = [p for p in plans if p.poses][-1]
     assert plan.header.frame_id == "map" and plan.header.stamp == stamp_from_seconds(1.0)
@@ -118,6 +123,7 @@ def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test
     assert 23.0 <= crossing[1] <= 28.0  # through the gap
     # close the gap: no path -> an empty Path with this costmap's stamp, node alive
     data[24:27, 25] = 10.0
+    odom_pub.publish(_odom(5.5, 5.5, 0.0, 3.0))
     costmap_pub.publish(_grid_msg(data, 3.0))
     wait_until(lambda: plans[-1].header.stamp == stamp_from_seconds(3.0), 60, test_node.spin, "the answer")
     assert not plans[-1].poses

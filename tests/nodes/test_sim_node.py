@@ -53,6 +53,8 @@ def test_sim_node_lockstep_answers_move_rover(ros_graph, test_node):
     wait_until(lambda: len(odoms) >= 5, 60, test_node.spin, "frame after four commands")
     # Straight east from (25, 40) at 2 m/s for 4 periods of 1 s: x advances ~8 m.
     x0, x4 = odoms[0].pose.pose.position.x, odoms[4].pose.pose.position.x
+    # frame k at k periods + 1 ns: the clock before the start (and the prior map) reads 0, no frame's stamp
+    assert [stamp_key(o.header.stamp) for o in odoms[:3]] == [(0, 1), (1, 1), (2, 1)]
     assert 6.0 < x4 - x0 < 8.5, (x0, x4)
     assert abs(odoms[4].pose.pose.position.y - 40.0) < 0.5
     wait_until(lambda: any(s.commands >= 4 for s in statuses), 30, test_node.spin, "status counting commands")

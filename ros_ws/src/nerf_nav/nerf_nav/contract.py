@@ -17,17 +17,22 @@ class TopicSpec:
     msg_type: str  #: ROS 2 type, e.g. "nav_msgs/msg/OccupancyGrid"
     qos: str  #: profile name: sensor | reliable | local_costmap | latched | clock
     publisher: str  #: node that publishes it
+    #: nodes that must be subscribed before the first sensor frame goes out (volatile
+    #: topics only: a frame published before a subscription exists is lost to it)
+    subscribers: tuple[str, ...] = ()
 
 
 TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/clock", "rosgraph_msgs/msg/Clock", "clock", "sim_node"),
-    TopicSpec("/odom", "nav_msgs/msg/Odometry", "reliable", "sim_node"),
-    TopicSpec("/stereo/left/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node"),
-    TopicSpec("/stereo/right/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node"),
-    TopicSpec("/stereo/left/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node"),
-    TopicSpec("/stereo/right/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node"),
+    TopicSpec("/odom", "nav_msgs/msg/Odometry", "reliable", "sim_node",
+              ("stereo_costmap", "global_planner", "arc_selector")),
+    TopicSpec("/stereo/left/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node", ("stereo_costmap",)),
+    TopicSpec("/stereo/right/image_rect", "sensor_msgs/msg/Image", "sensor", "sim_node", ("stereo_costmap",)),
+    TopicSpec("/stereo/left/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node", ("stereo_costmap",)),
+    TopicSpec("/stereo/right/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node", ("stereo_costmap",)),
     TopicSpec("/rover/status", "nerf_nav_msgs/msg/RoverStatus", "reliable", "sim_node"),
-    TopicSpec("/local_costmap", "nav_msgs/msg/OccupancyGrid", "local_costmap", "stereo_costmap"),
+    TopicSpec("/local_costmap", "nav_msgs/msg/OccupancyGrid", "local_costmap", "stereo_costmap",
+              ("costmap_updater", "arc_selector", "sim_node")),
     TopicSpec("/global_costmap", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
     TopicSpec("/global_costmap/clusters", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
     TopicSpec("/goal_pose", "geometry_msgs/msg/PoseStamped", "latched", "launcher"),

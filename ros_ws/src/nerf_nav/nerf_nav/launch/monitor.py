@@ -14,6 +14,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Path
 from rclpy.node import Node
 
+from nerf_nav.contract import TOPICS
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import pose_stamped, stamp_key
 
@@ -70,6 +71,14 @@ class RunMonitor(Node):
         """What the graph still lacks before the run may start (empty: ready)."""
         present = set(self.get_node_names())
         lacking = [n for n in node_names if n not in present]
+        # A node is visible as soon as it exists, but it may still be starting up (the
+        # planner compiles its A* kernel first) and miss frame 0 of a volatile topic:
+        # seen once, a fresh clone's first run waited 10 s for a plan and diverged.
+        for spec in TOPICS:
+            wanted = [n for n in spec.subscribers if n in node_names and n in present]
+            if wanted:
+                subscribed = {info.node_name for info in self.get_subscriptions_info_by_topic(spec.name)}
+                lacking += [f"{n} on {spec.name}" for n in wanted if n not in subscribed]
         if not self.features_client.service_is_ready():
             lacking.append("/nerf/get_features")
         if not self.render_client.service_is_ready():

@@ -5,8 +5,9 @@ costmap (lethal cells first grown by the rover footprint, `planning.inflation`),
 path is not cheaper than the remaining current path by replace_margin
 (hysteresis, method.md section 9: planners that always take the newest path
 flip between near-equal routes), the current path is republished. Every costmap
-is answered with a /plan stamped like it, which the arc selector's lockstep
-relies on. Failures (goal off the map, start/goal lethal, no path) are logged
+with its frame's odometry (same stamp) is answered with a /plan stamped like it,
+which the arc selector's lockstep relies on; the prior, stamped before the first
+frame, has none and is not planned on. Failures (goal off the map, start/goal lethal, no path) are logged
 and answered with an empty Path: the rover then heads for the goal directly.
 """
 from __future__ import annotations
@@ -43,7 +44,7 @@ class GlobalPlannerNode(Node):
         self.costmap: Grid2D | None = None  # the inflated map of the latest replan
         self.pose: tuple[float, float, float] | None = None
         self.poses: dict[tuple[int, int], tuple[float, float, float]] = {}  # odometry by stamp
-        self.waiting: OccupancyGrid | None = None  # a costmap that came before the goal
+        self.waiting: OccupancyGrid | None = None  # a costmap that came before the goal or its odometry
         self.goal_xy: tuple[float, float] | None = None
         self.current: astar.PlanResult | None = None
         self.last_plan_time_s = -math.inf
@@ -56,9 +57,13 @@ class GlobalPlannerNode(Node):
                                f"replace_margin={self.replace_margin}; {describe_config(self.config)}; {describe_config(self.inflation)}")
 
     def on_odom(self, msg: Odometry) -> None:
-        self.poses[stamp_key(msg.header.stamp)] = pose2d_from_pose(msg.pose.pose)
+        key = stamp_key(msg.header.stamp)
+        self.poses[key] = pose2d_from_pose(msg.pose.pose)
         while len(self.poses) > 20:
             self.poses.pop(next(iter(self.poses)))
+        if self.waiting is not None and self.goal_xy is not None and stamp_key(self.waiting.header.stamp) == key:
+            msg, self.waiting = self.waiting, None  # the costmap that came before its frame's odometry
+            self.on_costmap(msg)
 
     def on_goal(self, msg: PoseStamped) -> None:
         self.goal_xy = (msg.pose.position.x, msg.pose.position.y)
@@ -76,16 +81,17 @@ class GlobalPlannerNode(Node):
         except NerfNavError as exc:
             self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
             return
-        # The rover pose of this costmap's frame (lockstep: same stamp), else the latest.
-        self.pose = self.poses.get(stamp_key(msg.header.stamp)) or (
-            next(reversed(self.poses.values())) if self.poses else None)
-        if self.goal_xy is None or self.pose is None:
-            self.waiting = msg  # answered once the goal / odometry is there
+        # The rover pose of this costmap's frame (the updater stamps each update with its
+        # sensor frame's stamp, the odometry's). A costmap without one waits for it: the
+        # prior (stamped before the first frame) is never planned on, so which of the prior
+        # and frame 0's update reached this node first cannot change the plan.
+        pose = self.poses.get(stamp_key(msg.header.stamp))
+        if self.goal_xy is None or pose is None:
+            self.waiting = msg  # answered once the goal / its odometry is there
             return
+        self.pose = pose
         now_s = seconds_from_stamp(msg.header.stamp)
-        # Rate limit in sim time; a costmap of the same instant as the last plan (the prior
-        # and frame 0 both at t = 0) always replans, so the answer does not depend on
-        # which of them reached this node first.
+        # Rate limit in sim time; a costmap of the same instant as the last plan always replans.
         if self.current is not None and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:
             self.publish(self.current, msg)  # rate limit: answer with the current path
             return

@@ -13,6 +13,11 @@ still for that period: a missing planner never hangs the run silently.
 Real time: the rover integrates the latest /cmd_vel with the wall clock and a
 frame is published every replan_period_s.
 
+Stamps: once the mission starts, sim time t is stamped t + 1 ns. The clock before the
+start reads 0, and the prior global costmap is stamped then; frame 0 would share that
+stamp otherwise, and a node that got the prior late (after frame 0's odometry) could
+not tell it from frame 0's update (a lockstep race seen in `replay.py --rerun`).
+
 Perceived cost (the paper's metric) is the latest /local_costmap's cost under
 the rover, integrated along the driven path.
 """
@@ -173,12 +178,20 @@ class SimNode(Node):
             self.next_frame_s += self.period_s
 
     # --- outputs -----------------------------------------------------------
+    def stamp(self, t_s: float):
+        """Sim time -> stamp: + 1 ns once started, so time 0 before the start (the prior's) is no frame's."""
+        stamp = stamp_from_seconds(t_s)
+        if self.started:
+            ns = stamp.sec * 1_000_000_000 + stamp.nanosec + 1
+            stamp.sec, stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+        return stamp
+
     def publish_clock(self) -> None:
-        self.clock_pub.publish(Clock(clock=stamp_from_seconds(self.sim.sim_time_s)))
+        self.clock_pub.publish(Clock(clock=self.stamp(self.sim.sim_time_s)))
 
     def publish_frame(self) -> None:
         frame = self.sim.sensor_frame()
-        stamp = stamp_from_seconds(frame.stamp_s)
+        stamp = self.stamp(frame.stamp_s)
         self.publish_clock()
         x, y, z, yaw, pitch, roll = frame.pose
         st = self.sim.status()
@@ -199,7 +212,7 @@ class SimNode(Node):
     def publish_status(self, stamp=None) -> None:
         st = self.sim.status()
         msg = self._status_type()
-        msg.header.stamp = stamp or stamp_from_seconds(st.sim_time_s)
+        msg.header.stamp = stamp or self.stamp(st.sim_time_s)
         msg.header.frame_id = MAP_FRAME
         x, y, z, yaw, pitch, roll = st.pose
         msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
