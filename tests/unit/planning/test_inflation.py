@@ -55,3 +55,24 @@ def test_cone_halo_keeps_paths_off_high_but_passable_cost():
     assert np.all(g[5:15, 20:30] == 6.0) and np.nanmax(g) < 10.0  # the field itself unchanged, nothing made lethal
     off = inflate(Grid2D(data, 1.0), 10.0, InflationConfig(decay_radius_m=0.0, halo_slope_per_m=0.0)).data
     assert np.array_equal(off, data, equal_nan=True)
+
+
+def test_inflate_near_equals_inflate_within_reach():
+    from nerf_nav.planning.inflation import inflate_near
+
+    rng = np.random.default_rng(7)
+    data = rng.uniform(0, 3, (60, 90)).astype(np.float32)
+    data[rng.uniform(size=data.shape) < 0.03] = 10.0  # scattered lethal cells
+    data[20:30, 40:55] = 7.0  # a high, passable field (cone halo)
+    data[rng.uniform(size=data.shape) < 0.02] = np.nan
+    grid = Grid2D(data, 1.0, -12.0, 5.0)
+    config = InflationConfig(radius_m=0.0, decay_radius_m=3.0, decay_cost=2.0, halo_slope_per_m=1.5, halo_radius_m=5.0)
+    full = inflate(grid, 10.0, config).data
+    centres = [(20.3, 30.7), (-11.5, 5.2), (77.9, 64.6), (40.0, 40.0), (300.0, 300.0)]  # inside, corners, out
+    for cx, cy in centres:
+        near = inflate_near(grid, 10.0, config, (cx, cy), 12.0)
+        assert near.shape == grid.shape and near.origin_x_m == grid.origin_x_m
+        ii, jj = np.mgrid[0:60, 0:90]
+        within = (np.abs(ii + 0.5 + 5.0 - cy) <= 12.0) & (np.abs(jj + 0.5 - 12.0 - cx) <= 12.0)
+        np.testing.assert_array_equal(near.data[within], full[within])
+    assert inflate_near(grid, 10.0, config, (300.0, 300.0), 12.0) is grid  # nothing within reach

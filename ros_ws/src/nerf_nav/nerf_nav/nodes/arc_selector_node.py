@@ -38,7 +38,7 @@ from nerf_nav.planning.arcs import (
     GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path,
 )
 from nerf_nav.planning.grid import Grid2D
-from nerf_nav.planning.inflation import InflationConfig, inflate
+from nerf_nav.planning.inflation import InflationConfig, inflate, inflate_near
 from nerf_nav.planning.occupancy import occupancy_to_cost
 
 
@@ -54,7 +54,7 @@ class ArcSelectorNode(Node):
                                               **dataclasses.asdict(LOCAL_LAYER_INFLATION))
         self.core = ArcSelector(self.config)
         self.use_global = self.config.global_layer != "none"
-        self.global_maps: dict[tuple[int, int], Grid2D] = {}  # inflated /global_costmap by stamp
+        self.global_maps: dict[tuple[int, int], Grid2D] = {}  # raw /global_costmap by stamp
         self.global_prior: Grid2D | None = None
         self.goal_xy: tuple[float, float] | None = None
         self.plan_xy = np.zeros((0, 2))
@@ -92,8 +92,8 @@ class ArcSelectorNode(Node):
     def on_global_costmap(self, msg: OccupancyGrid) -> None:
         try:
             values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
+            # kept raw: the halo is added per frame, near the rover only (inflate_near)
             grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
-            grid = inflate(grid, self.config.lethal_cost, self.global_inflation)
         except NerfNavError as exc:
             self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
             return
@@ -160,6 +160,10 @@ class ArcSelectorNode(Node):
                 if self.use_global:
                     global_map = self.global_maps.get(key) or (
                         next(reversed(self.global_maps.values())) if self.global_maps else self.global_prior)
+                    if global_map is not None:  # the arcs reach at most v * horizon from the rover
+                        reach_m = self.config.v_m_s * self.config.arc_horizon_s
+                        global_map = inflate_near(global_map, self.config.lethal_cost, self.global_inflation,
+                                                  pose[:2], reach_m)
                 choice = self.core.select(grid, pose, local_goal, global_map)
             except NerfNavError as exc:
                 self.get_logger().warning(f"arc selection failed, stopping: {exc}", throttle_duration_sec=5.0)

@@ -87,3 +87,34 @@ def _cone_halo(data: np.ndarray, resolution_m: float, lethal_cost: float, config
     below_lethal = np.nextafter(np.float32(lethal_cost), np.float32(0))
     out = np.where(known, np.maximum(data, np.minimum(halo, below_lethal)), data)
     return out.astype(data.dtype)
+
+
+def inflate_near(grid: Grid2D, lethal_cost: float, config: InflationConfig, center_xy, reach_m: float) -> Grid2D:
+    """`inflate(grid)` where a query within `reach_m` of `center_xy` can look; the raw grid elsewhere.
+
+    Equal to `inflate` cell for cell on every cell within `reach_m` (per axis) of the
+    centre: each of inflate's operations reaches at most its largest radius, so inflating a
+    window padded by that radius gives the same values inside it. The arc selector needs
+    the global layer only along its arcs (at most v * horizon from the rover): a window of
+    ~50 x 50 cells instead of the whole 600 x 300 map (~40 ms) every frame. The result keeps
+    the full grid's shape and pose, so sampling it indexes cells exactly as before.
+    """
+    res = grid.resolution_m
+    if grid.origin_yaw_rad != 0.0:
+        return inflate(grid, lethal_cost, config)  # rotated grids: not worth a special case
+    reach_cells = int(math.ceil(reach_m / res)) + 1
+    margin_cells = int(math.ceil(max(config.radius_m, config.decay_radius_m, config.halo_radius_m) / res)) + 1
+    ci = int(math.floor((float(center_xy[1]) - grid.origin_y_m) / res))
+    cj = int(math.floor((float(center_xy[0]) - grid.origin_x_m) / res))
+    h, w = grid.shape
+    inner = [max(0, ci - reach_cells), min(h, ci + reach_cells + 1), max(0, cj - reach_cells), min(w, cj + reach_cells + 1)]
+    if inner[0] >= inner[1] or inner[2] >= inner[3]:
+        return grid  # no cell of the grid is within reach
+    pad = reach_cells + margin_cells
+    i0, i1 = max(0, ci - pad), min(h, ci + pad + 1)
+    j0, j1 = max(0, cj - pad), min(w, cj + pad + 1)
+    window = inflate(Grid2D(grid.data[i0:i1, j0:j1], res, grid.origin_x_m + j0 * res, grid.origin_y_m + i0 * res),
+                     lethal_cost, config)
+    out = grid.data.copy()
+    out[inner[0]:inner[1], inner[2]:inner[3]] = window.data[inner[0] - i0:inner[1] - i0, inner[2] - j0:inner[3] - j0]
+    return grid.with_data(out)
