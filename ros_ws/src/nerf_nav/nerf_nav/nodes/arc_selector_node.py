@@ -118,15 +118,9 @@ class ArcSelectorNode(Node):
         except NerfNavError as exc:
             self.get_logger().warning(f"plan ignored: {exc}", throttle_duration_sec=5.0)
             return
-        key = stamp_key(msg.header.stamp)
-        if self.lockstep and self.use_global and key not in self.global_maps:
-            # The plan the planner made from the prior when the goal came shares t = 0 with
-            # frame 0's update (sim time starts with the goal): it is kept as the latest plan
-            # but does not count as frame 0's, or which of the two answered frame 0 would
-            # be a race (seen in `replay.py --rerun` once the calibrated prior and the
-            # frame-0 update differed everywhere).
-            return
-        self.plan_stamp = key
+        # Every plan answers one frame's costmap: the planner never plans on the prior, whose
+        # stamp (the clock before the start) is no frame's (sim_node.stamp).
+        self.plan_stamp = stamp_key(msg.header.stamp)
         self._answer_pending_if_ready()
 
     def on_costmap(self, msg: OccupancyGrid) -> None:
