@@ -1,6 +1,6 @@
 # nerf-nav on the official ROS 2 Jazzy image: the real `ros2` CLI, `ros2 bag`
 # (with the MCAP storage plugin) and the whole node graph.
-#   docker build -t nerf-nav .
+#   docker build -t nerf-nav --build-arg TORCH_INDEX_URL=<PyTorch's CPU wheel index> .
 #   docker run --rm -it nerf-nav python3 scripts/launch.py --scenario tiny.yaml
 #   docker run --rm -it nerf-nav ros2 bag info bags/sample
 # Ubuntu 24.04 / Python 3.12 here: ROS comes from apt (not the PyPI wheels the
@@ -18,11 +18,16 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
     && rm -rf /var/lib/apt/lists/*
 
 # Python packages not in apt; a venv that sees the system (ROS, numpy) packages.
+# torch is pinned; TORCH_INDEX_URL names the wheel index it comes from. Pass PyTorch's
+# CPU wheel index (see PyTorch's install page) to get the CPU build; left empty,
+# pip's default index is used, whose Linux torch wheel is the much larger CUDA build.
+ARG TORCH_INDEX_URL=""
 RUN python3 -m venv --system-site-packages /opt/nerf_nav_venv \
  && /opt/nerf_nav_venv/bin/pip install 'numpy<2' \
-      torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu --extra-index-url https://pypi.org/simple \
+ && /opt/nerf_nav_venv/bin/pip install torch==2.13.0 ${TORCH_INDEX_URL:+--index-url "$TORCH_INDEX_URL"} \
  && /opt/nerf_nav_venv/bin/pip install 'numpy<2' moderngl==5.13.0 pytorch-msssim==1.0.0 \
-      rosbags==0.11.9 mcap==1.6.0 pytest-timeout==2.4.0 numba==0.68.0 pycolmap==4.2.1
+      rosbags==0.11.9 mcap==1.6.0 pytest-timeout==2.4.0 numba==0.68.0 pycolmap==4.2.1 \
+      dask==2026.8.0 distributed==2026.8.0
 ENV PATH=/opt/nerf_nav_venv/bin:$PATH
 
 WORKDIR /nerf_nav

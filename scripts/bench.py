@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""All of nerf-nav's benchmarks in one table (issue 8). Figures, not assertions.
+"""All of nerf-nav's benchmarks in one table. Figures, not assertions.
 
   scripts/bench.py [--quick] [--results docs/results/experiment]
 

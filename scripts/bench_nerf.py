@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Micro-benchmarks of the NeRF core on this machine (issue 4: profile before optimising).
+"""Micro-benchmarks of the NeRF core on this machine (profile before optimising).
 
     scripts/bench_nerf.py [--threads 2] [--size-x 600 --size-y 300] [--capture DIR]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmarks of the planning cores on one CPU core (issues 5 and 6).
+"""Benchmarks of the planning cores on one CPU core.
 
 Prints markdown tables: stereo costmap ms/frame (320x240) and SGBM depth accuracy on a
 rendered rocky scene, KRR update ms (2000 samples, 50k-cell cluster, D = 100), A* ms
@@ -17,7 +17,9 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
@@ -28,7 +30,9 @@ from nerf_nav.planning.clusters import ClusterConfig, best_cluster_iou, segment_
 from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater  # noqa: E402
 from nerf_nav.planning.grid import Grid2D  # noqa: E402
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig  # noqa: E402
-from nerf_nav.planning.synthetic import Terrain, add_rocks, random_texture, render_stereo, rock_field_scene  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the synthetic scenes are test support
+from support.planning_synthetic import Terrain, add_rocks, random_texture, render_stereo, rock_field_scene  # noqa: E402
 
 cv2.setNumThreads(1)
 
@@ -184,16 +188,11 @@ def bench_clusters() -> None:
                   f" | {min(ious):.3f} | {t / len(scenes) * 1e3:.0f} |")
 
 
-def _auc(pos: np.ndarray, neg: np.ndarray) -> float:
-    """Probability that a random positive scores above a random negative (Mann-Whitney)."""
-    ranks = np.argsort(np.argsort(np.concatenate([pos, neg]))) + 1
-    return float((ranks[: len(pos)].sum() - len(pos) * (len(pos) + 1) / 2) / (len(pos) * len(neg)))
-
-
 def bench_sim_accuracy() -> None:
     """Stereo costmap accuracy on the project's simulator (needs its EGL renderer)."""
     import math
 
+    from nerf_nav.eval.perception import auc
     from nerf_nav.sim import Simulation, World, load_scenario
     from nerf_nav.planning.stereo_costmap import grid_to_map, hazard_precision_recall
 
@@ -250,45 +249,12 @@ def bench_sim_accuracy() -> None:
             rec = f"{tp / n_true:.2f}" if n_true else "- (no hazard)"
             print(f"| {name} | {label} | {np.median(e):.4f} | {np.percentile(e, 95):.3f} | {prec} | {rec} | "
                   f"{n_flag / max(n_known, 1):.3f} | {n_known} | "
-                  f"{fin_a.mean():.2f} | {fout_a.mean():.2f} | {_auc(fin_a, fout_a):.2f} | {np.median(tms) * 1e3:.0f} |")
-
-
-def _sim_top_down(world, region, px_m: float = 0.1, tile_m: float = 30.0, alt_m: float = 60.0):
-    """Nadir top-down render of the region in tiles with the simulator's renderer (grid layout).
-
-    Returns (rgb (H, W, 3) uint8, height (H, W) float32 [m]) at px_m per pixel.
-    """
-    import math
-
-    from nerf_nav.sim.camera import PinholeCamera
-    from nerf_nav.sim.renderer import TerrainRenderer
-
-    rend = TerrainRenderer(world, rock_max_distance_m=None, shadow_max_distance_m=300.0, min_rock_px=0.3)
-    n = int(round(tile_m / px_m))
-    cam = PinholeCamera(n, n, math.degrees(2 * math.atan(tile_m / 2 / alt_m)))
-    w = int(round((region.x_max - region.x_min) / px_m))
-    h = int(round((region.y_max - region.y_min) / px_m))
-    rgb = np.zeros((h, w, 3), np.uint8)
-    hgt = np.zeros((h, w), np.float32)
-    for ty in range(int(math.ceil(h / n))):
-        for tx in range(int(math.ceil(w / n))):
-            cx = region.x_min + (tx + 0.5) * tile_m
-            cy = region.y_min + (ty + 0.5) * tile_m
-            zg = float(world.ground_height_at(np.array([cx]), np.array([cy]))[0])
-            c2w = np.eye(4)
-            c2w[:3, 0], c2w[:3, 1], c2w[:3, 2] = [1, 0, 0], [0, -1, 0], [0, 0, -1]  # looking straight down
-            c2w[:3, 3] = [cx, cy, zg + alt_m]
-            res = rend.render(c2w, cam, with_depth=True, lod_center_xy=np.array([cx, cy]))
-            i0, j0 = ty * n, tx * n
-            hh, ww = min(n, h - i0), min(n, w - j0)
-            rgb[i0:i0 + hh, j0:j0 + ww] = res.rgb[::-1][:hh, :ww]  # image row 0 = north -> grid row 0 = south
-            hgt[i0:i0 + hh, j0:j0 + ww] = (zg + alt_m - res.depth[::-1])[:hh, :ww]
-    rend.release()
-    return rgb, hgt
+                  f"{fin_a.mean():.2f} | {fout_a.mean():.2f} | {auc(fin_a, fout_a):.2f} | {np.median(tms) * 1e3:.0f} |")
 
 
 def bench_sim_clusters() -> None:
     """Cluster IoU with the simulator's rock-field mask on a 0.1 m/px top-down render (1 m cells)."""
+    from nerf_nav.eval.nadir import top_down_render
     from nerf_nav.planning.clusters import cell_texture_from_fine
     from nerf_nav.sim import World, load_scenario
 
@@ -305,7 +271,7 @@ def bench_sim_clusters() -> None:
         sc = load_scenario(str(root / "ros_ws" / "src" / "nerf_nav" / "config" / "scenarios" / f"{name}.yaml"))
         world = World.from_scenario(sc)
         gt = world.ground_truth(1.0)
-        rgb, hgt = _sim_top_down(world, sc.region)
+        rgb, hgt = top_down_render(world, sc.region)
         f = 10  # 0.1 m pixels per 1 m cell
         hc, wc = gt.shape
         rgb_c = (rgb.astype(np.float32) / 255.0)[: hc * f, : wc * f].reshape(hc, f, wc, f, 3).mean(axis=(1, 3))

@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
-"""Build the NeRF map of a scenario in one command (issue 4; method.md section 2).
+"""Build the NeRF map of a scenario in one command (docs/method.md section 2).
 
     scripts/build_map.py --scenario ros_ws/src/nerf_nav/config/scenarios/small_rocks.yaml \
         [--out data/maps/small_rocks.nerfmap] [--preset tiny|default] [--poses known|sfm] [--seed N]
+
+Deterministic: training is step-based, seeded (`--seed`, the map instance: several
+maps of one site differ only in it) and runs on a fixed thread count (`--threads`,
+default the preset's 2), so the same command on the same machine writes the same
+map hash under any load. `--time-budget` is the explicit, non-reproducible option.
 
 Steps: aerial capture from the simulator (nerf_nav.sim.aerial) -> (optional pycolmap
 SfM poses) -> training -> evaluation on the held-out views -> map file, metrics JSON
@@ -25,7 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 #: Capture settings per preset: images, width, height [px].
 CAPTURE = {"tiny": (80, 160, 120), "default": (200, 320, 240)}
-#: Targets of issue 4 (required, aim).
+#: Targets of the map build (required, aim).
 TARGETS = {"psnr_db": (28.0, 30.0), "ssim": (0.85, 0.90), "model_mb": (32.0, 16.0), "train_min": (15.0, 10.0)}
 
 
@@ -35,15 +40,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default=None, help="map file (default data/maps/<name>.nerfmap)")
     p.add_argument("--preset", default="default", choices=["tiny", "default"], help="training preset")
     p.add_argument("--poses", default="known", choices=["known", "sfm"], help="capture poses or pycolmap SfM")
-    p.add_argument("--seed", type=int, default=None, help="scenario seed override and training seed")
+    p.add_argument("--seed", type=int, default=None, help="training seed: the map instance (default: the preset's 0)")
+    p.add_argument("--scenario-seed", type=int, default=None, help="scenario seed override (another terrain)")
     p.add_argument("--capture-dir", default=None, help="capture directory (default data/captures/<name>_<preset>)")
     p.add_argument("--recapture", action="store_true", help="re-render the capture even if it exists")
     p.add_argument("--n-images", type=int, default=None, help="aerial images (preset default)")
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
-    p.add_argument("--time-budget", type=float, default=None, help="override the preset's training time budget [s]")
-    p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
+    p.add_argument("--time-budget", type=float, default=None,
+                   help="stop training after this wall time [s]: the map then depends on the machine's speed")
+    p.add_argument("--threads", type=int, default=None,
+                   help="torch threads while training (default: the preset's 2; another count gives another map)")
     p.add_argument("--no-resume", action="store_true", help="ignore an existing training checkpoint")
     p.add_argument("--publish", action="store_true", help="also write docs/results/nerf_metrics.json + docs/images/nerf_heldout.png")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -106,15 +114,13 @@ def main(argv: list[str] | None = None) -> int:
     from nerf_nav.nerf.map import NerfMap
     from nerf_nav.nerf.train import preset, train_nerf
 
-    if args.threads:
-        torch.set_num_threads(args.threads)
     scenario_path = Path(args.scenario)
     name = scenario_path.stem
     out = Path(args.out) if args.out else REPO / "data" / "maps" / f"{name}.nerfmap"
     n_img, w, h = CAPTURE[args.preset]
     n_img, w, h = args.n_images or n_img, args.width or w, args.height or h
     cap_dir = Path(args.capture_dir) if args.capture_dir else REPO / "data" / "captures" / f"{name}_{args.preset}"
-    capture_s = capture(scenario_path, args.seed, cap_dir, n_img, w, h, args.recapture)
+    capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture)
 
     sfm_stats = None
     train_dir = cap_dir
@@ -131,6 +137,8 @@ def main(argv: list[str] | None = None) -> int:
         overrides["n_steps"] = args.steps
     if args.time_budget:
         overrides["time_budget_s"] = args.time_budget
+    if args.threads is not None:
+        overrides["threads"] = args.threads
     cfg = preset(args.preset, **overrides)
     train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet)
 
@@ -170,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
         "features_region_cells": int(phi.shape[0] * phi.shape[1]),
         "feature_config": dataclasses.asdict(nmap.feature_config),
         "map_hash": nmap.map_hash,
+        "train_seed": cfg.seed,
+        "build": nmap.metadata.get("build"),
         "capture_hash": nmap.metadata.get("capture_hash"),
         "outer_margin_m": train_metrics.get("outer_margin_m"),
         "n_params": train_metrics["n_params"],

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""How well a terrain cluster isolates the rock field (issue 6), on the NeRF's render.
+"""How well a terrain cluster isolates the rock field, on the NeRF's render.
 
-  scripts/eval_clusters.py [--scenarios tiny small_rocks medium_rocks] [--out docs/results/cluster_iou.json]
+  scripts/eval_clusters.py [--maps tiny small_rocks_seed0 medium_rocks] [--out docs/results/cluster_iou.json]
 
-For each scenario with a built map (data/maps/<name>.nerfmap): the top-down render
+For each built map (data/maps/<name>.nerfmap; the site is <name> without a _seed<k>
+suffix): the top-down render
 and feature raster of the NeRF over the region at 1 m, the clusters exactly as the
 costmap_updater makes them (config/costmap_updater.yaml's clusters.*), and the IoU
 of the best-matching cluster with the simulator's rock-field mask (target >= 0.7).
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -36,7 +38,7 @@ def evaluate(name: str, config: ClusterConfig) -> dict | None:
     if not map_path.exists():
         print(f"{name}: no map at {map_path} (scripts/build_map.py builds it); skipped")
         return None
-    scenario = load_scenario(scenario_path(name))
+    scenario = load_scenario(scenario_path(re.sub(r"_seed\d+$", "", name)))
     truth = World.from_scenario(scenario).ground_truth(1.0)
     nerf = NerfMap.load(map_path)
     r = scenario.region
@@ -45,18 +47,19 @@ def evaluate(name: str, config: ClusterConfig) -> dict | None:
     features = nerf.feature_raster(r.x_min, r.y_min, r.x_max, r.y_max, 1.0)
     labels = segment_terrain(rgb, nerf.feature_config.camera_z_m - depth, 1.0, config,
                              cell_texture=cell_texture_from_features(features))
-    return {"scenario": name, "best_cluster_iou": round(best_cluster_iou(labels, truth.rock_field_mask), 3),
+    return {"scenario": scenario.name, "best_cluster_iou": round(best_cluster_iou(labels, truth.rock_field_mask), 3),
             "n_clusters": int(labels.max()) + 1, "seconds": round(time.perf_counter() - t0, 1),
-            "map": str(map_path.relative_to(REPO_ROOT))}
+            "map": str(map_path.relative_to(REPO_ROOT)), "map_hash": nerf.map_hash}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenarios", nargs="+", default=["tiny", "small_rocks", "medium_rocks"])
+    ap.add_argument("--maps", nargs="+", default=["tiny", "tiny_small_rocks", "small_rocks_seed0", "medium_rocks"],
+                    help="map names in data/maps (default: the committed pilot's maps)")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "cluster_iou.json")
     args = ap.parse_args(argv)
     config = cluster_config()
-    results = [r for r in (evaluate(n, config) for n in args.scenarios) if r is not None]
+    results = [r for r in (evaluate(n, config) for n in args.maps) if r is not None]
     for r in results:
         print(f"{r['scenario']:>14}: best-cluster IoU with the rock field {r['best_cluster_iou']:.3f} "
               f"({r['n_clusters']} clusters, {r['seconds']} s)  target >= 0.7")

@@ -1,27 +1,39 @@
 #!/usr/bin/env bash
-# One command: set up (if needed), build the two NeRF maps (if missing), run the
-# headline experiment (2 scenarios x 5 methods x 10 seeds through the ROS graph,
-# 2 runs in parallel), and draw its figures. Results: docs/results/experiment/
-# (runs.csv, table.md, per-run summaries, timing.json); figures: docs/images/.
-# Resumable: finished runs are skipped.
-#   scripts/experiment.sh [run_experiment.py args...]   e.g. scripts/experiment.sh --seeds 3
+# One command: set up (if needed), then run an experiment spec end to end on a Dask
+# cluster: generated sites, missing NeRF maps, every run, the tables and the figures.
+# Results: the spec's `out` (runs.csv, table.md, table.json, per-run summaries,
+# timing.json with runs per core-hour); figures: docs/images/ for the default spec,
+# <out>/images/ for the others. Resumable: finished runs are skipped.
+#   scripts/experiment.sh [SPEC] [run_experiment.py args...]
+#   scripts/experiment.sh                       # config/experiments/default.yaml, LocalCluster of 2 workers
+#   scripts/experiment.sh quick                 # the tiny sites (minutes)
+#   scripts/experiment.sh full --scheduler tcp://HOST:8786   # on a running Dask cluster
 set -euo pipefail
 t_start=$(date +%s)
+spec=default
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
+  spec=$1
+  shift
+fi
 # shellcheck disable=SC1091
 source "$(dirname "${BASH_SOURCE[0]}")/_env.sh"
 t_setup=$(date +%s)
-out="$ROOT/docs/results/experiment"
-python scripts/run_experiment.py --scenarios small_rocks medium_rocks \
-  --methods none krr_nerf naive krr_position oracle --seeds 10 --jobs 2 --record-first-seed \
-  --out "$out" "$@"
-python scripts/plot_experiment.py --results "$out" --out "$ROOT/docs/images"
+out=$(python scripts/run_experiment.py --spec "$spec" "$@" --print-out)
+status=0
+python scripts/run_experiment.py --spec "$spec" "$@" || status=$?
+python scripts/plot_experiment.py --results "$out" || status=$?
 t_end=$(date +%s)
 python - "$out/timing.json" "$((t_setup - t_start))" "$((t_end - t_start))" <<'PY'
-import json, sys
+import json, os, sys, time
 path, setup_s, total_s = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+if not os.path.exists(path) or os.path.getmtime(path) < time.time() - (total_s - setup_s) - 5:
+    print(f"[experiment.sh] nothing was run; {path} kept")
+    sys.exit(0)
 timing = json.load(open(path))
 timing.update(setup_s=setup_s, total_s=total_s)
 open(path, "w").write(json.dumps(timing, indent=1) + "\n")
-print(f"[experiment.sh] done in {total_s / 60:.1f} min (setup {setup_s} s, maps {timing['maps_s']:.0f} s, "
-      f"runs {timing['runs_s']:.0f} s): {path}")
+print(f"[experiment.sh] {timing['spec']} done in {total_s / 60:.1f} min (setup {setup_s} s, sweep "
+      f"{timing['sweep_s']:.0f} s: {len(timing['maps_built'])} maps, {timing['runs_done']} runs, "
+      f"{timing['runs_per_core_hour']} runs per core-hour): {path}")
 PY
+exit $status

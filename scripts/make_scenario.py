@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Generate a new scenario from a seed, so results can be checked on terrains
-nobody tuned on (issue 8).
+nobody tuned on.
 
   scripts/make_scenario.py --seed 7 [--rocks small|medium] [--out FILE]
 

@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Figures of an experiment (issue 8), from scripts/run_experiment.py's output.
+"""Figures of an experiment, from scripts/run_experiment.py's output.
 
-  scripts/plot_experiment.py [--results docs/results/experiment] [--out docs/images]
+  scripts/plot_experiment.py [--results docs/results/experiment] [--out DIR]
+
+--out defaults to docs/images for docs/results/experiment (the default spec's
+figures in README) and to <results>/images for any other results directory.
 
 Writes, per scenario, experiment_paths_<scenario>.png (driven paths of every
 method and seed over the top-down view, rock field outlined, like the paper's
 path figure); experiment_costmap_<scenario>.png (global costmap before / after
 the update, from the recorded bag of the first seed's krr_nerf run, if recorded);
-and experiment_bars.png (the table as bar charts).
+and experiment_bars.png (the table as bar charts; success with its Wilson 95 % interval).
 """
 from __future__ import annotations
 
@@ -23,31 +26,49 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from nerf_nav.experiment.aggregate import aggregate, read_csv  # noqa: E402
+from nerf_nav.experiment.spec import run_name  # noqa: E402
 from nerf_nav.paths import REPO_ROOT, scenario_path  # noqa: E402
+
+DEFAULT_RESULTS = REPO_ROOT / "docs" / "results" / "experiment"
 
 COLORS = {"none": "tab:red", "krr_nerf": "tab:green", "naive": "tab:orange", "krr_position": "tab:purple",
           "oracle": "tab:blue"}
 
 
-def _scenario_background(name: str):
+def _scenario_file(rows: list[dict]) -> Path:
+    for row in rows:
+        if row.get("scenario_file"):
+            p = Path(row["scenario_file"])
+            return p if p.is_absolute() else REPO_ROOT / p
+    return scenario_path(rows[0]["scenario"])
+
+
+def _summaries(results: Path, rows: list[dict]):
+    for row in rows:
+        name = run_name(row["scenario"], row.get("map_seed"), row["method"], row["seed"])
+        f = results / "runs" / name / "summary.json"
+        if f.exists():
+            yield f.parent, json.loads(f.read_text())
+
+
+def _scenario_background(scenario_file: Path):
     from nerf_nav.sim.scenario import load_scenario
     from nerf_nav.sim.world import World
 
-    scenario = load_scenario(scenario_path(name))
+    scenario = load_scenario(scenario_file)
     truth = World.from_scenario(scenario).ground_truth(1.0)
     return scenario, truth
 
 
-def plot_paths(results: Path, out: Path, scenario_name: str) -> Path:
-    scenario, truth = _scenario_background(scenario_name)
+def plot_paths(results: Path, out: Path, scenario_name: str, rows: list[dict]) -> Path:
+    scenario, truth = _scenario_background(_scenario_file(rows))
     r = scenario.region
     fig, ax = plt.subplots(figsize=(10, 5.5))
     ax.imshow(truth.top_down_rgb, origin="lower", extent=(r.x_min, r.x_max, r.y_min, r.y_max))
     ax.contour(np.linspace(r.x_min, r.x_max, truth.shape[1]), np.linspace(r.y_min, r.y_max, truth.shape[0]),
                truth.rock_field_mask.astype(float), levels=[0.5], colors="yellow", linewidths=1.5)
     seen = set()
-    for summary_file in sorted((results / "runs").glob(f"{scenario_name}_*/summary.json")):
-        s = json.loads(summary_file.read_text())
+    for _, s in _summaries(results, rows):
         traj = np.asarray(s.get("trajectory") or [], dtype=float).reshape(-1, 3)
         if not len(traj):
             continue
@@ -67,8 +88,9 @@ def plot_paths(results: Path, out: Path, scenario_name: str) -> Path:
     return path
 
 
-def plot_costmap(results: Path, out: Path, scenario_name: str) -> Path | None:
-    bags = sorted((results / "runs").glob(f"{scenario_name}_krr_nerf_s*/bag"))
+def plot_costmap(results: Path, out: Path, scenario_name: str, rows: list[dict]) -> Path | None:
+    bags = [d / "bag" for d, _ in _summaries(results, [r for r in rows if r["method"] == "krr_nerf"])
+            if (d / "bag" / "metadata.yaml").exists()]
     if not bags:
         return None
     from nerf_nav.bag.reader import iter_messages
@@ -109,10 +131,17 @@ def plot_bars(table: list[dict], out: Path) -> Path:
             vals, errs = [], []
             for s in scenarios:
                 e = next((e for e in table if e["scenario"] == s and e["method"] == method), None)
-                vals.append(np.nan if e is None else (e[key] if key == "success_rate" else e[f"{key}_mean"]))
-                errs.append(0.0 if e is None or key == "success_rate" else e[f"{key}_std"])
-            ax.bar(np.arange(len(scenarios)) + k * width, vals, width, yerr=errs, color=COLORS[method],
-                   label=method, capsize=2)
+                if e is None:
+                    vals.append(np.nan)
+                    errs.append((0.0, 0.0))
+                elif key == "success_rate":  # the Wilson 95 % interval
+                    vals.append(e[key])
+                    errs.append((e[key] - e["success_ci_low"], e["success_ci_high"] - e[key]))
+                else:
+                    vals.append(e[f"{key}_mean"])
+                    errs.append((e[f"{key}_std"], e[f"{key}_std"]))
+            ax.bar(np.arange(len(scenarios)) + k * width, vals, width, yerr=np.array(errs, dtype=float).T,
+                   color=COLORS[method], label=method, capsize=2)
         ax.set_xticks(np.arange(len(scenarios)) + 0.4 - width / 2, scenarios, fontsize=8)
         ax.set_title(label, fontsize=9)
     axes[0].legend(fontsize=7)
@@ -124,9 +153,12 @@ def plot_bars(table: list[dict], out: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--results", type=Path, default=REPO_ROOT / "docs" / "results" / "experiment")
-    ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "images")
+    ap.add_argument("--results", type=Path, default=DEFAULT_RESULTS)
+    ap.add_argument("--out", type=Path, help="figure directory (default: see above)")
     args = ap.parse_args(argv)
+    if args.out is None:
+        same = args.results.resolve() == DEFAULT_RESULTS.resolve()
+        args.out = REPO_ROOT / "docs" / "images" if same else args.results / "images"
     rows = read_csv(args.results / "runs.csv")
     if not rows:
         print(f"plot_experiment: no runs in {args.results / 'runs.csv'}", file=sys.stderr)
@@ -134,8 +166,9 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     written = [plot_bars(aggregate(rows), args.out)]
     for scenario in sorted({r["scenario"] for r in rows}):
-        written.append(plot_paths(args.results, args.out, scenario))
-        written.append(plot_costmap(args.results, args.out, scenario))
+        members = [r for r in rows if r["scenario"] == scenario]
+        written.append(plot_paths(args.results, args.out, scenario, members))
+        written.append(plot_costmap(args.results, args.out, scenario, members))
     for path in written:
         if path is not None:
             print(f"wrote {path}")

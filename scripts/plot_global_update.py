@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figure: prior vs KRR-updated global costmap with the old and the new A* plan.
 
-Synthetic scenario (nerf_nav.planning.synthetic.rock_field_scene): a 550 m x 270 m
+Synthetic scenario (tests/support/planning_synthetic.py, rock_field_scene): a 550 m x 270 m
 region with an elliptical rock field between start and goal that the intensity prior
 cannot see. The rover, driving the old plan, sees one local-costmap footprint
 (20 m ahead x 40 m across) at the field's western edge; the updater fits the field's
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -25,9 +26,10 @@ from nerf_nav.planning import astar  # noqa: E402
 from nerf_nav.planning.clusters import best_cluster_iou, segment_terrain  # noqa: E402
 from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,  # noqa: E402
                                               initial_costmap_from_top_down)
-from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))  # the synthetic scenes are test support, not package code
+from support.planning_synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene  # noqa: E402
 
 
 def footprint_samples(pose, ahead_m=20.0, half_width_m=20.0, fov_rad=math.radians(60), step_m=1.0):

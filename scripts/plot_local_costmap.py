@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figure: a stereo local costmap with the scored arc fan (like the paper's AutoNav figure).
 
-Renders a synthetic rocky scene with the planning package's small ray marcher, runs the
+Renders a synthetic rocky scene with the test support's small ray marcher (tests/support/planning_synthetic.py), runs the
 stereo costmap pipeline (SGBM -> points -> plane-fit cells), poses the grid in map and
 scores the arcs toward an off-axis local goal. Writes docs/images/planning_local_arcs.png.
 
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -23,9 +24,10 @@ from scipy import ndimage  # noqa: E402
 
 from nerf_nav.planning.arcs import ArcSelector, ArcSelectorConfig  # noqa: E402
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig, grid_to_map  # noqa: E402
-from nerf_nav.planning.synthetic import Terrain, add_rocks, random_texture, render_stereo  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))  # the synthetic scenes are test support, not package code
+from support.planning_synthetic import Terrain, add_rocks, random_texture, render_stereo  # noqa: E402
 
 
 def grid_corners(grid) -> np.ndarray:

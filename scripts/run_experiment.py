@@ -1,149 +1,170 @@
 #!/usr/bin/env python3
-"""Reproduce the paper's experiment through the real ROS graph (issue 8).
+"""Run an experiment through the real ROS graph, every run a task on a Dask cluster.
 
-  scripts/run_experiment.py [--scenarios small_rocks medium_rocks] [--methods none krr_nerf ...]
-                            [--seeds 10 | --seed-list 0 1 2] [--jobs 1] [--out docs/results/experiment]
-                            [--record-first-seed] [--timeout-s 900]
+  scripts/run_experiment.py --spec default            # config/experiments/default.yaml
+  scripts/run_experiment.py --spec full --scheduler tcp://HOST:8786
+  scripts/run_experiment.py [--scenarios small_rocks /any/dir/site.yaml ...] [--methods none krr_nerf ...]
+                            [--seeds 10 | --seed-list 0 1 2] [--map-seeds 0 1 2] [--jobs 2]
+                            [--out docs/results/experiment] [--record none|first_seed|all] [--timeout-s 900]
+                            [--map-preset tiny] [--params FILE]
 
-Each (scenario, method, seed) is one `scripts/launch.py` run in lockstep, in its
-own ROS domain, in parallel up to --jobs. Runs finished in this checkout (a
-summary.json with a terminal outcome next to their launch.log) are skipped, so an
-interrupted experiment resumes. The committed summaries have no launch.log (it is
-not committed), so a fresh clone re-runs every run instead of reusing them. Writes <out>/runs.csv (one row per
-run), <out>/table.md and <out>/table.json (aggregate: success rate, stuck rate,
-mean +- std of every metric). Seeds perturb rock placement, terrain detail and
-sensor noise, not the scenario's intent; the NeRF map is built once per scenario.
+A spec (config/experiments/*.yaml, docs/experiment.md) names the sites (tune and report
+sets), methods, map seeds per site and paired run seeds; without --spec the options
+above make one. Each (site, map, seed, method) is one `scripts/launch.py` run in
+lockstep. Missing maps are built first, as tasks too (data/maps/<site>[_seed<k>].nerfmap).
+Without --scheduler a LocalCluster of --jobs single-threaded worker processes runs
+the tasks; --scheduler ADDRESS sends the same sweep to a running Dask scheduler.
+Every run leases its own ROS domain on its host and uses localhost discovery.
+
+Runs finished in this checkout (a terminal summary.json next to their launch.log,
+on the same map hash) are skipped, so an interrupted experiment resumes; the
+committed summaries have no launch.log, so a fresh clone re-runs them. A run whose
+worker dies is re-run once, then reported as failed. Writes <out>/runs.csv (a row per
+planned run, with the map hash, training seed and build config), <out>/table.md and
+table.json (rates with Wilson intervals, mean +- std, paired comparisons with
+bootstrap intervals and McNemar p) and <out>/timing.json (wall times, runs per
+core-hour). Exit status 1 when any run or map failed.
 """
 from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
-import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 from tqdm import tqdm
 
-from nerf_nav.experiment.aggregate import aggregate, load_rows, markdown_table, write_csv
+from nerf_nav.experiment import domains, sweep
+from nerf_nav.experiment.aggregate import markdown_table, read_csv
+from nerf_nav.experiment.runner import finished_here  # noqa: F401  (re-exported for tests and tools)
+from nerf_nav.experiment.spec import METHODS, Spec, SpecError, load_spec, site_from_arg
 from nerf_nav.machine import machine_description
-from nerf_nav.paths import REPO_ROOT, scenario_path
-
-METHODS = ("none", "krr_nerf", "naive", "krr_position", "oracle")
+from nerf_nav.paths import REPO_ROOT
 
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenarios", nargs="+", default=["small_rocks", "medium_rocks"])
-    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    ap.add_argument("--spec", help="experiment spec: a name in config/experiments/ or a YAML path")
+    ap.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")
+    ap.add_argument("--scenarios", nargs="+", help="sites without a spec (names or YAML paths)")
+    ap.add_argument("--methods", nargs="+", choices=METHODS, help="methods (default: all)")
     seeds = ap.add_mutually_exclusive_group()
-    seeds.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1")
-    seeds.add_argument("--seed-list", type=int, nargs="+", help="explicit seeds")
-    ap.add_argument("--jobs", type=int, default=1, help="runs in parallel (each run is 7 processes)")
-    ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "experiment")
-    ap.add_argument("--record-first-seed", action="store_true", help="record a bag of the first seed's runs")
-    ap.add_argument("--timeout-s", type=float, default=900.0, help="wall limit per run [s]")
+    seeds.add_argument("--seeds", type=int, help="run seeds 0..N-1 (default 10)")
+    seeds.add_argument("--seed-list", type=int, nargs="+", help="explicit run seeds")
+    ap.add_argument("--map-seeds", type=int, nargs="+",
+                    help="map (training) seeds per site (default: the unseeded map)")
+    ap.add_argument("--jobs", type=int, help="LocalCluster workers = runs in parallel (default: the spec's, else 2)")
+    ap.add_argument("--out", type=Path, help="results directory (default: the spec's, else docs/results/experiment)")
+    ap.add_argument("--record", choices=("none", "first_seed", "all"), default=None,
+                    help="which runs record a bag (default: the spec's `record`, none on the command line)")
+    ap.add_argument("--timeout-s", type=float, help="wall limit per run [s] (default 900)")
     ap.add_argument("--map-preset", default=None, help="build_map.py preset for missing maps")
     ap.add_argument("--params", type=Path, help="parameter override YAML passed to every launch.py run")
-    ap.add_argument("--domain-base", type=int, default=110, help="first ROS_DOMAIN_ID of the runs (+ job slot)")
+    ap.add_argument("--domain-base", type=int, default=domains.DEFAULT_BASE,
+                    help="first ROS_DOMAIN_ID of the runs' pool (each worker: a range of "
+                         f"{domains.DEFAULT_SPAN} above it)")
+    ap.add_argument("--dry-run", action="store_true", help="print the plan and exit")
+    ap.add_argument("--print-out", action="store_true", help="print the results directory and exit")
+    ap.add_argument("--tables-only", action="store_true",
+                    help="rewrite table.md and table.json from <out>/runs.csv, run nothing")
     return ap.parse_args(argv)
 
 
-def ensure_map(scenario: str, preset: str | None) -> Path:
-    map_path = REPO_ROOT / "data" / "maps" / f"{scenario}.nerfmap"
-    if not map_path.exists():
-        preset = preset or ("tiny" if scenario == "tiny" else "default")
-        cmd = [sys.executable, str(REPO_ROOT / "scripts" / "build_map.py"), "--scenario",
-               str(scenario_path(scenario)), "--out", str(map_path), "--preset", preset]
-        print(f"[experiment] building the {scenario} map: {' '.join(cmd)}", flush=True)
-        if subprocess.run(cmd).returncode != 0:
-            raise SystemExit(f"[experiment] map build failed for {scenario}")
-    return map_path
-
-
-def finished_here(run_dir: Path) -> bool:
-    """A run this checkout finished: terminal summary plus its (uncommitted) launch log."""
-    summary, log = run_dir / "summary.json", run_dir / "launch.log"
-    if not (summary.exists() and log.exists()):
-        return False
-    try:
-        return json.loads(summary.read_text()).get("outcome") in ("reached", "stuck", "timeout")
-    except json.JSONDecodeError:
-        return False  # a run killed while writing: do it again
-
-
-def run_one(job: dict, slot: int, args) -> dict:
-    run_dir = job["run_dir"]
-    cmd = [sys.executable, str(REPO_ROOT / "scripts" / "launch.py"), "--scenario", job["scenario"],
-           "--method", job["method"], "--seed", str(job["seed"]), "--map", str(job["map"]),
-           "--run-dir", str(run_dir), "--domain-id", str(args.domain_base + slot),
-           "--timeout-s", str(args.timeout_s), "--quiet"]
-    cmd += ["--record", str(run_dir / "bag")] if job["record"] else ["--no-record"]
-    if args.params is not None:
-        cmd += ["--params", str(args.params)]
-    run_dir.mkdir(parents=True, exist_ok=True)
-    summary_file = run_dir / "summary.json"
-    summary_file.unlink(missing_ok=True)  # a committed or stale summary must not stand in for this run
-    with open(run_dir / "launch.log", "w") as log:
-        code = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
-    summary = json.loads(summary_file.read_text()) if summary_file.exists() else {"outcome": "crashed"}
-    summary["exit_code"] = code
-    return summary
+def make_spec(args) -> Spec:
+    if args.spec:
+        spec = load_spec(args.spec)
+        if args.scenarios:
+            wanted = {site_from_arg(s).name for s in args.scenarios}
+            spec.sites = [s for s in spec.sites if s.name in wanted]
+            if not spec.sites:
+                raise SpecError(f"none of {sorted(wanted)} is a site of {spec.name}")
+        if args.methods:
+            spec.methods = tuple(args.methods)
+    else:
+        map_seeds = tuple(args.map_seeds) if args.map_seeds else (None,)
+        scenarios = args.scenarios or ["small_rocks", "medium_rocks"]
+        spec = Spec(name="command line", sites=[site_from_arg(s, map_seeds=map_seeds) for s in scenarios],
+                    methods=tuple(args.methods or METHODS), seeds=tuple(range(10)),
+                    out=REPO_ROOT / "docs" / "results" / "experiment", map_preset=args.map_preset,
+                    params=args.params, record=args.record or "none")
+    if args.seeds is not None:
+        spec.seeds = tuple(range(args.seeds))
+    if args.seed_list is not None:
+        spec.seeds = tuple(args.seed_list)
+    if args.out is not None:
+        spec.out = args.out.resolve()
+    if args.timeout_s is not None:
+        spec.timeout_s = args.timeout_s
+    if args.jobs is not None:
+        spec.workers = args.jobs
+    if args.spec and args.params is not None:
+        spec.params = args.params
+    if args.spec and args.record is not None:
+        spec.record = args.record
+    return spec
 
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    seeds = args.seed_list if args.seed_list is not None else list(range(args.seeds))
-    runs_dir = args.out / "runs"
-    t_maps = time.monotonic()
-    maps = {s: ensure_map(s, args.map_preset) for s in args.scenarios}
-    maps_s = time.monotonic() - t_maps
-    jobs = []
-    for scenario in args.scenarios:
-        for seed in seeds:
-            for method in args.methods:
-                run_dir = runs_dir / f"{scenario}_{method}_s{seed}"
-                if finished_here(run_dir):
-                    continue  # resumable
-                jobs.append({"scenario": scenario, "method": method, "seed": seed, "map": maps[scenario],
-                             "run_dir": run_dir, "record": args.record_first_seed and seed == seeds[0]})
-    print(f"[experiment] {len(jobs)} runs to do ({len(args.scenarios)} scenarios x {len(args.methods)} methods x "
-          f"{len(seeds)} seeds, finished runs skipped), {args.jobs} in parallel", flush=True)
-    t0 = time.monotonic()
-    failures = 0
-    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool, tqdm(total=len(jobs), unit="run") as bar:
-        free_slots = list(range(max(1, args.jobs)))
-        futures = {}
-        pending = list(jobs)
-        while pending or futures:
-            while pending and free_slots:
-                slot = free_slots.pop()
-                job = pending.pop(0)
-                futures[pool.submit(run_one, job, slot, args)] = (job, slot)
-            done = next(as_completed(futures))
-            job, slot = futures.pop(done)
-            free_slots.append(slot)
-            summary = done.result()
-            if summary.get("outcome") not in ("reached", "stuck", "timeout"):
-                failures += 1
-                tqdm.write(f"[experiment] {job['run_dir'].name}: {summary.get('outcome')} "
-                           f"(see {job['run_dir'] / 'launch.log'})")
-            bar.set_postfix_str(f"{job['scenario']}/{job['method']}/s{job['seed']}: {summary.get('outcome')}")
+    try:
+        spec = make_spec(args)
+    except SpecError as exc:
+        print(f"[experiment] {exc}", file=sys.stderr)
+        return 2
+    if args.print_out:
+        print(spec.out)
+        return 0
+    if args.tables_only:
+        rows = read_csv(spec.out / "runs.csv")
+        sweep.write_tables(spec, rows)
+        print((spec.out / "table.md").read_text())
+        return 0
+    if args.dry_run:
+        maps, todo, kept = sweep.plan(spec, sweep.existing_map_infos(spec))
+        print(f"[experiment] {spec.name}: {len(spec.sites)} sites, {len(spec.methods)} methods, "
+              f"{len(spec.seeds)} seeds; {len(spec.maps())} maps ({len(maps)} to build), "
+              f"{len(spec.runs())} runs ({len(todo)} to do, {len(kept)} kept) -> {spec.out}")
+        for m in maps:
+            print(f"  build {m.path.relative_to(REPO_ROOT)} ({m.preset}, seed {m.map_seed}, threads {m.threads})")
+        for timing_file in (spec.out / "timing.json", REPO_ROOT / "docs" / "results" / "experiment" / "timing.json"):
+            rate = sweep.measured_rate(json.loads(timing_file.read_text())) if timing_file.exists() else None
+            if rate:
+                print(f"  runs: {len(todo) / rate:.1f} core-hours at {rate:.1f} runs per core-hour "
+                      f"(measured: {timing_file.relative_to(REPO_ROOT)}), plus the map builds")
+                break
+        return 0
+
+    bar = None
+
+    def on_plan(maps, todo, kept):
+        nonlocal bar
+        bar = tqdm(total=len(todo), unit="run")
+
+    def progress(res, summary):
+        if res.kind == "run":
+            bar.set_postfix_str(f"{res.key}: {(summary or {}).get('outcome')}")
             bar.update(1)
-    rows = load_rows(runs_dir)
-    write_csv(rows, args.out / "runs.csv")
-    table = aggregate(rows)
-    (args.out / "table.json").write_text(json.dumps(table, indent=1))
-    (args.out / "table.md").write_text(markdown_table(table))
-    print(markdown_table(table))
-    runs_s = time.monotonic() - t0
-    timing = {"maps_s": round(maps_s, 1), "runs_s": round(runs_s, 1), "runs_done": len(jobs), "jobs": args.jobs,
-              "machine": machine_description()}
-    (args.out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
-    print(f"[experiment] {len(rows)} runs in the table, {failures} failed; maps {maps_s:.0f} s, "
-          f"{len(jobs)} runs {runs_s:.0f} s -> {args.out}/runs.csv, table.md, timing.json")
-    return 1 if failures else 0
+        else:
+            tqdm.write(f"[experiment] map {res.key}: {'ok' if res.ok else 'FAILED'}"
+                       + (f", built in {res.value['build_s']:.0f} s" if res.ok and res.value.get("built") else ""))
+
+    timing = sweep.execute(spec, scheduler=args.scheduler, n_workers=spec.workers, domain_base=args.domain_base,
+                           log=tqdm.write, progress=progress, on_plan=on_plan)
+    if bar is not None:
+        bar.close()
+    timing["machine"] = machine_description()
+    if timing["runs_done"] or timing["maps_built"] or timing["runs_failed"]:
+        (spec.out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+    else:  # a resume with nothing to do keeps the measured timing
+        print(f"[experiment] nothing run: {spec.out / 'timing.json'} kept")
+    rows = read_csv(spec.out / "runs.csv")
+    print((spec.out / "table.md").read_text() if rows else markdown_table([]))
+    print(f"[experiment] {len(rows)} runs in runs.csv, {timing['runs_failed']} failed; {timing['runs_done']} runs done "
+          f"in {timing['sweep_s']:.0f} s on {timing['slots']} slots ({timing['runs_per_core_hour']} runs per "
+          f"core-hour) -> {spec.out}/runs.csv, table.md, timing.json")
+    if timing["interrupted"]:
+        return 130
+    return 1 if timing["runs_failed"] else 0
 
 
 if __name__ == "__main__":

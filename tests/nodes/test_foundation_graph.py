@@ -1,5 +1,5 @@
 """Foundation: interfaces build and import, and cross-process ROS round trips work
-in an isolated domain (issue 2, item 7)."""
+in an isolated domain ."""
 import subprocess
 import sys
 from pathlib import Path

@@ -1,9 +1,7 @@
-"""Each planning node alone in an isolated domain, fed synthetic messages (issues 4-6)."""
+"""Each planning node alone in an isolated domain, fed synthetic messages ."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -16,22 +14,17 @@ from nerf_nav.nodes.conversions import (
     array_to_image, camera_info_msg, grid_to_occupancy, path_msg, pose_stamped, quaternion_from_yaw,
     stamp_from_seconds,
 )
-from nerf_nav.paths import REPO_ROOT, scenario_path
+from nerf_nav.paths import scenario_path
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import cost_to_occupancy
-from support.ros_graph import wait_until
-
-TINY_MAP = REPO_ROOT / "data" / "maps" / "tiny.nerfmap"
+from support.maps import BUILD_TIMEOUT_S, tiny_map_path
+from support.ros_graph import poll_until, wait_matched, wait_until
 
 
 @pytest.fixture(scope="module")
 def tiny_map():
-    """The tiny NeRF map (built once, ~1 min, if missing)."""
-    if not TINY_MAP.exists():
-        cmd = [sys.executable, str(REPO_ROOT / "scripts" / "build_map.py"), "--scenario",
-               str(scenario_path("tiny.yaml")), "--preset", "tiny", "--out", str(TINY_MAP), "--quiet"]
-        assert subprocess.run(cmd, timeout=900).returncode == 0
-    return TINY_MAP
+    """The tiny NeRF map (built once, ~1 min, if missing: within BUILD_TIMEOUT_S)."""
+    return tiny_map_path()
 
 
 def _start(ros_graph, name: str, params: dict):
@@ -51,6 +44,7 @@ def _grid_msg(data: np.ndarray, t_s: float, origin=(0.0, 0.0, 0.0)) -> Occupancy
     return grid_to_occupancy(grid, cost_to_occupancy(grid.data, 10.0), stamp_from_seconds(t_s))
 
 
+@pytest.mark.timeout(BUILD_TIMEOUT_S + 120 + 7 * 30 + 30)  # the map (first user builds it) + its waits
 def test_nerf_server_round_trip_and_bad_requests(ros_graph, test_node, tiny_map):
     from nerf_nav_msgs.srv import GetTerrainFeatures, RenderTopDown
 
@@ -62,7 +56,7 @@ def test_nerf_server_round_trip_and_bad_requests(ros_graph, test_node, tiny_map)
 
     def call(client, request):
         future = client.call_async(request)
-        wait_until(future.done, 60, test_node.spin, "a response")
+        wait_until(future.done, 30, test_node.spin, "a response")
         return future.result()
 
     ok = call(feats, GetTerrainFeatures.Request(x_m=[20.0, 60.0, 100.0], y_m=[20.0, 40.0, 60.0]))
@@ -95,12 +89,11 @@ def test_nerf_server_missing_map_exits_with_clear_error(ros_graph, tmp_path):
 def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test_node):
     _start(ros_graph, "global_planner", {})
     plans = []
-    test_node.create_subscription(Path, "/plan", plans.append, qos.LATCHED)
+    plan_sub = test_node.create_subscription(Path, "/plan", plans.append, qos.LATCHED)
     costmap_pub = test_node.create_publisher(OccupancyGrid, "/global_costmap", qos.LATCHED)
     odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
     goal_pub = test_node.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
-    wait_until(lambda: costmap_pub.get_subscription_count() > 0 and odom_pub.get_subscription_count() > 0
-               or (ros_graph.assert_alive() or False), 120, test_node.spin, "global_planner subscriptions")
+    wait_matched(test_node, [costmap_pub, odom_pub, goal_pub], [plan_sub], 120, ros_graph)
     data = np.zeros((30, 50), np.float32)
     data[:, 25] = 10.0  # a lethal wall across x = 25..26 m ...
     data[24:27, 25] = 0.0  # ... with a gap at y = 24..27 m
@@ -130,34 +123,58 @@ def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test
     ros_graph.assert_alive()
 
 
+@pytest.mark.parametrize("name, params, field", [
+    ("global_planner", {"max_rate_hz": 0.0}, "max_rate_hz"),
+    ("arc_selector", {"plan_wait_s": -1.0}, "plan_wait_s"),
+])
+def test_bad_rate_parameter_is_a_clear_start_up_error(ros_graph, name, params, field):
+    child = _start(ros_graph, name, params)
+    code = child.proc.wait(timeout=120)
+    log = child.log_tail()
+    assert code == 1, log
+    assert field in log and "must be a finite number > 0" in log and "Traceback" not in log
+
+
 def test_arc_selector_turns_away_from_lethal_cells_toward_the_goal(ros_graph, test_node):
     _start(ros_graph, "arc_selector", {"lockstep": False})
     cmds, stamped = [], []
-    test_node.create_subscription(Twist, "/cmd_vel", cmds.append, qos.RELIABLE)
-    test_node.create_subscription(TwistStamped, "/cmd_vel_stamped", stamped.append, qos.RELIABLE)
+    cmd_sub = test_node.create_subscription(Twist, "/cmd_vel", cmds.append, qos.RELIABLE)
+    stamped_sub = test_node.create_subscription(TwistStamped, "/cmd_vel_stamped", stamped.append, qos.RELIABLE)
     local_pub = test_node.create_publisher(OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP)
     plan_pub = test_node.create_publisher(Path, "/plan", qos.LATCHED)
     odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
     goal_pub = test_node.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
-    wait_until(lambda: local_pub.get_subscription_count() > 0 or (ros_graph.assert_alive() or False), 120,
-               test_node.spin, "arc_selector subscriptions")
+    # every endpoint matched: nothing below is lost to discovery on a loaded machine
+    wait_matched(test_node, [local_pub, plan_pub, odom_pub, goal_pub], [cmd_sub, stamped_sub], 120, ros_graph)
     # rover at (0, 0) heading east; goal and plan up to the north-east; lethal block straight ahead
-    goal_pub.publish(pose_stamped(40.0, 40.0, 0.0, stamp_from_seconds(0.0)))
-    plan_pub.publish(path_msg(np.array([[0.0, 0.0], [10.0, 10.0], [40.0, 40.0]]), None, stamp_from_seconds(2.0)))
-    odom_pub.publish(_odom(0.0, 0.0, 0.0, 2.0))
-    for _ in range(10):
-        test_node.spin(0.05)
     data = np.zeros((40, 20), np.float32)  # base-frame layout: 20 m ahead x 40 m across
     data[18:22, 9:14] = 10.0  # lethal 9-14 m ahead, |y| < 2 m: blocks the straight arcs only
+    # The costmap first: the selector holds it until the goal and its frame's odometry (same
+    # stamp) are there, whatever order they arrive in, so the answer uses this pose.
     local_pub.publish(_grid_msg(data, 2.0, origin=(0.0, -20.0, 0.0)))
-    wait_until(lambda: cmds and stamped, 60, test_node.spin, "a command")
+    plan_pub.publish(path_msg(np.array([[0.0, 0.0], [10.0, 10.0], [40.0, 40.0]]), None, stamp_from_seconds(2.0)))
+    odom_pub.publish(_odom(0.0, 0.0, 0.0, 1.0))  # another frame's pose: not used for frame 2
+    goal_pub.publish(pose_stamped(40.0, 40.0, 0.0, stamp_from_seconds(0.0)))
+    for _ in range(10):
+        test_node.spin(0.05)
+    assert not stamped, "answered before its frame's odometry came"
+    odom_pub.publish(_odom(0.0, 0.0, 0.0, 2.0))
+    wait_until(lambda: cmds and stamped or (ros_graph.assert_alive() or False), 60, test_node.spin, "a command")
     assert stamped[-1].header.stamp == stamp_from_seconds(2.0)
     assert cmds[-1].linear.x > 0 and cmds[-1].angular.z > 0.05  # drives on, turning left (north)
     # a wall of lethal cells across the whole fan: no admissible arc -> turn in place toward the goal
     data[:, 4:8] = 10.0
+    odom_pub.publish(_odom(0.0, 0.0, 0.0, 4.0))
     local_pub.publish(_grid_msg(data, 4.0, origin=(0.0, -20.0, 0.0)))
     wait_until(lambda: stamped[-1].header.stamp == stamp_from_seconds(4.0), 60, test_node.spin, "the next command")
     assert cmds[-1].linear.x == 0.0 and cmds[-1].angular.z > 0
+    # a malformed costmap (short data) is answered at once with a stop for its frame
+    bad = _grid_msg(data, 6.0, origin=(0.0, -20.0, 0.0))
+    bad.data = bad.data[:10]
+    local_pub.publish(bad)
+    wait_until(lambda: stamped[-1].header.stamp == stamp_from_seconds(6.0), 5, test_node.spin, "the stop")
+    assert (stamped[-1].twist.linear.x, stamped[-1].twist.angular.z) == (0.0, 0.0)
+    ros_graph.assert_alive()
 
 
 def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, test_node):
@@ -168,13 +185,11 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
 
     _start(ros_graph, "stereo_costmap", {})
     grids = []
-    test_node.create_subscription(OccupancyGrid, "/local_costmap", grids.append, qos.LOCAL_COSTMAP)
+    grid_sub = test_node.create_subscription(OccupancyGrid, "/local_costmap", grids.append, qos.LOCAL_COSTMAP)
     pubs = {t: test_node.create_publisher(Image, f"/stereo/{t}/image_rect", qos.SENSOR) for t in ("left", "right")}
     infos = {t: test_node.create_publisher(CameraInfo, f"/stereo/{t}/camera_info", qos.SENSOR)
              for t in ("left", "right")}
     odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
-    wait_until(lambda: odom_pub.get_subscription_count() > 0 or (ros_graph.assert_alive() or False), 120,
-               test_node.spin, "stereo_costmap subscriptions")
     sim = Simulation(load_scenario(scenario_path("tiny.yaml")))
     frame = sim.sensor_frame()
     sim.close()
@@ -189,22 +204,18 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
         pubs["left"].publish(array_to_image(frame.left_rgb, stamp, "stereo_left_optical"))
         pubs["right"].publish(array_to_image(right_rgb, stamp, "stereo_right_optical"))
 
-    def send_until_costmap(t_s: float) -> None:
+    def send_until_costmap(t_s: float, right_rgb: np.ndarray | None = None) -> OccupancyGrid:
         # best-effort images: resend the same stamp if nothing comes back (a loaded machine loses frames)
         stamp = stamp_from_seconds(t_s)
         for _ in range(6):
-            send(t_s, frame.right_rgb)
-            try:
-                wait_until(lambda: grids and grids[-1].header.stamp == stamp, 10, test_node.spin, f"costmap {t_s}")
-                return
-            except TimeoutError:
-                ros_graph.assert_alive()
-        raise TimeoutError(f"no local costmap for the frame stamped {t_s} s")
+            send(t_s, frame.right_rgb if right_rgb is None else right_rgb)
+            if poll_until(lambda: any(g.header.stamp == stamp for g in grids), 10, test_node.spin):
+                return next(g for g in grids if g.header.stamp == stamp)
+            ros_graph.assert_alive()
+        raise AssertionError(f"no local costmap for the frame stamped {t_s} s")
 
-    for _ in range(10):
-        test_node.spin(0.05)
-    send_until_costmap(2.0)
-    g = grids[0]
+    wait_matched(test_node, [*pubs.values(), *infos.values(), odom_pub], [grid_sub], 90, ros_graph)
+    g = send_until_costmap(2.0)
     assert g.header.stamp == stamp_from_seconds(2.0) and g.header.frame_id == "map"
     assert (g.info.resolution, g.info.width, g.info.height) == (1.0, 20, 40)  # 20 m ahead x 40 m across
     # origin = the grid corner 20 m to the rover's right, with the rover's yaw
@@ -213,38 +224,37 @@ def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, 
     assert abs(g.info.origin.position.x - ox) < 1e-6 and abs(g.info.origin.position.y - oy) < 1e-6
     values = np.frombuffer(g.data, dtype=np.int8)
     assert (values >= 0).sum() > 20 and set(np.unique(values)) <= set(range(-1, 101))
-    # Mismatched size: rejected with a warning, node goes on. Images are best-effort (sensor-data
-    # QoS), so a frame can be lost on a loaded machine: resend (new stamps) until the warning shows.
-    bad_stamps = []
+    # Mismatched size: rejected with a warning naming the reason, and still answered (lockstep):
+    # an all-unknown costmap with the frame's stamp, at the last good pose.
+    bad = send_until_costmap(3.0, frame.right_rgb[:, :-8])
+    assert np.all(np.frombuffer(bad.data, dtype=np.int8) == -1)
+    assert (bad.info.width, bad.info.height) == (20, 40)
+    assert abs(bad.info.origin.position.x - ox) < 1e-6 and abs(bad.info.origin.position.y - oy) < 1e-6
     log = ros_graph.children[0]
-    for attempt in range(5):
-        bad_t = 3.0 + 0.1 * attempt
-        bad_stamps.append(stamp_from_seconds(bad_t))
-        send(bad_t, frame.right_rgb[:, :-8])
-        try:
-            wait_until(lambda: "frame rejected" in log.log_tail(), 10, test_node.spin, "the rejection warning")
-            break
-        except TimeoutError:
-            ros_graph.assert_alive()
-    assert "frame rejected" in log.log_tail()
-    send_until_costmap(4.0)
-    assert not [m for m in grids if m.header.stamp in bad_stamps]
+    wait_until(lambda: "frame rejected" in log.log_tail(), 10, test_node.spin, "the rejection warning")
+    good = send_until_costmap(4.0)
+    assert (np.frombuffer(good.data, dtype=np.int8) >= 0).sum() > 20
     ros_graph.assert_alive()
 
 
+@pytest.mark.timeout(BUILD_TIMEOUT_S + 240 + 60 + 30)
+# krr_nerf: the per-cluster KRR, whose restriction to the observed clusters is checked
+# (krr_nerf's shared regression spreads over every cluster by design, unit-tested in its core)
 @pytest.mark.parametrize("method", ["krr_nerf", "none"])
 def test_costmap_updater_spreads_observations_or_not(ros_graph, test_node, tiny_map, method):
     _start(ros_graph, "nerf_server", {"map_path": str(tiny_map)})
     # calibration off: it lifts every unseen cell on purpose (unit-tested), which would hide the
     # cluster restriction checked here
-    _start(ros_graph, "costmap_updater", {"method": method, "scenario_path": str(scenario_path("tiny.yaml")),
+    _start(ros_graph, "costmap_updater", {"method": method, "region_m": [0.0, 0.0, 120.0, 80.0],  # tiny.yaml's
                                           "prior_calibration": "none"})
     grids, clusters = [], []
-    test_node.create_subscription(OccupancyGrid, "/global_costmap", grids.append, qos.LATCHED)
+    grid_sub = test_node.create_subscription(OccupancyGrid, "/global_costmap", grids.append, qos.LATCHED)
     test_node.create_subscription(OccupancyGrid, "/global_costmap/clusters", clusters.append, qos.LATCHED)
     local_pub = test_node.create_publisher(OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP)
     wait_until(lambda: grids and clusters or (ros_graph.assert_alive() or False), 240, test_node.spin,
                "the prior costmap and the clusters")
+    # the volatile observation must not be lost to discovery on a loaded machine
+    wait_matched(test_node, [local_pub], [grid_sub], 120, ros_graph)
     prior = grids[0]
     assert prior.header.frame_id == "map" and (prior.info.width, prior.info.height, prior.info.resolution) == (120, 80, 1.0)
     prior_values = np.frombuffer(prior.data, dtype=np.int8).reshape(80, 120).astype(int)

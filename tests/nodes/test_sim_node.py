@@ -1,6 +1,7 @@
 """sim_node in its own domain: commands move the rover, /odom and /rover/status follow."""
 from __future__ import annotations
 
+import pytest
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
@@ -26,6 +27,7 @@ def _goal_publisher(node):
     return pub
 
 
+@pytest.mark.timeout(620)  # >= the waits below: 120 + 30 + 4 x 60 + 60 + 30 + 30 s, plus start-up
 def test_sim_node_lockstep_answers_move_rover(ros_graph, test_node):
     from nerf_nav_msgs.msg import RoverStatus
 
@@ -68,6 +70,7 @@ def test_sim_node_lockstep_answers_move_rover(ros_graph, test_node):
     assert p[3] < 0  # right camera: P[0,3] = -fx * baseline
 
 
+@pytest.mark.timeout(360)  # >= 120 + 60 + 60 s of waits, plus start-up
 def test_sim_node_realtime_cmd_vel_moves_rover(ros_graph, test_node):
     _start_sim(ros_graph, lockstep=False, period_s=0.5)
     odoms = []

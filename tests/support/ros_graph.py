@@ -23,8 +23,37 @@ def next_domain_id() -> int:
 
 
 def wait_until(predicate, timeout_s: float, spin=None, what: str = "condition") -> None:
-    """Like the launcher's wait_until, but a timeout is a test failure."""
+    """Like the launcher's wait_until, but a timeout is a test failure (AssertionError)."""
     try:
         _wait_until(predicate, timeout_s, spin, what)
     except TimeoutError as exc:
         raise AssertionError(str(exc)) from None
+
+
+def poll_until(predicate, timeout_s: float, spin=None) -> bool:
+    """Spin until predicate() is true: True, or False after timeout_s (for retry loops)."""
+    try:
+        _wait_until(predicate, timeout_s, spin)
+    except TimeoutError:
+        return False
+    return True
+
+
+def wait_matched(node, publishers, subscriptions=(), timeout_s: float = 120.0, graph=None,
+                 what: str = "every test endpoint to be matched") -> None:
+    """Wait until each of `node`'s publishers is matched with every subscription the graph has
+    on its topic, and each subscription with every publisher (at least one each), so nothing the
+    test sends or expects is lost to discovery; fails early when a child of `graph` died."""
+    def matched() -> bool:
+        if graph is not None:
+            graph.assert_alive()
+        for pub in publishers:
+            wanted = len(node.get_subscriptions_info_by_topic(pub.topic_name))
+            if pub.get_subscription_count() < max(1, wanted):
+                return False
+        for sub in subscriptions:
+            wanted = len(node.get_publishers_info_by_topic(sub.topic_name))
+            if sub.get_publisher_count() < max(1, wanted):
+                return False
+        return True
+    wait_until(matched, timeout_s, node.spin, what)

@@ -1,4 +1,4 @@
-"""Contract check helper: every topic and service of shared/graph.md exists with its type and QoS, as the
+"""Contract check helper: every topic and service of docs/graph.md exists with its type and QoS, as the
 real `ros2 topic list/info -v` would show it (graph API of a running graph)."""
 from __future__ import annotations
 
@@ -7,8 +7,12 @@ from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from nerf_nav.contract import SERVICES, TOPICS
 from support.ros_graph import wait_until
 
+#: The test's oracle: the offered reliability and durability per profile name, written from
+#: docs/graph.md independently of the package's table (nerf_nav/qos_table.py, which
+#: tests/unit/bag/test_qos_tables.py checks against this one).
 EXPECTED_QOS = {
-    "sensor": (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE),
+    # offered reliable (nodes/qos.py SENSOR_OUT); the stereo costmap subscribes best effort
+    "sensor": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
     "reliable": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
     "local_costmap": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
     "latched": (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL),

@@ -1,4 +1,4 @@
-"""The whole graph, closed loop, on the tiny scenario (issue 7's end-to-end test).
+"""The whole graph, closed loop, on the tiny scenario (the end-to-end test).
 
 One launcher run (lockstep, method krr_nerf) is shared by the checks below:
 the mission ends on its own, the plan was re-routed after the hazard was seen,
@@ -12,11 +12,19 @@ import subprocess
 import sys
 
 import pytest
+from nerf_nav_msgs.msg import RoverStatus
 
 from nerf_nav.bag.reader import iter_messages, summarize
 from support.ros_graph import next_domain_id
 
 pytestmark = pytest.mark.system
+
+
+#: wall-clock limits [s], sized for 2 shared cores: the tiny mission (start-up ~30 s, ~1 min of
+#: lockstep frames) and the sensor re-run of its bag; each test's pytest timeout covers its waits.
+MISSION_TIMEOUT_S = 300
+LAUNCH_TIMEOUT_S = MISSION_TIMEOUT_S + 240  # + graph start-up (--startup-timeout-s 180) and shutdown
+RERUN_TIMEOUT_S = 420
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +33,15 @@ def tiny_run(tmp_path_factory, repo_root):
     bag = out / "bag"
     cmd = [sys.executable, str(repo_root / "scripts" / "launch.py"), "--scenario", "tiny.yaml",
            "--method", "krr_nerf", "--record", str(bag), "--run-dir", str(out / "run"),
-           "--domain-id", str(next_domain_id()), "--timeout-s", "600", "--quiet",
+           "--domain-id", str(next_domain_id()), "--timeout-s", str(MISSION_TIMEOUT_S), "--quiet",
            "--params", str(repo_root / "tests" / "system" / "tiny_cycle.yaml")]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=1500)
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=LAUNCH_TIMEOUT_S)
     summary_file = out / "run" / "summary.json"
     assert proc.returncode == 0, f"launcher failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     return {"summary": json.loads(summary_file.read_text()), "bag": bag, "stdout": proc.stdout, "out": out}
 
 
+@pytest.mark.timeout(LAUNCH_TIMEOUT_S + 60)  # the first test of the module runs the mission (fixture)
 def test_closed_loop_completes_the_mission(tiny_run):
     """The mission ends on its own (goal or a rock), not by the sim-time budget. Whether the
     rover gets around the field is an outcome measured over seeds by
@@ -43,6 +52,13 @@ def test_closed_loop_completes_the_mission(tiny_run):
     assert s["reached"] != s["stuck"]
     assert s["distance_m"] > 25.0  # it drove to the field (27 m away), not stopped at the start
     assert ("REACHED" if s["reached"] else "STUCK") in tiny_run["stdout"]
+
+
+def test_closed_loop_every_node_exits_cleanly(tiny_run):
+    """Every node exits 0 when the launcher stops the graph (SIGINT), and none is a failure."""
+    s = tiny_run["summary"]
+    assert s["exit_codes"] and all(code == 0 for code in s["exit_codes"].values()), s["exit_codes"]
+    assert s["exit_failures"] == {} and s["node_failures"] == []
 
 
 def test_closed_loop_replans_after_seeing_the_hazard(tiny_run):
@@ -70,11 +86,16 @@ def test_closed_loop_bag_is_complete_and_zero_loss(tiny_run):
         assert counts[topic] >= frames - 1, f"{topic}: {counts[topic]} recorded, {frames} frames published"
     statuses = [m for _, _, m in iter_messages(tiny_run["bag"], ["/rover/status"])]
     assert statuses[-1].frames == frames
+    # the recorder stops last and drains: the bag ends with the run's terminal status
+    outcome_state = {"reached": RoverStatus.STATE_GOAL_REACHED, "stuck": RoverStatus.STATE_STUCK,
+                     "timeout": RoverStatus.STATE_TIMEOUT}[tiny_run["summary"]["outcome"]]
+    assert statuses[-1].state == outcome_state, (statuses[-1].state, statuses[-1].message)
     assert counts["/goal_pose"] == 1 and counts["/global_costmap/clusters"] >= 1
     info = json.loads((tiny_run["bag"] / "nerf_nav_run.json").read_text())
     assert info["method"] == "krr_nerf"
 
 
+@pytest.mark.timeout(RERUN_TIMEOUT_S + 120)
 def test_closed_loop_bag_info_and_rerun_reproduce_commands(tiny_run, repo_root):
     info = subprocess.run([sys.executable, str(repo_root / "scripts" / "bag_info.py"), str(tiny_run["bag"])],
                           capture_output=True, text=True, timeout=60)
@@ -82,6 +103,6 @@ def test_closed_loop_bag_info_and_rerun_reproduce_commands(tiny_run, repo_root):
     rerun = subprocess.run([sys.executable, str(repo_root / "scripts" / "replay.py"), str(tiny_run["bag"]),
                             "--rerun", "--domain-id", str(next_domain_id()),
                             "--log-dir", str(tiny_run["out"] / "rerun")],
-                           capture_output=True, text=True, timeout=900)
+                           capture_output=True, text=True, timeout=RERUN_TIMEOUT_S)
     assert rerun.returncode == 0, rerun.stdout[-2000:] + rerun.stderr[-2000:]
     assert "MATCH" in rerun.stdout

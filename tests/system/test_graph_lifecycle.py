@@ -1,5 +1,5 @@
 """The launched graph while it runs: topic contract, a NeRF server killed mid-run,
-and Ctrl-C (SIGINT to the launcher) ending everything with a valid bag."""
+and Ctrl-C or SIGTERM to the launcher ending everything with a valid bag."""
 from __future__ import annotations
 
 import json
@@ -20,6 +20,12 @@ from support.ros_graph import wait_until
 from support.tests_contract import check_contract
 
 pytestmark = pytest.mark.system
+
+#: wall-clock waits [s], sized for 2 shared cores (measured: the graph is up and driving within
+#: ~20 s, the whole crawl mission of _crawl_params takes well under a minute)
+START_WAIT_S = 240  # > the launcher's --startup-timeout-s (180 s)
+FRAMES_WAIT_S = 120
+MISSION_WAIT_S = 300
 
 
 def _launch(repo_root: Path, out: Path, domain_id: int, *extra: str) -> subprocess.Popen:
@@ -54,7 +60,8 @@ def _follow_until_running(test_node, launcher: subprocess.Popen, out: Path) -> l
     """Subscribe to /rover/status and wait until the mission has published two frames."""
     statuses: list = []
     test_node.create_subscription(RoverStatus, "/rover/status", statuses.append, qos.RELIABLE)
-    wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, 400, test_node.spin, "the run to start")
+    wait_until(lambda: len(statuses) >= 2 or launcher.poll() is not None, START_WAIT_S, test_node.spin,
+               "the run to start")
     assert launcher.poll() is None, _log(out)
     return statuses
 
@@ -63,6 +70,7 @@ def _log(out: Path) -> str:
     return (out / "launch.log").read_text(errors="replace")[-4000:]
 
 
+@pytest.mark.timeout(START_WAIT_S + 60 + FRAMES_WAIT_S + MISSION_WAIT_S + 60)  # + the contract check's 60 s
 def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
@@ -76,36 +84,41 @@ def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph
         for pid in pids:
             os.kill(pid, signal.SIGKILL)
         frames_at_kill = statuses[-1].frames
-        wait_until(lambda: statuses[-1].frames >= frames_at_kill + 3 or launcher.poll() is not None, 300,
+        wait_until(lambda: statuses[-1].frames >= frames_at_kill + 3 or launcher.poll() is not None, FRAMES_WAIT_S,
                    test_node.spin, "frames after the NeRF server died")
         assert launcher.poll() is None, _log(tmp_path)
         # The mission runs to its end; the launcher reports the dead node (exit 2).
-        code = launcher.wait(timeout=900)
+        code = launcher.wait(timeout=MISSION_WAIT_S)
     finally:
         stop_process(launcher)
     assert code == 2, _log(tmp_path)
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["outcome"] in ("reached", "stuck", "timeout"), summary
+    # the killed server is the only failure: every other node exited 0 when the graph stopped
     assert summary["node_failures"] == ["nerf_server"] and "nerf_server" in summary["message"]
+    assert list(summary["exit_failures"]) == ["nerf_server"], summary["exit_codes"]
     assert summary["frames"] >= frames_at_kill + 3
     assert "continues on the last map" in _log(tmp_path)
     assert summarize(tmp_path / "bag").message_count > 0  # bag closed and readable
 
 
 def _crawl_params(out: Path) -> str:
-    """The rover crawls, so the mission (ended by the 900 s sim-time budget, 450 frames)
-    is still running when the test acts on it; a tiny-site mission at full speed can end
+    """The rover crawls, so the mission (ended by a 400 s sim-time budget, 200 frames) is
+    still running when the test acts on it; a tiny-site mission at full speed can end
     within seconds of its first frames."""
     path = out / "crawl.yaml"
-    path.write_text("arc_selector:\n  ros__parameters:\n    v_m_s: 0.05\n")
+    path.write_text("arc_selector:\n  ros__parameters:\n    v_m_s: 0.05\n"
+                    "sim_node:\n  ros__parameters:\n    max_sim_time_s: 400.0\n")
     return str(path)
 
 
-def test_sigint_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root):
+@pytest.mark.timeout(START_WAIT_S + 120)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root, sig):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
         statuses = _follow_until_running(test_node, launcher, tmp_path)
-        launcher.send_signal(signal.SIGINT)
+        launcher.send_signal(sig)
         code = launcher.wait(timeout=60)
     finally:
         stop_process(launcher)
@@ -116,3 +129,7 @@ def test_sigint_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp
     s = summarize(tmp_path / "bag")
     assert {t.name for t in s.topics} >= {"/rover/status", "/odom", "/cmd_vel"}
     assert s.message_count > 0
+    # stopped mid-run (mid-callback, for the nodes busy with a frame): every node exits 0
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["outcome"] == "interrupted"
+    assert len(summary["exit_codes"]) == 7 and summary["exit_failures"] == {}, summary["exit_codes"]

@@ -25,6 +25,8 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/config/scenarios", glob("config/scenarios/*.yaml")),
+        (f"share/{PACKAGE}/config/experiments", glob("config/experiments/*.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),  # ros2 launch nerf_nav mission.launch.py
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -17,9 +17,11 @@ def _status(store, frames: int):
     pose = store.types["geometry_msgs/msg/Pose"](
         position=store.types["geometry_msgs/msg/Point"](x=1.0 * frames, y=2.0, z=0.0),
         orientation=store.types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
-    return cls(header=header, pose=pose, speed_m_s=3.5, yaw_rate_rad_s=0.0, distance_m=frames * 0.5,
-               true_cost=0.0, perceived_cost=0.0, collisions=0, frames=frames, commands=frames,
-               command_timeouts=0, distance_to_goal_m=10.0, stuck=False, goal_reached=False, state=1, message="ok")
+    values = dict(header=header, pose=pose, speed_m_s=3.5, yaw_rate_rad_s=0.0, distance_m=frames * 0.5,
+                  true_cost=0.0, perceived_cost=0.0, collisions=0, field_collisions=0, frames=frames, commands=frames,
+                  command_timeouts=0, distance_to_goal_m=10.0, stuck=False, goal_reached=False, state=1, message="ok")
+    fields = cls.__dataclass_fields__  # a store of an older definition may lack some
+    return cls(**{k: v for k, v in values.items() if k in fields})
 
 
 def test_bag_writer_round_trip_rosbags_and_mcap(tmp_path):
@@ -91,3 +93,36 @@ def test_bag_info_script_prints_topics(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "/rover/status" in out and "Count: 1" in out and "mcap" in out
     assert bag_info.main([str(tmp_path / "missing")]) == 1
+
+
+def test_a_bag_recorded_with_an_older_message_definition_still_reads(tmp_path):
+    """A bag stores the definition of each type it holds: a RoverStatus recorded before a
+    field was added is read with the bag's definition, not garbled or refused."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from nerf_nav.bag.typestore import _msg_dir
+
+    text = (_msg_dir() / "RoverStatus.msg").read_text()
+    old_text = "\n".join(line for line in text.splitlines() if not line.startswith("uint32 field_collisions"))
+    assert old_text != text
+    old = get_typestore(Stores.ROS2_JAZZY)
+    old.register(get_types_from_msg(old_text, "nerf_nav_msgs/msg/RoverStatus"))
+    path = tmp_path / "old_bag"
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conn = writer.add_connection("/rover/status", "nerf_nav_msgs/msg/RoverStatus", typestore=old)
+    msg = _status(old, 3)
+    writer.write(conn, 5, old.serialize_cdr(msg, "nerf_nav_msgs/msg/RoverStatus"))
+    writer.close()
+    (_, _, back), = list(iter_messages(path, ["/rover/status"]))
+    assert (back.frames, back.distance_m, back.message) == (3, 1.5, "ok")
+    assert not hasattr(back, "field_collisions")
+    # and a bag of this checkout's definition reads with it
+    new_path = tmp_path / "new_bag"
+    bag = BagWriter(new_path, [topic("/rover/status")])
+    store = typestore()
+    bag.write("/rover/status", 5, store.serialize_cdr(_status(store, 4), "nerf_nav_msgs/msg/RoverStatus"))
+    bag.close()
+    (_, _, back), = list(iter_messages(new_path, ["/rover/status"]))
+    assert back.frames == 4 and back.field_collisions == 0

@@ -1,4 +1,4 @@
-"""Scenario generator and experiment aggregation (issue 8), without the graph."""
+"""Scenario generator and experiment aggregation, without the graph."""
 import math
 import sys
 from pathlib import Path
@@ -46,6 +46,14 @@ def test_aggregate_mean_std_rates_and_csv_round_trip(tmp_path):
     back = read_csv(path)
     assert [r["seed"] for r in back] == [0, 1, 2, 3] and back[3]["distance_m"] == 103.0
     assert "| s | m | 4 | 75% | 25% |" in markdown_table(table)
+
+
+def test_a_goal_proven_unreachable_is_a_failure_of_the_method_not_a_crash():
+    base = dict(scenario="s", method="m", stuck=0, true_cost=1.0, collisions=0, distance_m=10.0)
+    rows = [dict(base, seed=0, reached=1, outcome="reached"), dict(base, seed=1, reached=0, outcome="rejected_goal"),
+            dict(base, seed=2, reached=0, outcome="crashed")]
+    (e,) = aggregate(rows)
+    assert e["n"] == 2 and e["success_rate"] == 0.5 and e["stuck_rate"] == 0.0 and e["failed"] == 1
 
 
 def test_resume_skips_only_runs_finished_in_this_checkout(tmp_path):

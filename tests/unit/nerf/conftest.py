@@ -5,7 +5,7 @@ import pytest
 from nerf_known_map import make_known_map
 
 from nerf_nav.nerf.map import FeatureConfig, NerfMap
-from nerf_nav.nerf.synthetic import SyntheticConfig, write_synthetic_capture
+from support.nerf_synthetic import SyntheticConfig, write_synthetic_capture
 
 
 @pytest.fixture(scope="session")

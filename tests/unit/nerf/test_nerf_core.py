@@ -18,7 +18,7 @@ def test_core_does_not_import_rclpy():
     code = (
         "import sys\n"
         "import nerf_nav.nerf.model, nerf_nav.nerf.train, nerf_nav.nerf.map, nerf_nav.nerf.evaluate\n"
-        "import nerf_nav.nerf.capture, nerf_nav.nerf.synthetic\n"
+        "import nerf_nav.nerf.capture\n"
         "assert 'rclpy' not in sys.modules, 'rclpy imported by the NeRF core'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
@@ -91,3 +91,13 @@ def test_anti_aliasing_fades_fine_levels():
         # footprint 0.25 m (< cell): finest level fully on; 4 m: off (cell <= footprint / 2)
         assert float(field.color(xy, torch.tensor([0.25]))[0, 0]) == pytest.approx(full)
         assert float(field.color(xy, torch.tensor([4.0]))[0, 0]) == pytest.approx(0.5)
+
+
+def test_package_ships_no_test_only_code():
+    import importlib.util
+
+    from nerf_nav.planning import astar, krr
+
+    for name in ("nerf_nav.nerf.synthetic", "nerf_nav.planning.synthetic"):
+        assert importlib.util.find_spec(name) is None, f"{name} is test support (tests/support/)"
+    assert not hasattr(astar, "plan_reference") and not hasattr(krr, "dual_krr_reference")

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -32,7 +34,7 @@ def test_flat_plane_depth_recovered(flat_capture_dir):
     # Start the elevation 0.5 m off the truth (base = mid of z range = -0.5 m; plane at 0).
     cap.aabb = cap.aabb + np.array([[0, 0, -3.0], [0, 0, 2.0]])
     cfg = TrainConfig(model=SMALL_MODEL, n_steps=100, rays_per_step=1024, sharpness_end=10.0,
-                      checkpoint_every=0, device="cpu", seed=0)
+                      checkpoint_every=0, device="cpu", seed=0, threads=1)
     model, metrics = fit(cap, cfg, progress=False)
     nmap = NerfMap.from_model(model, metrics["final_sharpness_per_m"])
     ev = evaluate_map(nmap, cap)
@@ -45,7 +47,7 @@ def test_flat_plane_depth_recovered(flat_capture_dir):
 
 def test_resume_from_checkpoint_is_exact(terrain_capture_dir, tmp_path):
     cap = load_capture(terrain_capture_dir, with_depth=False)
-    cfg = TrainConfig(model=SMALL_MODEL, n_steps=12, rays_per_step=256, checkpoint_every=6, device="cpu", seed=3)
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=12, rays_per_step=256, checkpoint_every=6, device="cpu", seed=3, threads=1)
     ckpt = tmp_path / "run.ckpt"
     full, _ = fit(cap, cfg, ckpt, resume=False, progress=False)
     assert ckpt.is_file()  # written at step 6
@@ -56,7 +58,7 @@ def test_resume_from_checkpoint_is_exact(terrain_capture_dir, tmp_path):
 
 
 def test_train_nerf_writes_loadable_map(terrain_capture_dir, tmp_path):
-    cfg = preset("tiny", n_steps=20, rays_per_step=512, device="cpu")
+    cfg = preset("tiny", n_steps=20, rays_per_step=512, device="cpu", threads=1)
     out = tmp_path / "maps" / "t.nerfmap"
     metrics = train_nerf(terrain_capture_dir, cfg, out, progress=False)
     assert out.is_file() and not out.with_suffix(".nerfmap.ckpt").exists()
@@ -66,6 +68,37 @@ def test_train_nerf_writes_loadable_map(terrain_capture_dir, tmp_path):
     assert nmap.metadata["train_config"]["n_steps"] == 20
     assert TrainConfig.from_dict(nmap.metadata["train_config"]) == cfg
     assert len(nmap.metadata["capture_hash"]) == 16
+    assert nmap.metadata["train_seed"] == cfg.seed and nmap.metadata["build"]["deterministic"] is True
+
+
+def _busy_loop() -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-c", "while 1: pass"])
+
+
+def test_map_hash_is_reproducible_under_load(terrain_capture_dir, tmp_path):
+    """Step-based tiny preset on 2 threads: the same map hash idle and with a CPU hog beside it."""
+    cfg = preset("tiny", n_steps=30, device="cpu", threads=2)
+    assert cfg.time_budget_s == 0 and not cfg.schedule_by_time
+    hashes = []
+    for i, loaded in enumerate((False, True)):
+        hog = _busy_loop() if loaded else None
+        try:
+            train_nerf(terrain_capture_dir, cfg, tmp_path / f"m{i}.nerfmap", resume=False, progress=False)
+        finally:
+            if hog is not None:
+                hog.kill()
+                hog.wait(timeout=10)
+        hashes.append(NerfMap.load(tmp_path / f"m{i}.nerfmap").map_hash)
+    assert hashes[0] == hashes[1]
+    other = preset("tiny", n_steps=30, device="cpu", threads=2, seed=1)
+    train_nerf(terrain_capture_dir, other, tmp_path / "m_seed1.nerfmap", resume=False, progress=False)
+    assert NerfMap.load(tmp_path / "m_seed1.nerfmap").map_hash != hashes[0]  # --seed gives another map
+
+
+def test_presets_are_step_based():
+    for name in ("tiny", "default"):
+        cfg = preset(name)
+        assert cfg.time_budget_s == 0 and not cfg.schedule_by_time and cfg.threads > 0, name
 
 
 def test_schedules():

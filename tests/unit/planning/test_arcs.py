@@ -205,3 +205,22 @@ def test_arc_selector_slows_on_the_same_arc_near_high_cost():
     assert ArcSelector(cfg).select(beyond.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0)).speed_scale == 1.0
     with pytest.raises(ConfigError, match="min_speed_ratio"):
         ArcSelectorConfig(min_speed_ratio=0.0)
+
+
+def test_arc_selector_never_drives_further_per_frame_than_it_has_seen_clear():
+    cfg = ArcSelectorConfig(sensor_period_s=2.0)
+    local = _local_map((0, 0), cost=1.0)
+    d = local.data.copy()
+    d[:, 26:] = np.nan  # seen only up to 6 m ahead
+    d[:, 20:22] = np.nan  # the blind zone right in front: seen by the previous frame
+    ch = ArcSelector(cfg).select(local.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0))
+    v_expect = (6.0 - cfg.stop_margin_m) / cfg.sensor_period_s  # d_clear ~ 6 m
+    assert ch.mode == "arc" and ch.v_m_s == pytest.approx(v_expect, abs=0.2) and "seen clear" in ch.reason
+    assert ch.v_m_s * cfg.sensor_period_s <= 6.0 - cfg.stop_margin_m + 1e-6
+    off = ArcSelector(ArcSelectorConfig(sensor_period_s=0.0)).select(local.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert off.v_m_s == cfg.v_m_s
+    # never below min_speed_ratio: a rover that sees nothing still creeps (it stops only for lethal cells)
+    d[:, 23:] = np.nan
+    slow = ArcSelector(cfg).select(local.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert slow.v_m_s == pytest.approx(cfg.min_speed_ratio * cfg.v_m_s)
+    assert ArcSelectorConfig().sensor_period_s == 0.0  # off by default (docs/planning.md)

@@ -8,9 +8,9 @@ from scipy.sparse.csgraph import dijkstra
 
 from nerf_nav.errors import (ConfigError, GoalOccupiedError, NoPathFoundError, OutOfMapError,
                              StartOccupiedError)
-from nerf_nav.planning.astar import (AStarConfig, node_costs, path_cost, plan, plan_reference,
-                                     should_replace_path)
+from nerf_nav.planning.astar import AStarConfig, node_costs, path_cost, plan, should_replace_path
 from nerf_nav.planning.grid import Grid2D
+from support.reference_solvers import plan_reference
 
 
 def _graph(data, cfg, res):

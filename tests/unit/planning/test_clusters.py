@@ -4,7 +4,7 @@ import pytest
 
 from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.planning.clusters import ClusterConfig, best_cluster_iou, segment_terrain
-from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
+from support.planning_synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from nerf_nav.planning.clusters import segment_terrain
 from nerf_nav.planning.global_costmap import (GlobalCostmapConfig, GlobalCostmapUpdater,
                                               initial_costmap_from_top_down, relative_depth_features)
 from nerf_nav.planning.grid import Grid2D
-from nerf_nav.planning.synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
+from support.planning_synthetic import TEXTURE_LED_CLUSTERS, rock_field_scene
 
 
 def _toy(h=20, w=30, d=3, seed=0):
@@ -23,6 +23,7 @@ def _toy(h=20, w=30, d=3, seed=0):
 
 def _cfg(**kw):
     """Config for the toy's generic features (not the [r, g, b, depth] ray layout)."""
+    kw.setdefault("method", "krr_nerf")
     return GlobalCostmapConfig(depth_features="absolute", **kw)
 
 
@@ -56,7 +57,7 @@ def test_global_costmap_raises_whole_rock_cluster_after_seeing_its_edge():
     sc = rock_field_scene(np.random.default_rng(0), shape=(80, 160), resolution_m=2.0, sub=6)
     labels = segment_terrain(sc.rgb, sc.height_m, sc.resolution_m, TEXTURE_LED_CLUSTERS, cell_texture=sc.cell_texture)
     prior = initial_costmap_from_top_down(sc.rgb, sc.resolution_m)
-    up = GlobalCostmapUpdater(GlobalCostmapConfig(), prior, labels, sc.features)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="krr_nerf"), prior, labels, sc.features)
     # a local-costmap footprint (40 x 20 m) on the west edge of the field
     cols = np.nonzero(sc.rock_mask.any(axis=0))[0]
     ii, jj = np.mgrid[30:50, cols.min() - 5: cols.min() + 5]
@@ -219,7 +220,7 @@ def test_krr_nerf_relative_depth_does_not_turn_relief_into_cost():
     xy = _xy(prior, ii, jj)
     spread = {}
     for mode in ("absolute", "relative"):
-        up = GlobalCostmapUpdater(GlobalCostmapConfig(depth_features=mode), prior, labels, rays.reshape(h, w, 4 * n))
+        up = GlobalCostmapUpdater(GlobalCostmapConfig(method="krr_nerf", depth_features=mode), prior, labels, rays.reshape(h, w, 4 * n))
         east = up.update(xy, cost.ravel()).costmap.data[:, 150:]
         spread[mode] = abs(float(east.mean()) - 1.5)
     assert spread["relative"] < 0.5 < 1.5 < spread["absolute"]

@@ -68,7 +68,8 @@ def test_inflate_near_equals_inflate_within_reach():
     grid = Grid2D(data, 1.0, -12.0, 5.0)
     config = InflationConfig(radius_m=0.0, decay_radius_m=3.0, decay_cost=2.0, halo_slope_per_m=1.5, halo_radius_m=5.0)
     full = inflate(grid, 10.0, config).data
-    centres = [(20.3, 30.7), (-11.5, 5.2), (77.9, 64.6), (40.0, 40.0), (300.0, 300.0)]  # inside, corners, out
+    centres = [(20.3, 30.7), (-11.5, 5.2), (77.9, 64.6), (40.0, 40.0), (-15.0, 2.0), (300.0, 300.0)]
+    # inside, corners, just off the grid (cells within reach), far out
     for cx, cy in centres:
         near = inflate_near(grid, 10.0, config, (cx, cy), 12.0)
         assert near.shape == grid.shape and near.origin_x_m == grid.origin_x_m

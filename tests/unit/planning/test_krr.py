@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from nerf_nav.errors import InputError
-from nerf_nav.planning.krr import LinearKRR, dual_krr_reference
+from nerf_nav.planning.krr import LinearKRR
+from support.reference_solvers import dual_krr_reference
 
 
 def test_krr_recovers_known_linear_cost():

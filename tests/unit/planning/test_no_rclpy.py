@@ -1,4 +1,4 @@
-"""The planning cores never import rclpy (style.md point 1)."""
+"""The planning cores never import rclpy."""
 import importlib
 import subprocess
 import sys
@@ -6,7 +6,7 @@ import sys
 
 def test_planning_import_does_not_load_rclpy():
     code = ("import sys\n"
-            "for m in ['grid', 'occupancy', 'stereo_costmap', 'arcs', 'clusters', 'krr', 'global_costmap', 'astar']:\n"
+            "for m in ['grid', 'occupancy', 'stereo_costmap', 'arcs', 'arc_cycle', 'camera_mount', 'costmap_updater', 'clusters', 'krr', 'global_costmap', 'astar']:\n"
             "    __import__('nerf_nav.planning.' + m)\n"
             "assert 'rclpy' not in sys.modules, 'rclpy imported'\n")
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -9,7 +9,7 @@ from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.stereo_costmap import (StereoCostmap, StereoCostmapConfig, grid_to_map,
                                               optical_to_base_transform)
-from nerf_nav.planning.synthetic import random_texture
+from support.planning_synthetic import random_texture
 
 
 #: No stereo-noise subtraction: the raw plane-fit terms (the default).
@@ -155,8 +155,9 @@ def test_stereo_costmap_sgbm_depth_on_warped_plane():
 def test_stereo_costmap_compute_flat_ground_is_cheap():
     rng = np.random.default_rng(5)
     left, right, k, t, b, _ = _warped_plane_pair(rng)
-    g = StereoCostmap(StereoCostmapConfig(max_depth_m=25.0)).compute(np.dstack([left] * 3), np.dstack([right] * 3),
-                                                                    k, b, t)
+    # geometry only: the synthetic texture's grey spread (std/mean ~0.5) is no regolith's
+    g = StereoCostmap(StereoCostmapConfig(max_depth_m=25.0, w_contrast=0.0)).compute(
+        np.dstack([left] * 3), np.dstack([right] * 3), k, b, t)
     known = g.data[np.isfinite(g.data)]
     assert known.size > 50
     assert np.median(known) < 1.0 and np.all(known < StereoCostmapConfig().lethal_cost)
@@ -235,3 +236,63 @@ def test_stereo_costmap_drops_pixels_beyond_disparity_range():
         n_bad_rows = int(np.sum((ang > 0) & (228.0 / z_opt >= 95)))
     assert n_bad_rows > 0
     assert len(keep) == (240 - n_bad_rows) * 320
+
+
+def test_contrast_layer_adds_cost_where_the_grey_level_varies():
+    """Two flat cells, one of uniform grey and one of shadow/lit pixels: only the second pays w_contrast."""
+    rng = np.random.default_rng(9)
+    cfg = StereoCostmapConfig(w_contrast=6.0, contrast_floor=0.06, contrast_full=0.2)
+    pts, grey = [], []
+    for (x, y), spread in (((5.5, 0.5), 0.01), ((5.5, 3.5), 0.5)):
+        p = np.column_stack([x + rng.uniform(-0.45, 0.45, 200), y + rng.uniform(-0.45, 0.45, 200), np.zeros(200)])
+        pts.append(p)
+        grey.append(100.0 * (1.0 + spread * rng.choice([-1.0, 1.0], 200)))
+    core = StereoCostmap(cfg)
+    flat = core.grid_from_points(np.vstack(pts))
+    g = core.grid_from_points(np.vstack(pts), np.concatenate(grey))
+    i_low, j = flat.world_to_cell(np.array([[5.5, 0.5]]))[:2]
+    i_high, _ = flat.world_to_cell(np.array([[5.5, 3.5]]))[:2]
+    assert abs(g.data[i_low[0], j[0]] - flat.data[i_low[0], j[0]]) < 1e-6
+    assert g.data[i_high[0], j[0]] == pytest.approx(flat.data[i_high[0], j[0]] + 6.0, abs=1e-4)
+    assert core.last_contrast[i_high[0], j[0]] == pytest.approx(0.5, rel=0.05)
+    with pytest.raises(InputError, match="grey"):
+        core.grid_from_points(np.vstack(pts), np.ones(3))
+
+
+def test_contrast_layer_reaches_cells_without_a_plane_fit():
+    """Points excluded from the plane fit (beyond max_depth_m) still give a contrast cell at far_ground_cost + term."""
+    rng = np.random.default_rng(10)
+    p = np.column_stack([15.5 + rng.uniform(-0.4, 0.4, 100), 0.5 + rng.uniform(-0.4, 0.4, 100), np.zeros(100)])
+    grey = 100.0 * (1.0 + 0.5 * rng.choice([-1.0, 1.0], 100))
+    core = StereoCostmap(StereoCostmapConfig(w_contrast=6.0, far_ground_cost=1.0))
+    g = core.grid_from_points(p, grey, geometric=np.zeros(100, bool))
+    assert np.nanmax(g.data) == pytest.approx(7.0, abs=1e-4) and np.isfinite(g.data).sum() == 1
+    assert np.isnan(core.grid_from_points(p, None, geometric=np.zeros(100, bool)).data).all()
+
+
+def test_contrast_never_makes_a_cell_lethal():
+    rng = np.random.default_rng(11)
+    p = np.column_stack([5.5 + rng.uniform(-0.4, 0.4, 100), 0.5 + rng.uniform(-0.4, 0.4, 100),
+                         rng.normal(0.0, 0.04, 100)])
+    grey = 100.0 * (1.0 + 0.6 * rng.choice([-1.0, 1.0], 100))
+    cfg = StereoCostmapConfig(w_contrast=50.0, contrast_lethal=0.0)  # the additive term alone
+    g = StereoCostmap(cfg).grid_from_points(p, grey)
+    assert np.nanmax(g.data) == pytest.approx(cfg.lethal_cost - 0.1, abs=1e-4)
+
+
+def test_contrast_and_a_low_step_together_are_lethal():
+    """A 0.08 m bump (under half the lethal step at 5.5 m) is lethal only where the grey level also varies strongly."""
+    rng = np.random.default_rng(12)
+    pts, grey = [], []
+    for y, spread in ((0.5, 0.01), (3.5, 0.5)):
+        xy = np.column_stack([5.5 + rng.uniform(-0.45, 0.45, 300), y + rng.uniform(-0.45, 0.45, 300)])
+        z = np.where(np.hypot(xy[:, 0] - 5.5, xy[:, 1] - y) < 0.15, 0.08, 0.0)  # a small bump in a flat cell
+        pts.append(np.column_stack([xy, z]))
+        grey.append(100.0 * (1.0 + spread * rng.choice([-1.0, 1.0], 300)))
+    cfg = StereoCostmapConfig(ground_window_cells=1, contrast_lethal=0.15, fused_step_ratio=0.3)
+    core = StereoCostmap(cfg)
+    g = core.grid_from_points(np.vstack(pts), np.concatenate(grey))
+    i, j, _ = g.world_to_cell(np.array([[5.5, 0.5], [5.5, 3.5]]))
+    assert g.data[i[0], j[0]] < cfg.lethal_cost and g.data[i[1], j[1]] == cfg.lethal_cost
+    off = StereoCostmap(StereoCostmapConfig(ground_window_cells=1, contrast_lethal=0.0))
+    assert off.grid_from_points(np.vstack(pts), np.concatenate(grey)).data[i[1], j[1]] < cfg.lethal_cost

@@ -1,4 +1,4 @@
-"""The simulator core never imports rclpy (style.md point 1)."""
+"""The simulator core never imports rclpy."""
 import subprocess
 import sys
 

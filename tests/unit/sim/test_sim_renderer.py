@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from nerf_nav.sim.camera import PinholeCamera, StereoRig, look_at
-from nerf_nav.sim.renderer import RendererUnavailableError, TerrainRenderer
+from nerf_nav.sim.renderer import RenderConfig, RendererUnavailableError, TerrainRenderer
 from nerf_nav.sim.rover import pose_matrix
 from nerf_nav.sim.world import World
 
@@ -40,7 +40,7 @@ def _analytic_plane_depth(c2w, cam, a, b, c):
 def plane_renderer(flat_region):
     a, b, c = 0.05, -0.02, 1.0
     w = World.from_height_function(flat_region, lambda x, y: a * x + b * y + c)
-    r = TerrainRenderer(w, texture_detail=0.0)
+    r = TerrainRenderer(w, RenderConfig(texture_detail=0.0))
     yield r, (a, b, c)
     r.release()
 
@@ -125,3 +125,18 @@ def test_renderer_without_gl_raises_clear_error(monkeypatch, flat_region):
     w = World.from_height_function(flat_region, lambda x, y: 0 * x)
     with pytest.raises(RendererUnavailableError, match="EGL"):
         TerrainRenderer(w)
+
+
+def test_render_config_defaults_overrides_and_validation():
+    import dataclasses
+
+    from nerf_nav.errors import ConfigError
+
+    for f in dataclasses.fields(RenderConfig):
+        assert f.metadata.get("doc"), f"RenderConfig.{f.name} has no doc line"
+    base = RenderConfig(shadow_map_size=2048)
+    assert dataclasses.replace(base, shadows=False) == RenderConfig(shadow_map_size=2048, shadows=False)
+    with pytest.raises(ConfigError, match="near_m"):
+        RenderConfig(near_m=10.0, far_m=5.0)
+    with pytest.raises(TypeError):
+        TerrainRenderer(None, no_such_setting=1)  # unknown overrides fail before any GL work

@@ -43,6 +43,15 @@ def test_rover_small_rocks_count_events_not_ticks(flat_region):
     assert rover.distance_m == pytest.approx(25.0)
 
 
+def test_rover_counts_rock_field_contacts_apart_from_background_rocks(flat_region):
+    rocks = make_rocks([5.0, 8.0, 11.0], [0.0, 0.0, 0.0], [0.08, 0.08, 0.2], radius=0.07)
+    rocks.field[:] = [-1, 0, 1]  # a background rock, then rocks of fields 0 and 1 (the last one blocks)
+    w = World.from_height_function(flat_region, lambda x, y: 0 * x, rocks=rocks)
+    rover = Rover(w, RoverConfig(), 0.0, 0.0, 0.0)
+    _drive(rover, 1.0, 0.0, 15.0)
+    assert rover.stuck and rover.collisions == 3 and rover.field_collisions == 2
+
+
 def test_rover_clamps_and_integrates_arcs(flat_region):
     w = World.from_height_function(flat_region, lambda x, y: 0 * x)
     cfg = RoverConfig(max_speed_m_s=2.0, max_yaw_rate_rad_s=0.5)

@@ -113,3 +113,15 @@ def test_sun_horizon_grid_matches_brute_force_march():
     # the lee side of the hill is in its shadow, the sunlit side is not
     assert bump(-10.0, 0.0) < grid.sample(np.array([-10.0]), np.array([0.0]))[0]
     assert bump(8.0, 0.0) > grid.sample(np.array([8.0]), np.array([0.0]))[0]
+
+
+def test_terrain_names_live_in_focused_modules_and_configs_carry_units():
+    from nerf_nav.sim import craters, heightfield, rock_index, rocks, sun_horizon, terrain
+
+    assert terrain.HeightGrid is heightfield.HeightGrid and terrain.build_grids is heightfield.build_grids
+    assert terrain.crater_profile is craters.crater_profile and terrain.RockSet is rocks.RockSet
+    assert terrain.RockIndex is rock_index.RockIndex and terrain.sun_horizon_grid is sun_horizon.sun_horizon_grid
+    assert (terrain.DETAIL_CUTOFF_M, terrain.TAPER_M) == (8.0, 20.0)
+    for cls in (heightfield.TerrainLayersConfig, rocks.RockShapeConfig, rock_index.RockIndexConfig):
+        for f in dataclasses.fields(cls):
+            assert f.metadata.get("doc", "").rstrip(".").endswith("]"), f"{cls.__name__}.{f.name}: unit in the doc"

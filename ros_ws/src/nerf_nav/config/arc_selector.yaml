@@ -49,6 +49,15 @@ arc_selector:
     slow_distance_m: 10.0
     # speed scale as the peak cost reaches lethal_cost [fraction]
     min_speed_ratio: 0.3
+    # time one command holds before the next sensor frame; caps v at the seen-clear distance per period (0: off) [s]
+    # (the simulator's replan_period_s, 2.0, to turn it on; off by default, docs/planning.md)
+    sensor_period_s: 0.0
+    # distance kept short of the first unseen or costly sample [m]
+    stop_margin_m: 2.0
+    # an unknown local sample (beyond blind_zone_m) ends the seen-clear distance; False: only samples >= slow_cost do [-]
+    unknown_ends_clear: true
+    # arc length within which unknown local samples count as seen (the stereo near-field blind zone, covered by the previous frame) [m]
+    blind_zone_m: 3.0
     # distance along the global path of the local goal [m]
     lookahead_m: 15.0
     # the mission goal counts as reached within this distance [m] (paper: 10)

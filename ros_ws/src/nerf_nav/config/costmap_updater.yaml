@@ -1,7 +1,7 @@
 # Global costmap updater (nerf_nav.planning.global_costmap.GlobalCostmapConfig; clusters.* = nerf_nav.planning.clusters.ClusterConfig); defaults mirror the dataclasses.
 costmap_updater:
   ros__parameters:
-    # 'krr_nerf' (paper), 'none' (baseline), 'naive', 'krr_position', 'oracle'
+    # 'krr_nerf' (the paper: per-cluster KRR on NeRF rays), 'krr_nerf_hazard' (shared regression on NeRF hazard features), 'none' (baseline), 'naive', 'krr_position', 'oracle'
     method: krr_nerf
     # ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)
     lambda_: 1.0
@@ -23,6 +23,16 @@ costmap_updater:
     depth_features: relative
     # 'offset': cells not yet observed or predicted take prior + quantile(observed) - median(prior there), 'none': the raw prior (the paper; see module docstring)
     prior_calibration: offset
+    # 'krr_nerf_hazard': window of the NeRF hazard features [m]
+    hazard_window_m: 5.0
+    # 'krr_nerf_hazard': ridge penalty of the shared weights per observed cell (mean-squared-error scale) [cost^2 per std^2]
+    shared_lambda: 0.01
+    # 'krr_nerf_hazard': ridge penalty of each cluster's offset, in observed cells: a cluster seen in n cells keeps n / (n + this) of its mean residual [cells]
+    offset_lambda: 20.0
+    # 'krr_nerf_hazard': observed cells before the shared model predicts [count]
+    min_samples_shared: 50
+    # 'krr_nerf_hazard': at most this many observed cells in a fit (evenly strided, deterministic) [count]
+    max_samples_shared: 40000
     # 'offset' lifts the prior to this quantile of the observed non-lethal costs [fraction] (higher = warier of unseen terrain)
     prior_calibration_quantile: 0.95
     clusters:

@@ -1,6 +1,14 @@
-# Global A* planner (nerf_nav.planning.astar.AStarConfig); defaults mirror the dataclass.
+# Global planner: replan policy (nerf_nav.planning.replanner.ReplannerConfig) and A* (nerf_nav.planning.astar.AStarConfig); defaults mirror the dataclasses.
 global_planner:
   ros__parameters:
+    # replan policy (nerf_nav.planning.replanner): at most this many replans per second of sim time [Hz]
+    max_rate_hz: 1.0
+    # keep the current path unless the new one is cheaper by this fraction [-]
+    replace_margin: 0.05
+    # end the run (REJECTED_GOAL) after this many consecutive replans prove no path; 0 = never [count]
+    unreachable_after_replans: 3
+    # the goal counts as reached within this distance: unreachable means no passable cell this close [m]
+    goal_tolerance_m: 10.0
     # neighbourhood: 4 (paper) or 8 [count]
     connectivity: 4
     # cost per metre of driving on a zero-cost cell [cost units per m]
@@ -17,7 +25,7 @@ global_planner:
     heuristic_scale: 1.0
     # the output path is thinned to waypoints about this far apart [m]
     waypoint_spacing_m: 2.0
-    # search budget: give up (NoPathFoundError) after this many expansions; 0 = unlimited [count]
+    # search budget: give up (SearchBudgetError) after this many expansions; 0 = unlimited [count]
     max_expansions: 0
     # lethal cells grow by the footprint, then a cost halo keeps paths off hazards (planning/inflation.py):
     # the rover tracks the path with 15 m look-ahead arcs and cuts corners by a few metres

@@ -3,7 +3,7 @@
 # Feature layout (n_rays, patch_size_m, camera_z_m) is stored in the map file.
 nerf_server:
   ros__parameters:
-    map_path: data/maps/small_rocks.nerfmap   # NeRF map (scripts/build_map.py); relative to the cwd
+    map_path: ""             # NeRF map (scripts/build_map.py), relative to the cwd; the launcher gives it
     max_points: 65536        # largest GetTerrainFeatures request [points]
     max_pixels: 4000000      # largest RenderTopDown request [cells]
     cache_entries: 64        # feature responses kept in the LRU cache [-]

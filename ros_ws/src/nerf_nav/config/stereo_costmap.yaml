@@ -15,6 +15,22 @@ stereo_costmap:
     w_rough: 20.0
     # weight of the step height (robust peak-to-peak residual) [cost units per m]
     w_step: 10.0
+    # image-contrast layer (grey std/mean of each cell's pixels; docs/planning.md "Sensor model")
+    # cost added at full image contrast (0: geometric cost only; the layer is still computed) [cost units]
+    # off by default: its closed-loop effect is not shown yet (docs/planning.md); 6.0 is the measured setting
+    w_contrast: 0.0
+    # grey-level std/mean at or below which the contrast term is 0 [-]
+    contrast_floor: 0.06
+    # grey-level std/mean at or above which the contrast term is w_contrast [-]
+    contrast_full: 0.2
+    # a cell with contrast >= this and a step >= fused_step_ratio x the lethal step is lethal (0: off) [-]
+    contrast_lethal: 0.0
+    # the step, as a fraction of the lethal step at the cell's range, that strong contrast makes lethal [-]
+    fused_step_ratio: 0.3
+    # the contrast layer also uses pixels up to this depth (0: max_depth_m); beyond max_depth_m a cell has no plane fit [m]
+    contrast_max_depth_m: 16.0
+    # cost of a cell seen only by the contrast layer, before its contrast term (typical benign ground) [cost units]
+    far_ground_cost: 1.0
     # range-dependent stereo noise removed from each term (0 = raw terms; measured medians in docs/planning.md)
     # stereo slope noise per metre of range, removed in quadrature [m/m per m]
     noise_slope_per_m: 0.0

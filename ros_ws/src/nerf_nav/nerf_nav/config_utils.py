@@ -1,4 +1,4 @@
-"""Helpers for the frozen config dataclasses of the cores (style.md points 2-3).
+"""Helpers for the frozen config dataclasses of the cores.
 
 Every core config is a frozen dataclass whose fields carry a one-line docstring
 (in `field(metadata={"doc": ...})`) with the unit. Nodes declare one ROS

@@ -1,4 +1,4 @@
-"""The node-graph contract (shared/graph.md) as data: topic names, types, QoS.
+"""The node-graph contract (docs/graph.md) as data: topic names, types, QoS.
 
 Plain data (no rclpy), so the recorder, replay, the launcher and the contract
 test all read the same table. `qos` names a profile of `nerf_nav.nodes.qos`
@@ -31,12 +31,14 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/stereo/left/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node", ("stereo_costmap",)),
     TopicSpec("/stereo/right/camera_info", "sensor_msgs/msg/CameraInfo", "sensor", "sim_node", ("stereo_costmap",)),
     TopicSpec("/rover/status", "nerf_nav_msgs/msg/RoverStatus", "reliable", "sim_node"),
+    TopicSpec("/sim/true_costmap", "nav_msgs/msg/OccupancyGrid", "latched", "sim_node"),
     TopicSpec("/local_costmap", "nav_msgs/msg/OccupancyGrid", "local_costmap", "stereo_costmap",
               ("costmap_updater", "arc_selector", "sim_node")),
     TopicSpec("/global_costmap", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
     TopicSpec("/global_costmap/clusters", "nav_msgs/msg/OccupancyGrid", "latched", "costmap_updater"),
     TopicSpec("/goal_pose", "geometry_msgs/msg/PoseStamped", "latched", "launcher"),
     TopicSpec("/plan", "nav_msgs/msg/Path", "latched", "global_planner"),
+    TopicSpec("/goal_unreachable", "std_msgs/msg/String", "latched", "global_planner"),
     TopicSpec("/cmd_vel", "geometry_msgs/msg/Twist", "reliable", "arc_selector"),
     TopicSpec("/cmd_vel_stamped", "geometry_msgs/msg/TwistStamped", "reliable", "arc_selector"),
 )
@@ -48,7 +50,8 @@ SERVICES: dict[str, str] = {
 
 #: Topics a sensor-replay re-run feeds into fresh planning nodes.
 SENSOR_TOPICS = ("/clock", "/odom", "/stereo/left/image_rect", "/stereo/right/image_rect",
-                 "/stereo/left/camera_info", "/stereo/right/camera_info", "/goal_pose", "/rover/status")
+                 "/stereo/left/camera_info", "/stereo/right/camera_info", "/goal_pose", "/rover/status",
+                 "/sim/true_costmap")
 
 
 def topic(name: str) -> TopicSpec:

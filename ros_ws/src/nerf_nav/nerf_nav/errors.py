@@ -1,4 +1,4 @@
-"""Domain errors of nerf-nav's cores (style.md point 5).
+"""Domain errors of nerf-nav's cores.
 
 Cores raise subclasses of `NerfNavError`; node callbacks catch exactly these, log
 a throttled warning with context and answer with a failure. Any other exception
@@ -44,3 +44,7 @@ class GoalOccupiedError(PlanningError):
 
 class NoPathFoundError(PlanningError):
     """No path connects start and goal under the current costmap."""
+
+
+class SearchBudgetError(NoPathFoundError):
+    """A* gave up after its expansion budget: no proof that no path exists."""

@@ -1,5 +1,5 @@
 # State of the simulated rover and of the run, published by sim_node once per
-# sensor frame (lockstep) or at status_rate_hz (real time). Frame: map (REP-103).
+# sensor frame (lockstep) or once per replan period (real time). Frame: map (REP-103).
 
 std_msgs/Header header          # stamp: sim time of this status; frame_id: map
 geometry_msgs/Pose pose         # rover base_link pose in map [m, quaternion]
@@ -10,6 +10,7 @@ float64 distance_m              # path length driven since start [m]
 float64 true_cost               # sum of the simulator's true cell cost C* along the driven path [cost * m]
 float64 perceived_cost          # sum of the local costmap cost under the rover along the driven path (paper's metric) [cost * m]
 uint32 collisions               # rock collision events (entering a rock footprint counts once)
+uint32 field_collisions         # of those, with rocks of a rock field (the rest: background rocks scattered everywhere)
 uint32 frames                   # sensor frames published so far
 uint32 commands                 # velocity commands received so far
 uint32 command_timeouts         # lockstep frames that got no command within the timeout
@@ -25,4 +26,5 @@ uint8 STATE_DRIVING = 1
 uint8 STATE_GOAL_REACHED = 2
 uint8 STATE_STUCK = 3
 uint8 STATE_TIMEOUT = 4         # sim-time budget exhausted
+uint8 STATE_REJECTED_GOAL = 5   # the goal was non-finite or outside the map: the run ends, the rover never drives
 string message                  # human-readable detail of the state (why stuck, which timeout)

@@ -1,4 +1,4 @@
-# The paper's "medium rocks" scenario (method.md section 8): a field of 0.2-0.4 m rocks
+# The paper's "medium rocks" scenario (docs/method.md section 8): a field of 0.2-0.4 m rocks
 # (untraversable: taller than the rover clearance; the baseline gets stuck) between start and goal.
 # Map frame: x east, y north [m]. Schema: docs/sim.md.
 name: medium_rocks

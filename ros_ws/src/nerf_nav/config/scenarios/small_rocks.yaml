@@ -1,4 +1,4 @@
-# The paper's "small rocks" scenario (method.md section 8): a field of 0.1-0.2 m rocks
+# The paper's "small rocks" scenario (docs/method.md section 8): a field of 0.1-0.2 m rocks
 # (passable, but each contact counts as a collision and costs) between start and goal.
 # Map frame: x east, y north [m]. Schema: docs/sim.md.
 name: small_rocks

@@ -7,7 +7,7 @@ from typing import Iterator
 
 from rosbags.rosbag2 import Reader
 
-from nerf_nav.bag.typestore import typestore
+from nerf_nav.bag.typestore import bag_typestore
 from nerf_nav.bag.writer import BagError
 
 
@@ -82,7 +82,12 @@ def iter_raw(path: Path | str, topics: list[str] | None = None) -> Iterator[tupl
 
 
 def iter_messages(path: Path | str, topics: list[str] | None = None):
-    """Yield (topic, timestamp_ns, message) deserialized with our typestore."""
-    store = typestore()
+    """Yield (topic, timestamp_ns, message) deserialized with our typestore (our message types
+    with the definitions the bag was recorded with: `typestore.bag_typestore`)."""
+    reader = open_reader(path)
+    try:
+        store = bag_typestore(reader.connections)
+    finally:
+        reader.close()
     for topic, msg_type, timestamp, raw in iter_raw(path, topics):
         yield topic, timestamp, store.deserialize_cdr(raw, msg_type)

@@ -15,6 +15,7 @@ from pathlib import Path
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from nerf_nav import qos_table
 from nerf_nav.bag.typestore import typestore
 from nerf_nav.contract import TopicSpec
 from nerf_nav.errors import NerfNavError
@@ -30,13 +31,13 @@ def _qos(reliability: QosReliability, durability: QosDurability, depth: int) -> 
                QosLiveliness.AUTOMATIC, _INFINITE, False)
 
 
-#: The contract's profiles as rosbag2 stores them (offered QoS of the publisher).
+_RELIABILITY = {qos_table.RELIABLE: QosReliability.RELIABLE, qos_table.BEST_EFFORT: QosReliability.BEST_EFFORT}
+_DURABILITY = {qos_table.VOLATILE: QosDurability.VOLATILE, qos_table.TRANSIENT_LOCAL: QosDurability.TRANSIENT_LOCAL}
+
+#: The contract's profiles (`nerf_nav.qos_table.PROFILES`) as rosbag2 stores them.
 QOS_PROFILES: dict[str, Qos] = {
-    "sensor": _qos(QosReliability.BEST_EFFORT, QosDurability.VOLATILE, 5),
-    "reliable": _qos(QosReliability.RELIABLE, QosDurability.VOLATILE, 10),
-    "local_costmap": _qos(QosReliability.RELIABLE, QosDurability.VOLATILE, 1),
-    "latched": _qos(QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, 1),
-    "clock": _qos(QosReliability.RELIABLE, QosDurability.VOLATILE, 10),
+    name: _qos(_RELIABILITY[spec.reliability], _DURABILITY[spec.durability], spec.depth)
+    for name, spec in qos_table.PROFILES.items()
 }
 
 

@@ -1,7 +1,9 @@
 """The node graph as processes: which module runs each node, with which parameters.
 
-Shared by scripts/launch.py (the whole graph) and scripts/replay.py (fresh
-planning nodes fed from a bag), so both start nodes identically.
+Shared by scripts/launch.py (the whole graph), scripts/replay.py (fresh planning
+nodes fed from a bag) and the ROS 2 launch file launch/mission.launch.py (the
+whole graph under `ros2 launch`), so all start nodes identically. Each node's
+console script (setup.py) has the node's name.
 """
 from __future__ import annotations
 
@@ -28,10 +30,11 @@ ALL_NODES = ("recorder", "nerf_server", "costmap_updater", "global_planner", "ar
 PLANNING_NODES = ("nerf_server", "costmap_updater", "global_planner", "arc_selector", "stereo_costmap")
 
 
-def node_argv(name: str, params: dict, params_dir: Path, extra_params_file: Path | None = None) -> list[str]:
-    """`python` arguments that run node `name` with, in increasing precedence:
-    config/rover.yaml (shared rig and limits), config/<name>.yaml, the user's
-    override file, and this run's `params` (written to params_dir/<name>.yaml).
+def param_files(name: str, params: dict, params_dir: Path, extra_params_file: Path | None = None) -> list[Path]:
+    """The parameter files of node `name`, in increasing precedence: config/rover.yaml
+    (shared rig and limits), config/<name>.yaml, the user's override file, and this
+    run's `params` (written here to params_dir/<name>.yaml). Files that do not exist
+    are left out.
 
     The run's values go into a file under the node's own name rather than `-p`
     because rcl lets a node-name section of a params file win over `-p` (a `/**`
@@ -40,11 +43,24 @@ def node_argv(name: str, params: dict, params_dir: Path, extra_params_file: Path
     params_dir.mkdir(parents=True, exist_ok=True)
     run_file = params_dir / f"{name}.yaml"
     run_file.write_text(yaml.safe_dump({name: {"ros__parameters": params}}, sort_keys=True))
+    return [Path(f) for f in (config_dir() / "rover.yaml", node_params(name), extra_params_file, run_file)
+            if f is not None and Path(f).exists()]
+
+
+def node_argv(name: str, params: dict, params_dir: Path, extra_params_file: Path | None = None) -> list[str]:
+    """`python` arguments that run node `name` with its `param_files` (same precedence)."""
     argv = ["-m", MODULES[name], "--ros-args"]
-    for params_file in (config_dir() / "rover.yaml", node_params(name), extra_params_file, run_file):
-        if params_file is not None and Path(params_file).exists():
-            argv += ["--params-file", str(params_file)]
+    for params_file in param_files(name, params, params_dir, extra_params_file):
+        argv += ["--params-file", str(params_file)]
     return argv
+
+
+def scenario_region_m(scenario_file: Path, seed: int | None) -> list[float]:
+    """[x_min, y_min, x_max, y_max] [m] of the scenario's region (the updater's region_m)."""
+    from nerf_nav.sim.scenario import load_scenario
+
+    r = load_scenario(scenario_file, seed=seed).region
+    return [float(r.x_min), float(r.y_min), float(r.x_max), float(r.y_max)]
 
 
 def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: bool, seed: int | None,
@@ -56,7 +72,8 @@ def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: boo
         # sim_node is the clock source: it runs on the wall clock.
         "sim_node": {"scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param},
         "nerf_server": {**sim_time, "map_path": str(map_path)},
-        "costmap_updater": {**sim_time, "method": method, "scenario_path": str(scenario_file), **seed_param},
+        # the global region: the site's (a real rover would be given its map's region)
+        "costmap_updater": {**sim_time, "method": method, "region_m": scenario_region_m(scenario_file, seed)},
         "global_planner": dict(sim_time),
         "arc_selector": {**sim_time, "lockstep": lockstep},
         "stereo_costmap": dict(sim_time),

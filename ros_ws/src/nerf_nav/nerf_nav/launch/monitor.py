@@ -2,7 +2,9 @@
 
 Readiness means: every node name is in the graph, the NeRF services answer, and
 the first /global_costmap (latched) has arrived, i.e. the updater has its prior.
-Only then is /goal_pose published; sim_node starts driving when it receives it.
+Only then is /goal_pose published; sim_node starts driving when it receives it,
+or ends the run at once with the terminal state REJECTED_GOAL if the goal is not
+finite or outside the map (outcome "rejected_goal").
 """
 from __future__ import annotations
 
@@ -19,16 +21,29 @@ from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import pose_stamped, stamp_key
 
 
+def _rejected_goal_code() -> int:
+    from nerf_nav_msgs.msg import RoverStatus
+
+    return int(getattr(RoverStatus, "STATE_REJECTED_GOAL", 5))  # as sim_node publishes it
+
+
+#: RoverStatus.state -> the run's outcome, for the terminal states
+OUTCOMES = {2: "reached", 3: "stuck", 4: "timeout", _rejected_goal_code(): "rejected_goal"}
+#: outcomes that end a run (a completed mission, or one that could not start on its goal)
+TERMINAL_OUTCOMES = ("reached", "stuck", "timeout", "rejected_goal")
+
+
 @dataclass
 class RunResult:
     """Outcome of one run, written as the run's JSON summary."""
 
-    outcome: str = "running"  #: reached | stuck | timeout | crashed | interrupted
+    outcome: str = "running"  #: reached | stuck | timeout | rejected_goal | crashed | interrupted | not_ready
     reached: bool = False
     stuck: bool = False
     true_cost: float = 0.0  #: integral of C* along the driven path
     perceived_cost: float = 0.0  #: local cost along the driven path (paper's metric)
     collisions: int = 0
+    field_collisions: int = 0
     time_s: float = 0.0  #: sim time
     distance_m: float = 0.0
     replans: int = 0  #: /plan messages whose waypoints changed
@@ -76,6 +91,8 @@ class RunMonitor(Node):
         # seen once, a fresh clone's first run waited 10 s for a plan and diverged.
         for spec in TOPICS:
             wanted = [n for n in spec.subscribers if n in node_names and n in present]
+            if "recorder" in node_names and "recorder" in present and spec.qos != "latched":
+                wanted.append("recorder")  # a volatile message sent before it subscribes is not in the bag
             if wanted:
                 subscribed = {info.node_name for info in self.get_subscriptions_info_by_topic(spec.name)}
                 lacking += [f"{n} on {spec.name}" for n in wanted if n not in subscribed]
@@ -108,12 +125,13 @@ class RunMonitor(Node):
         r = self.result
         r.true_cost, r.perceived_cost = msg.true_cost, msg.perceived_cost
         r.collisions, r.distance_m, r.frames = msg.collisions, msg.distance_m, msg.frames
+        r.field_collisions = msg.field_collisions
         r.command_timeouts = msg.command_timeouts
         r.time_s = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         r.reached, r.stuck, r.message = msg.goal_reached, msg.stuck, msg.message
         if not r.trajectory or r.trajectory[-1][0] != r.time_s:
             r.trajectory.append([round(r.time_s, 3), round(msg.pose.position.x, 3), round(msg.pose.position.y, 3)])
-        r.outcome = {2: "reached", 3: "stuck", 4: "timeout"}.get(msg.state, "running")
+        r.outcome = OUTCOMES.get(msg.state, "running")
 
     def _on_cmd(self, msg: TwistStamped) -> None:
         t0 = self._frame_wall.pop(stamp_key(msg.header.stamp), None)
@@ -122,7 +140,7 @@ class RunMonitor(Node):
 
     @property
     def finished(self) -> bool:
-        return self.result.outcome in ("reached", "stuck", "timeout")
+        return self.result.outcome in TERMINAL_OUTCOMES
 
     def finalize(self, outcome: str | None = None) -> RunResult:
         r = self.result

@@ -16,6 +16,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
+#: thread-count variables capped for every child (BLAS, OpenMP, torch via NERF_NAV_THREADS)
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NERF_NAV_THREADS")
+
+
 def graph_env(domain_id: int, extra: dict[str, str] | None = None, threads: int = 1) -> dict[str, str]:
     """Environment of a child in graph `domain_id`: localhost discovery, capped threads."""
     env = dict(os.environ)
@@ -24,7 +28,7 @@ def graph_env(domain_id: int, extra: dict[str, str] | None = None, threads: int 
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
     # Seven nodes share two cores: BLAS/torch threads per child.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NERF_NAV_THREADS"):
+    for var in THREAD_VARS:
         env.setdefault(var, str(threads))
     if extra:
         env.update(extra)
@@ -128,21 +132,30 @@ class ProcessGroup:
         return stop_process(child.proc, grace_s)
 
     def stop_all(self, grace_s: float = 5.0, last: tuple[str, ...] = ("recorder",)) -> dict[str, int | None]:
-        """Stop every child (those named in `last` after the rest, so a recorder sees all)."""
-        order = [c for c in self.children if c.name not in last] + [c for c in self.children if c.name in last]
+        """Stop every child: first all but those named in `last` (SIGINT together, each
+        waited for up to grace_s), then those in `last`, so a recorder still takes every
+        message the others sent, the last status included. Returns {name: exit code}."""
+        first = [c for c in self.children if c.name not in last]
+        final = [c for c in self.children if c.name in last]
         codes = {}
-        for child in order:
-            if child.alive:
-                _signal_group(child.proc, signal.SIGINT)
-        deadline = time.monotonic() + grace_s
-        for child in order:
-            remaining = max(0.5, deadline - time.monotonic())
-            try:
-                child.proc.wait(timeout=remaining)
-            except subprocess.TimeoutExpired:
-                pass
-            codes[child.name] = stop_process(child.proc, grace_s=0.5)
+        for batch in (first, final):
+            for child in batch:
+                if child.alive:
+                    _signal_group(child.proc, signal.SIGINT)
+            deadline = time.monotonic() + grace_s
+            for child in batch:
+                remaining = max(0.5, deadline - time.monotonic())
+                try:
+                    child.proc.wait(timeout=remaining)
+                except subprocess.TimeoutExpired:
+                    pass
+                codes[child.name] = stop_process(child.proc, grace_s=0.5)
         return codes
+
+
+def failed_exits(codes: dict[str, int | None]) -> dict[str, int | None]:
+    """The children of `codes` ({name: exit code}) that did not exit 0."""
+    return {name: code for name, code in codes.items() if code != 0}
 
 
 def wait_until(predicate, timeout_s: float, spin=None, what: str = "condition") -> None:

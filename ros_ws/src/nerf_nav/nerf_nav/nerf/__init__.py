@@ -1,4 +1,4 @@
-"""The NeRF map core (method.md sections 2-3; docs/nerf.md). No rclpy.
+"""The NeRF map core (docs/method.md sections 2-3; docs/nerf.md). No rclpy.
 
 Modules: `model` (2.5-D terrain radiance field + volume renderer), `train`
 (`TrainConfig`, `train_nerf`), `map` (`NerfMap`: file I/O, features Phi, rasters,

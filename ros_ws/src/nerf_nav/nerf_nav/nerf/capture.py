@@ -1,4 +1,4 @@
-"""Aerial capture I/O and camera rays (method.md section 2).
+"""Aerial capture I/O and camera rays (docs/method.md section 2).
 
 A capture directory holds `transforms.json` (nerfstudio style) plus `images/*.png`
 and optionally `depth/*.npy` (float32 z-depth in metres along the optical axis).

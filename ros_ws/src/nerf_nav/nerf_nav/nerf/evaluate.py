@@ -1,4 +1,4 @@
-"""Evaluation of a NeRF map on held-out aerial views (method.md section 2).
+"""Evaluation of a NeRF map on held-out aerial views (docs/method.md section 2).
 
 PSNR and SSIM (Gaussian 11 x 11 window, sigma 1.5, pytorch-msssim, data range 1) of
 the renders of the capture's "test" frames, depth error against the true z-depth,

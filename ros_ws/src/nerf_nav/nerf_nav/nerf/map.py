@@ -1,6 +1,6 @@
 """The NeRF map: a trained terrain radiance field plus the queries the planner needs.
 
-method.md section 3: the feature Phi(x) of a 2-D point x renders `n_rays` rays
+docs/method.md section 3: the feature Phi(x) of a 2-D point x renders `n_rays` rays
 pointing straight down on a square patch centred at x and concatenates each ray's
 colour and depth: Phi(x) = [r_1, g_1, b_1, d_1, ..., r_N, g_N, b_N, d_N].
 
@@ -47,7 +47,7 @@ _CHUNK = 1 << 16
 
 @dataclasses.dataclass(frozen=True)
 class FeatureConfig:
-    """NeRF terrain features Phi(x) (method.md section 3)."""
+    """NeRF terrain features Phi(x) (docs/method.md section 3)."""
 
     n_rays: int = doc_field(9, "Rays per feature patch, a square number (3x3 default) [-].")
     patch_size_m: float = doc_field(1.0, "Side of the square patch the rays cover [m].")
@@ -81,7 +81,8 @@ class FeatureConfig:
 class NerfServerConfig:
     """Parameters of the `nerf_server` node (config/nerf_server.yaml; same names)."""
 
-    map_path: str = doc_field("data/maps/small_rocks.nerfmap", "NeRF map file (scripts/build_map.py writes it).")
+    map_path: str = doc_field("", "NeRF map file (scripts/build_map.py writes it); the launcher gives it, and "
+                              "the node exits with an error while it is empty.")
     max_points: int = doc_field(65536, "Largest GetTerrainFeatures request [points].")
     max_pixels: int = doc_field(4_000_000, "Largest RenderTopDown request [cells].")
     cache_entries: int = doc_field(64, "Feature responses kept in the in-memory LRU cache [-].")
@@ -89,11 +90,29 @@ class NerfServerConfig:
 
     def __post_init__(self) -> None:
         n = type(self).__name__
-        require(bool(self.map_path), n, "map_path", self.map_path, "must not be empty")
         require(self.max_points >= 1, n, "max_points", self.max_points, "must be >= 1")
         require(self.max_pixels >= 1, n, "max_pixels", self.max_pixels, "must be >= 1")
-        require(self.cache_entries >= 0, n, "cache_entries", self.cache_entries, "must be >= 0")
+        require(self.cache_entries >= 1, n, "cache_entries", self.cache_entries, "must be >= 1")
         require(self.torch_threads >= 1, n, "torch_threads", self.torch_threads, "must be >= 1")
+
+
+def raster_shape(x_min: float, y_min: float, x_max: float, y_max: float, cell: float) -> tuple[int, int]:
+    """(H, W) cells of the raster over a region: ceil(extent / cell), less 1e-6 cell of slack.
+
+    The one size rule of `NerfMap.feature_raster` / `render_top_down` and of the
+    nerf_server's max_pixels check. Raises InputError for non-finite bounds or cell
+    size, cell <= 0, an empty region, or a cell count too large to be a number.
+    """
+    if not all(math.isfinite(v) for v in (x_min, y_min, x_max, y_max, cell)):
+        raise InputError("region and cell size must be finite")
+    if cell <= 0:
+        raise InputError(f"cell size must be > 0, got {cell}")
+    if x_max <= x_min or y_max <= y_min:
+        raise InputError(f"empty region x [{x_min}, {x_max}], y [{y_min}, {y_max}]")
+    w_f, h_f = (x_max - x_min) / cell, (y_max - y_min) / cell
+    if not (math.isfinite(w_f) and math.isfinite(h_f)):
+        raise InputError(f"{w_f:.3g}x{h_f:.3g} cells: region too large for cell size {cell}")
+    return int(math.ceil(h_f - 1e-6)), int(math.ceil(w_f - 1e-6))
 
 
 def default_camera_z(aabb: np.ndarray) -> float:
@@ -259,15 +278,7 @@ class NerfMap:
         return phi
 
     def _cells(self, x_min: float, y_min: float, x_max: float, y_max: float, cell: float) -> tuple[int, int]:
-        if not all(math.isfinite(v) for v in (x_min, y_min, x_max, y_max, cell)):
-            raise InputError("region and cell size must be finite")
-        if cell <= 0:
-            raise InputError(f"cell size must be > 0, got {cell}")
-        if x_max <= x_min or y_max <= y_min:
-            raise InputError(f"empty region x [{x_min}, {x_max}], y [{y_min}, {y_max}]")
-        w = int(math.ceil((x_max - x_min) / cell - 1e-6))
-        h = int(math.ceil((y_max - y_min) / cell - 1e-6))
-        return h, w
+        return raster_shape(x_min, y_min, x_max, y_max, cell)
 
     def _centres(self, x_min: float, y_min: float, h: int, w: int, cell: float) -> np.ndarray:
         xs = x_min + (np.arange(w) + 0.5) * cell

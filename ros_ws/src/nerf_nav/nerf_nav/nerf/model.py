@@ -1,7 +1,7 @@
-"""A 2.5-D terrain radiance field for 2 CPU cores (method.md section 2).
+"""A 2.5-D terrain radiance field for 2 CPU cores (docs/method.md section 2).
 
 The paper fits nerfstudio's nerfacto (hash grid + proposal sampler) on a GPU. On two
-CPU cores a pure-PyTorch hash grid runs ~0.02 M points/s (issue 4), i.e. hours. The
+CPU cores a pure-PyTorch hash grid runs ~0.02 M points/s, i.e. hours. The
 scene, however, is a 2.5-D height field seen from above, so the radiance field is
 parameterised around it:
 

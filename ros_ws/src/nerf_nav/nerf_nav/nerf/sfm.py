@@ -1,4 +1,4 @@
-"""Camera poses from structure-from-motion with pycolmap (method.md section 2).
+"""Camera poses from structure-from-motion with pycolmap (docs/method.md section 2).
 
 The paper estimates its aerial poses with COLMAP (SIFT + incremental SfM). Here:
 SIFT on every image, exhaustive matching, incremental mapping with the capture's

@@ -1,4 +1,4 @@
-"""Training of the terrain radiance field on an aerial capture (method.md section 2).
+"""Training of the terrain radiance field on an aerial capture (docs/method.md section 2).
 
 Random rays from all training views, MSE on RGB (RGB only: the true depth of the
 capture is used for evaluation, never for training), fused Adam (a dense step over
@@ -7,6 +7,13 @@ coarse-to-fine schedule that switches the finer grid levels on progressively, an
 annealed surface sharpness s, and a small elevation smoothness term. Seeded and
 resumable: a checkpoint `<out_path>.ckpt` is written every `checkpoint_every` steps
 and picked up by the next call with `resume=True`.
+
+Reproducible by default: every schedule follows the step count, every RNG is seeded
+and training runs on a fixed number of torch threads (`threads`; CPU reductions split
+their work by thread, so another thread count is another sum order and another map).
+The same config and capture on the same machine give the same map hash whatever the
+machine's load. A wall-time budget (`time_budget_s`, `schedule_by_time`) exists only as
+an explicit option and makes the map depend on the machine's speed.
 """
 from __future__ import annotations
 
@@ -55,6 +62,7 @@ class TrainConfig:
         False, "Schedules (lr, s, coarse-to-fine) follow max(step / n_steps, elapsed / time_budget_s): "
         "the run ends on time with a complete schedule, but depends on the machine's speed (not bit-reproducible).")
     device: str = doc_field("auto", "auto | cpu | cuda.")
+    threads: int = doc_field(2, "torch CPU threads while training (fixed: the sum order, hence the map, depends on it; 0: leave torch's setting) [-].")
     seed: int = doc_field(0, "Seed of every RNG of the run [-].")
 
     def __post_init__(self) -> None:
@@ -75,6 +83,7 @@ class TrainConfig:
         require(not self.schedule_by_time or self.time_budget_s > 0, n, "schedule_by_time", self.schedule_by_time,
                 "needs time_budget_s > 0")
         require(self.device in ("auto", "cpu", "cuda"), n, "device", self.device, "must be auto|cpu|cuda")
+        require(isinstance(self.threads, int) and self.threads >= 0, n, "threads", self.threads, "must be an int >= 0")
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -95,13 +104,10 @@ PRESETS: dict[str, TrainConfig] = {
         rays_per_step=2048,
         sharpness_end=10.0,
         checkpoint_every=0,
-        time_budget_s=45.0,
     ),
-    # Benchmark: ~10 min on 2 cores for the ~600 m x 300 m default scenario.
-    # Benchmark: 10 min of training on 2 cores for the ~600 m x 300 m default scenario
-    # (~5000 steps on an idle machine; a shared machine gets fewer, on the same schedule).
-    "default": TrainConfig(model=ModelConfig(footprint_scale=2.0), n_steps=6000, rays_per_step=4096,
-                           time_budget_s=600.0, schedule_by_time=True),
+    # The ~600 m x 300 m sites: 6000 steps, about 7-10 min on 2 cores (step-based, so a
+    # slower machine takes longer and builds the same map).
+    "default": TrainConfig(model=ModelConfig(footprint_scale=2.0), n_steps=6000, rays_per_step=4096),
 }
 
 
@@ -208,6 +214,16 @@ def _config_key(cfg: TrainConfig) -> dict[str, Any]:
     return d
 
 
+def build_config(cfg: TrainConfig) -> dict[str, Any]:
+    """What determines the trained weights, for the map file and every run summary.
+
+    `deterministic` is False when a wall-time budget can end or bend the schedule.
+    """
+    d = cfg.to_dict()
+    d.pop("checkpoint_every")
+    return {"train_config": d, "torch": torch.__version__, "deterministic": not (cfg.time_budget_s or cfg.schedule_by_time)}
+
+
 def fit(
     capture: Capture,
     cfg: TrainConfig,
@@ -221,6 +237,17 @@ def fit(
         cfg = dataclasses.replace(cfg, model=dataclasses.replace(cfg.model, outer_margin_m=float(margin)))
         LOG.info("far-field margin %.0f m (from the camera frusta)", margin)
     device = select_device(cfg.device)
+    threads_before = torch.get_num_threads()
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    try:
+        return _fit(capture, cfg, device, ckpt_path, resume, progress)
+    finally:
+        torch.set_num_threads(threads_before)
+
+
+def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Path | None, resume: bool,
+         progress: bool) -> tuple[TerrainField, dict[str, Any]]:
     torch.manual_seed(cfg.seed)
     gen = torch.Generator(device=device)
     gen.manual_seed(cfg.seed)
@@ -346,5 +373,7 @@ def _metadata(capture: Capture, config: TrainConfig, metrics: dict[str, Any]) ->
         "seed": capture.meta.get("seed"),
         "capture_hash": capture.meta.get("capture_hash"),
         "train_config": config.to_dict(),
+        "train_seed": config.seed,
+        "build": build_config(config),
         "train_metrics": {k: v for k, v in metrics.items() if isinstance(v, (int, float, str))},
     }

@@ -1,7 +1,8 @@
-"""arc_selector: /local_costmap + /plan + /odom + /goal_pose -> /cmd_vel (method.md section 5).
+"""arc_selector: /local_costmap + /plan + /odom + /goal_pose -> /cmd_vel (docs/method.md section 5).
 
 For every local costmap (one per sensor frame) the core
-(`planning.arcs.ArcSelector`) scores the constant-curvature arcs against the
+(`planning.arc_cycle.ArcCycle`, which holds each frame's inputs by stamp and calls
+`planning.arcs.ArcSelector`) scores the constant-curvature arcs against the
 local goal (the point of /plan at lookahead_m, or the goal when close) and this
 node publishes the chosen Twist on /cmd_vel and, with the sensor frame's stamp,
 on /cmd_vel_stamped (the simulator's lockstep handshake).
@@ -16,160 +17,151 @@ LOCAL_LAYER_INFLATION): the arcs are checked at the rover's centre.
 Lockstep: the answer to frame t uses the /plan the planner computed from frame
 t's update (the planner stamps /plan with the costmap stamp) and the
 /global_costmap of frame t, so a run is deterministic; if they are not there
-within plan_wait_s (wall) the latest ones are used and a warning says so. Within goal_tolerance_m of /goal_pose it
-commands zero velocity.
+within plan_wait_s (wall, 30 s: the planner and the updater answer every frame, so
+only a dead or starved node trips it, well before the simulator's 60 s lockstep
+timeout) the latest ones are used and a warning says so. Within goal_tolerance_m of /goal_pose it
+commands zero velocity. In both modes a costmap waits (at most plan_wait_s) for
+a goal and for the odometry of its own frame (same stamp), so the pose an answer
+uses never depends on which message came first.
+
+Bad input (runtime.InputGuard): an odometry or goal with a non-finite pose, a
+plan with NaN waypoints or a malformed global costmap is rejected and counted
+(/diagnostics); a rejected goal clears the goal (the rover stops). A malformed
+/local_costmap is answered at once with a stop command on /cmd_vel_stamped, so
+the simulator's lockstep never waits for it.
 """
 from __future__ import annotations
 
 import dataclasses
 import time
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.node import Node
 
-from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
-from nerf_nav.nodes.conversions import occupancy_to_arrays, path_to_xy, pose2d_from_pose, stamp_key
-from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import run_node, wall_timer
-from nerf_nav.planning.arcs import (
-    GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path,
+from nerf_nav.nodes.conversions import (
+    goal_xy, occupancy_to_arrays, occupancy_to_grid, odometry_pose2d, path_to_xy, stamp_key,
 )
-from nerf_nav.planning.grid import Grid2D
-from nerf_nav.planning.inflation import InflationConfig, inflate, inflate_near
-from nerf_nav.planning.occupancy import occupancy_to_cost
+from nerf_nav.nodes.params import declare_config, describe_config
+from nerf_nav.nodes.runtime import InputGuard, require_positive, run_node
+from nerf_nav.planning.arc_cycle import ArcCycle
+from nerf_nav.planning.arcs import GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelectorConfig
+from nerf_nav.planning.inflation import InflationConfig
 
 
 class ArcSelectorNode(Node):
-    def __init__(self):
-        super().__init__("arc_selector")
+    def __init__(self, **node_kwargs):
+        super().__init__("arc_selector", **node_kwargs)
         self.config = declare_config(self, ArcSelectorConfig)
         self.lockstep = bool(self.declare_parameter("lockstep", True).value)
-        self.plan_wait_s = float(self.declare_parameter("plan_wait_s", 10.0).value)
+        self.plan_wait_s = float(self.declare_parameter("plan_wait_s", 30.0).value)
+        require_positive(plan_wait_s=self.plan_wait_s)
         self.global_inflation = declare_config(self, InflationConfig, prefix="global_inflation.",
                                                **dataclasses.asdict(GLOBAL_LAYER_INFLATION))
         self.local_inflation = declare_config(self, InflationConfig, prefix="local_inflation.",
                                               **dataclasses.asdict(LOCAL_LAYER_INFLATION))
-        self.core = ArcSelector(self.config)
-        self.use_global = self.config.global_layer != "none"
-        self.global_maps: dict[tuple[int, int], Grid2D] = {}  # raw /global_costmap by stamp
-        self.global_prior: Grid2D | None = None
-        self.goal_xy: tuple[float, float] | None = None
-        self.plan_xy = np.zeros((0, 2))
-        self.plan_stamp = None
-        self.odom: dict[tuple[int, int], tuple[float, float, float]] = {}
-        self.pending: tuple[OccupancyGrid, float] | None = None  # costmap waiting for its plan
+        self.core = ArcCycle(self.config, self.local_inflation, self.global_inflation, self.lockstep)
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", qos.RELIABLE)
         self.stamped_pub = self.create_publisher(TwistStamped, "/cmd_vel_stamped", qos.RELIABLE)
-        self.create_subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP)
-        self.create_subscription(Path, "/plan", self.on_plan, qos.LATCHED)
-        self.create_subscription(Odometry, "/odom", self.on_odom, qos.RELIABLE)
-        self.create_subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED)
-        if self.use_global:
-            self.create_subscription(OccupancyGrid, "/global_costmap", self.on_global_costmap, qos.LATCHED)
+        self.guard = InputGuard(self)
+        self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP_IN,
+                                on_reject=self.answer_stop)
+        self.guard.subscription(Path, "/plan", self.on_plan, qos.LATCHED_IN)
+        self.guard.subscription(Odometry, "/odom", self.on_odom, qos.RELIABLE)
+        self.guard.subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED, on_reject=self.clear_goal)
+        if self.core.use_global:
+            self.guard.subscription(OccupancyGrid, "/global_costmap", self.on_global_costmap, qos.LATCHED_IN)
         # Fallback for a plan that never comes (planner down): checked at 5 Hz, idle otherwise.
-        wall_timer(self, 0.2, self.check_pending)
+        self.guard.timer(0.2, self.check_pending, "plan_wait timer")
         self.get_logger().info(f"arc selector: lockstep={self.lockstep}; {describe_config(self.config)}; "
                                f"global_inflation: {describe_config(self.global_inflation)}; "
                                f"local_inflation: {describe_config(self.local_inflation)}")
 
-    def _ready(self, msg: OccupancyGrid) -> bool:
-        """Lockstep: this frame's plan and (global layer) global costmap are here."""
-        key = stamp_key(msg.header.stamp)
-        return (self.goal_xy is not None and self.plan_stamp == key
-                and (not self.use_global or key in self.global_maps))
+    @property
+    def goal_xy(self) -> tuple[float, float] | None:
+        return self.core.goal_xy
+
+    @property
+    def odom(self) -> dict:
+        return self.core.odom
+
+    @property
+    def pending(self) -> dict:
+        return self.core.pending
 
     def _answer_pending_if_ready(self) -> None:
-        if self.pending is not None and self._ready(self.pending[0]):
-            self.answer(self.pending[0])
+        for msg in self.core.take_ready():
+            self.answer(msg)
 
     def on_goal(self, msg: PoseStamped) -> None:
-        self.goal_xy = (msg.pose.position.x, msg.pose.position.y)
+        self.core.set_goal(goal_xy(msg))
         self._answer_pending_if_ready()
+
+    def clear_goal(self, _msg=None) -> None:
+        """A rejected goal replaces the goal by none: the rover stops (the run ends at sim_node)."""
+        self.core.clear_goal()
 
     def on_global_costmap(self, msg: OccupancyGrid) -> None:
-        try:
-            values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
-            # kept raw: the halo is added per frame, near the rover only (inflate_near)
-            grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
-        except NerfNavError as exc:
-            self.get_logger().warning(f"global costmap ignored: {exc}", throttle_duration_sec=5.0)
-            return
-        if self.goal_xy is None:
-            # The prior (published before the launcher sends the goal) shares t = 0 with
-            # frame 0's update: kept apart, so frame 0 waits for its update (determinism).
-            self.global_prior = grid
-            return
-        self.global_maps[stamp_key(msg.header.stamp)] = grid
-        while len(self.global_maps) > 5:
-            self.global_maps.pop(next(iter(self.global_maps)))
-        self._answer_pending_if_ready()
+        self.core.add_global_map(stamp_key(msg.header.stamp), occupancy_to_grid(msg, self.config.lethal_cost))
+        if self.core.goal_xy is not None:
+            self._answer_pending_if_ready()
 
     def on_odom(self, msg: Odometry) -> None:
-        self.odom[stamp_key(msg.header.stamp)] = pose2d_from_pose(msg.pose.pose)
-        while len(self.odom) > 20:
-            self.odom.pop(next(iter(self.odom)))
+        self.core.add_pose(stamp_key(msg.header.stamp), odometry_pose2d(msg))
+        self._answer_pending_if_ready()
 
     def on_plan(self, msg: Path) -> None:
-        try:
-            self.plan_xy = path_to_xy(msg)
-        except NerfNavError as exc:
-            self.get_logger().warning(f"plan ignored: {exc}", throttle_duration_sec=5.0)
-            return
-        # Every plan answers one frame's costmap: the planner never plans on the prior, whose
-        # stamp (the clock before the start) is no frame's (sim_node.stamp).
-        self.plan_stamp = stamp_key(msg.header.stamp)
+        # stamped like the costmap it answers: the planner never plans on the prior, whose
+        # stamp (the clock before the start) is no frame's (sim_node.stamp)
+        self.core.add_plan(stamp_key(msg.header.stamp), path_to_xy(msg))
         self._answer_pending_if_ready()
 
     def on_costmap(self, msg: OccupancyGrid) -> None:
-        if self.lockstep and not self._ready(msg):
-            self.pending = (msg, time.monotonic())  # wait for the plan (and global map) of this frame
+        occupancy_to_arrays(msg)  # a malformed grid is rejected here and answered at once (answer_stop)
+        key = stamp_key(msg.header.stamp)
+        if not self.core.ready(key):  # wait for the goal, odometry (and plan, global map) of this frame
+            for oldest in self.core.wait(key, msg, time.monotonic()):  # bounded: answered with what is there
+                self.answer(oldest)
             return
         self.answer(msg)
 
     def check_pending(self) -> None:
-        if self.pending is not None and time.monotonic() - self.pending[1] > self.plan_wait_s:
-            self.get_logger().warning(f"no /plan (or /global_costmap) for this frame after {self.plan_wait_s:.0f} s: "
-                                      "using the latest", throttle_duration_sec=10.0)
-            self.answer(self.pending[0])
+        for msg in self.core.take_overdue(time.monotonic(), self.plan_wait_s):
+            self.get_logger().warning(f"no goal, odometry, /plan or /global_costmap for this frame after "
+                                      f"{self.plan_wait_s:.0f} s: using the latest", throttle_duration_sec=10.0)
+            self.answer(msg)
+
+    def answer_stop(self, msg: OccupancyGrid) -> None:
+        """Answer the frame of `msg` with zero velocity (it could not be processed)."""
+        self.publish_command(Twist(), msg.header.stamp)
 
     def answer(self, msg: OccupancyGrid) -> None:
-        self.pending = None
+        self.core.forget(stamp_key(msg.header.stamp))
+        cmd = self.guard.call("arc selection", self.command_for, msg)
+        self.publish_command(cmd if cmd is not None else Twist(), msg.header.stamp)
+
+    def command_for(self, msg: OccupancyGrid) -> Twist:
+        out = self.core.command(stamp_key(msg.header.stamp), lambda: occupancy_to_grid(msg, self.config.lethal_cost))
+        log = self.get_logger()  # one call site per reason: each is throttled on its own
+        if out.log == "no_input":
+            log.warning(out.message, throttle_duration_sec=5.0)
+        elif out.log == "reached":
+            log.info(out.message, once=True)
+        elif out.log == "failed":
+            log.warning(out.message, throttle_duration_sec=5.0)
+        elif out.log == "blocked":
+            log.warning(out.message, throttle_duration_sec=5.0)
+        elif out.log == "rotate":
+            log.info(out.message, throttle_duration_sec=5.0)
         cmd = Twist()
-        key = stamp_key(msg.header.stamp)
-        pose = self.odom.get(key) or (next(reversed(self.odom.values())) if self.odom else None)
-        if pose is None or self.goal_xy is None:
-            self.get_logger().warning("no odometry or goal yet: commanding stop", throttle_duration_sec=5.0)
-        elif goal_reached(pose, self.goal_xy, self.config.goal_tolerance_m):
-            self.get_logger().info("goal reached: stopping", once=True)
-        else:
-            try:
-                values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
-                grid = Grid2D(occupancy_to_cost(values, self.config.lethal_cost), res, ox, oy, oyaw)
-                grid = inflate(grid, self.config.lethal_cost, self.local_inflation)
-                local_goal = local_goal_from_path(self.plan_xy, pose, self.config.lookahead_m, self.goal_xy)
-                global_map = None
-                if self.use_global:
-                    global_map = self.global_maps.get(key) or (
-                        next(reversed(self.global_maps.values())) if self.global_maps else self.global_prior)
-                    if global_map is not None:  # the arcs reach at most v * horizon from the rover
-                        reach_m = self.config.v_m_s * self.config.arc_horizon_s
-                        global_map = inflate_near(global_map, self.config.lethal_cost, self.global_inflation,
-                                                  pose[:2], reach_m)
-                choice = self.core.select(grid, pose, local_goal, global_map)
-            except NerfNavError as exc:
-                self.get_logger().warning(f"arc selection failed, stopping: {exc}", throttle_duration_sec=5.0)
-            else:
-                cmd.linear.x, cmd.angular.z = float(choice.v_m_s), float(choice.omega_rad_s)
-                if choice.mode == "blocked":
-                    self.get_logger().warning(choice.reason, throttle_duration_sec=5.0)
-                elif choice.mode == "rotate":
-                    self.get_logger().info(choice.reason, throttle_duration_sec=5.0)
+        cmd.linear.x, cmd.angular.z = out.v_m_s, out.omega_rad_s
+        return cmd
+
+    def publish_command(self, cmd: Twist, stamp) -> None:
         self.cmd_pub.publish(cmd)
         stamped = TwistStamped()
-        stamped.header.stamp = msg.header.stamp
+        stamped.header.stamp = stamp
         stamped.header.frame_id = "base_link"
         stamped.twist = cmd
         self.stamped_pub.publish(stamped)

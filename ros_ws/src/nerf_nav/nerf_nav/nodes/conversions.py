@@ -11,19 +11,22 @@ import math
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
-from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from sensor_msgs.msg import CameraInfo, Image
 
 from nerf_nav.errors import InputError
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.occupancy import occupancy_to_cost
 
 MAP_FRAME = "map"
 BASE_FRAME = "base_link"
 
 
 # --- time -----------------------------------------------------------------
-def stamp_from_seconds(t_s: float) -> Time:
+def stamp_from_seconds(t_s: float, offset_ns: int = 0) -> Time:
+    """The stamp of t_s [s] plus offset_ns [ns] (added after rounding, so it is exact)."""
     # Round once in integer nanoseconds so 2.9999999996 s becomes (3, 0), not (2, 0).
-    ns = int(round(t_s * 1e9))
+    ns = int(round(t_s * 1e9)) + int(offset_ns)
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
@@ -58,6 +61,41 @@ def pose2d_from_pose(pose: Pose) -> tuple[float, float, float]:
     return (pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation))
 
 
+def _require_finite(what: str, **values: float) -> None:
+    for name, value in values.items():
+        if not math.isfinite(value):
+            raise InputError(f"{what}.{name}={value!r} is not finite")
+
+
+def checked_pose2d(pose: Pose, what: str = "pose") -> tuple[float, float, float]:
+    """pose2d_from_pose, InputError naming the field when a coordinate or the orientation is
+    not finite or the quaternion is (near) zero."""
+    p, q = pose.position, pose.orientation
+    _require_finite(f"{what}.position", x=p.x, y=p.y, z=p.z)
+    _require_finite(f"{what}.orientation", x=q.x, y=q.y, z=q.z, w=q.w)
+    if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+        raise InputError(f"{what}.orientation is the zero quaternion")
+    return pose2d_from_pose(pose)
+
+
+def odometry_pose2d(msg) -> tuple[float, float, float]:
+    """(x, y, yaw) of a nav_msgs/Odometry, validated (checked_pose2d)."""
+    return checked_pose2d(msg.pose.pose, "pose.pose")
+
+
+def goal_xy(msg: PoseStamped, region: tuple[float, float, float, float] | None = None) -> tuple[float, float]:
+    """(x, y) [m] of a /goal_pose; InputError if not finite or, given region (x0, y0, x1, y1) [m],
+    outside it."""
+    x, y = msg.pose.position.x, msg.pose.position.y
+    _require_finite("goal pose.position", x=x, y=y)
+    if region is not None:
+        x0, y0, x1, y1 = region
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            raise InputError(f"goal pose.position=({x:.2f}, {y:.2f}) is outside the map "
+                             f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m")
+    return (float(x), float(y))
+
+
 # --- images ---------------------------------------------------------------
 _CHANNELS = {"rgb8": 3, "bgr8": 3, "mono8": 1}
 
@@ -68,10 +106,11 @@ def image_to_array(msg: Image) -> np.ndarray:
         raise InputError(f"unsupported image encoding {msg.encoding!r} (want rgb8, bgr8 or mono8)")
     channels = _CHANNELS[msg.encoding]
     if msg.width == 0 or msg.height == 0 or msg.step < msg.width * channels:
-        raise InputError(f"bad image geometry {msg.width}x{msg.height} step {msg.step}")
+        raise InputError(f"bad image geometry: width={msg.width}, height={msg.height}, step={msg.step} "
+                         f"(need step >= {channels} * width for {msg.encoding})")
     data = np.frombuffer(msg.data, dtype=np.uint8)
     if data.size != msg.step * msg.height:
-        raise InputError(f"image data has {data.size} bytes, expected {msg.step * msg.height}")
+        raise InputError(f"image data has {data.size} bytes, step * height = {msg.step * msg.height}")
     rows = data.reshape(msg.height, msg.step)[:, : msg.width * channels]
     if channels == 1:
         return rows.copy()
@@ -98,11 +137,15 @@ def array_to_image(img: np.ndarray, stamp: Time, frame_id: str) -> Image:
 
 
 def float_image_to_array(msg: Image) -> np.ndarray:
+    """32FC1 -> (H,W) float32. InputError for another encoding or a geometry the data does not hold."""
     if msg.encoding != "32FC1":
-        raise InputError(f"expected 32FC1, got {msg.encoding!r}")
-    data = np.frombuffer(msg.data, dtype=np.float32)
-    if data.size * 4 != msg.step * msg.height:
-        raise InputError("32FC1 image has the wrong number of bytes")
+        raise InputError(f"expected encoding 32FC1, got {msg.encoding!r}")
+    if msg.width == 0 or msg.height == 0 or msg.step < msg.width * 4 or msg.step % 4:
+        raise InputError(f"bad 32FC1 geometry {msg.width}x{msg.height} step {msg.step} "
+                         f"(need step >= 4 * width, a multiple of 4)")
+    if len(msg.data) != msg.step * msg.height:
+        raise InputError(f"32FC1 image data has {len(msg.data)} bytes, expected {msg.step * msg.height}")
+    data = np.frombuffer(bytes(msg.data), dtype=np.float32)
     return data.reshape(msg.height, msg.step // 4)[:, : msg.width].copy()
 
 
@@ -125,21 +168,27 @@ def stereo_calibration(left: CameraInfo, right: CameraInfo) -> tuple[np.ndarray,
     For rectified cameras P_right[0,3] = -fx * B (REP/camera_info convention).
     InputError for missing or inconsistent calibration.
     """
-    p_left = np.asarray(left.p, dtype=float).reshape(3, 4)
-    p_right = np.asarray(right.p, dtype=float).reshape(3, 4)
+    p_left = np.asarray(left.p, dtype=float).ravel()
+    p_right = np.asarray(right.p, dtype=float).ravel()
+    if p_left.size != 12 or p_right.size != 12:
+        raise InputError(f"CameraInfo p has {p_left.size} (left) and {p_right.size} (right) values, expected 12")
+    p_left, p_right = p_left.reshape(3, 4), p_right.reshape(3, 4)
+    for side, p in (("left", p_left), ("right", p_right)):
+        if not np.all(np.isfinite(p)):
+            raise InputError(f"{side} CameraInfo p={p.ravel().tolist()} has non-finite values")
+        if not (p[0, 0] > 0 and p[1, 1] > 0):
+            raise InputError(f"missing calibration: {side} CameraInfo p fx={p[0, 0]}, fy={p[1, 1]} (need > 0)")
     fx = p_left[0, 0]
-    if not np.all(np.isfinite(p_right)) or fx <= 0 or p_right[0, 0] <= 0:
-        raise InputError("missing calibration: CameraInfo P has no focal length")
     baseline_m = -(p_right[0, 3] - p_left[0, 3]) / p_right[0, 0]
     if not baseline_m > 0:
-        raise InputError(f"CameraInfo pair gives baseline {baseline_m:.3f} m (expected > 0)")
+        raise InputError(f"CameraInfo pair gives baseline {baseline_m:.3f} m (right p[3]={p_right[0, 3]}; expected > 0)")
     if (left.width, left.height) != (right.width, right.height):
         raise InputError("left/right CameraInfo sizes differ")
     return p_left[:, :3].copy(), float(baseline_m)
 
 
 # --- grids ----------------------------------------------------------------
-def grid_to_occupancy(grid, occupancy: np.ndarray, stamp: Time, frame_id: str = MAP_FRAME) -> OccupancyGrid:
+def grid_to_occupancy(grid: Grid2D, occupancy: np.ndarray, stamp: Time, frame_id: str = MAP_FRAME) -> OccupancyGrid:
     """OccupancyGrid of a planning.grid.Grid2D whose int8 values are `occupancy` (H,W)."""
     h, w = grid.data.shape
     occ = np.asarray(occupancy, dtype=np.int8)
@@ -161,15 +210,28 @@ def grid_to_occupancy(grid, occupancy: np.ndarray, stamp: Time, frame_id: str = 
 def occupancy_to_arrays(msg: OccupancyGrid) -> tuple[np.ndarray, float, float, float, float]:
     """(values int8 (H,W), resolution_m, origin_x_m, origin_y_m, origin_yaw_rad)."""
     w, h = int(msg.info.width), int(msg.info.height)
-    if w == 0 or h == 0 or not msg.info.resolution > 0:
-        raise InputError(f"empty or malformed OccupancyGrid {w}x{h} res {msg.info.resolution}")
+    res = float(msg.info.resolution)
+    if w == 0 or h == 0:
+        raise InputError(f"empty OccupancyGrid: info.width={w}, info.height={h}")
+    if not (math.isfinite(res) and res > 0):
+        raise InputError(f"OccupancyGrid info.resolution={res!r}: must be a finite number > 0")
+    if len(msg.data) != w * h:
+        raise InputError(f"OccupancyGrid data has {len(msg.data)} cells, info says {w}x{h}")
     values = np.frombuffer(msg.data, dtype=np.int8) if isinstance(msg.data, array.array) else np.asarray(msg.data, dtype=np.int8)
-    if values.size != w * h:
-        raise InputError(f"OccupancyGrid data has {values.size} cells, info says {w}x{h}")
     o = msg.info.origin
+    _require_finite("OccupancyGrid info.origin.position", x=o.position.x, y=o.position.y)
+    q = o.orientation
+    _require_finite("OccupancyGrid info.origin.orientation", x=q.x, y=q.y, z=q.z, w=q.w)
     return (values.reshape(h, w), float(msg.info.resolution), float(o.position.x), float(o.position.y),
             yaw_from_quaternion(o.orientation))
 
+
+
+def occupancy_to_grid(msg: OccupancyGrid, lethal_cost: float) -> Grid2D:
+    """The planning.grid.Grid2D [cost units] of an OccupancyGrid (planning.occupancy's mapping:
+    -1 -> NaN, 100 -> lethal_cost); InputError for a malformed grid or a value outside -1..100."""
+    values, res, ox, oy, oyaw = occupancy_to_arrays(msg)
+    return Grid2D(occupancy_to_cost(values, lethal_cost), res, ox, oy, oyaw)
 
 # --- paths ----------------------------------------------------------------
 def path_msg(xy: np.ndarray, headings: np.ndarray | None, stamp: Time, frame_id: str = MAP_FRAME) -> Path:
@@ -191,10 +253,11 @@ def path_msg(xy: np.ndarray, headings: np.ndarray | None, stamp: Time, frame_id:
 
 
 def path_to_xy(msg: Path) -> np.ndarray:
-    """(N,2) waypoints [m]; InputError on NaN."""
+    """(N,2) waypoints [m]; InputError on NaN or inf (naming the first such waypoint)."""
     xy = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses], dtype=float).reshape(-1, 2)
     if not np.all(np.isfinite(xy)):
-        raise InputError("path has non-finite waypoints")
+        k = int(np.flatnonzero(~np.all(np.isfinite(xy), axis=1))[0])
+        raise InputError(f"path poses[{k}].pose.position=({xy[k, 0]}, {xy[k, 1]}) is not finite")
     return xy
 
 
@@ -204,4 +267,50 @@ def pose_stamped(x: float, y: float, yaw: float, stamp: Time, frame_id: str = MA
     msg.header.frame_id = frame_id
     msg.pose.position.x, msg.pose.position.y = float(x), float(y)
     msg.pose.orientation = quaternion_from_yaw(yaw)
+    return msg
+
+
+# --- the simulator's outputs ----------------------------------------------
+_STATE_CODES = {"waiting": 0, "driving": 1, "goal_reached": 2, "stuck": 3, "timeout": 4}
+
+
+def rover_state_code(state: str) -> int:
+    """RoverStatus.state of a run state ('rejected_goal': the message's STATE_REJECTED_GOAL, 5)."""
+    from nerf_nav_msgs.msg import RoverStatus
+
+    if state == "rejected_goal":
+        return int(getattr(RoverStatus, "STATE_REJECTED_GOAL", 5))
+    return _STATE_CODES[state]
+
+
+def odometry_msg(pose, speed_m_s: float, yaw_rate_rad_s: float, stamp: Time) -> Odometry:
+    """/odom of a pose (x, y, z [m], yaw, pitch, roll [rad]) in map, base_link the child frame."""
+    x, y, z, yaw, pitch, roll = pose
+    odom = Odometry()
+    odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, MAP_FRAME, BASE_FRAME
+    odom.pose.pose.position.x, odom.pose.pose.position.y, odom.pose.pose.position.z = x, y, z
+    odom.pose.pose.orientation = quaternion_from_rpy(roll, pitch, yaw)
+    odom.twist.twist.linear.x, odom.twist.twist.angular.z = speed_m_s, yaw_rate_rad_s
+    return odom
+
+
+def rover_status_msg(st, stamp: Time, command_timeouts: int, state: str, message: str):
+    """nerf_nav_msgs/RoverStatus of a sim.simulation.SimStatus, with the run's state and message."""
+    from nerf_nav_msgs.msg import RoverStatus
+
+    msg = RoverStatus()
+    msg.header.stamp = stamp
+    msg.header.frame_id = MAP_FRAME
+    x, y, z, yaw, pitch, roll = st.pose
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = x, y, z
+    msg.pose.orientation = quaternion_from_rpy(roll, pitch, yaw)
+    msg.speed_m_s, msg.yaw_rate_rad_s = float(st.speed_m_s), float(st.yaw_rate_rad_s)
+    msg.distance_m, msg.true_cost, msg.perceived_cost = float(st.distance_m), float(st.true_cost), \
+        float(st.perceived_cost)
+    msg.collisions, msg.frames, msg.commands = int(st.collisions), int(st.frames), int(st.commands)
+    msg.field_collisions = int(st.field_collisions)
+    msg.command_timeouts = int(command_timeouts)
+    msg.distance_to_goal_m = float(st.distance_to_goal_m)
+    msg.stuck, msg.goal_reached = bool(st.stuck), bool(st.goal_reached)
+    msg.state, msg.message = rover_state_code(state), message
     return msg

@@ -1,18 +1,21 @@
-"""nerf_server: the NeRF map as services (method.md sections 2-3).
+"""nerf_server: the NeRF map as services (docs/method.md sections 2-3).
 
   /nerf/get_features     (nerf_nav_msgs/srv/GetTerrainFeatures): Phi(x) for a batch of points
   /nerf/render_top_down  (nerf_nav_msgs/srv/RenderTopDown): rgb + depth seen from straight above
 
 Loads the map file given by `map_path` at start-up; a missing or corrupt file is a
 clear one-line error and exit status 1 (no crash loop). Requests for points or
-regions outside the map, mismatched arrays, NaNs or more than max_points /
-max_pixels are answered with success=false and a message. Answers to identical
+regions outside the map, mismatched arrays, NaN or inf coordinates, bounds or
+resolution, or more than max_points / max_pixels are answered with success=false
+and a message naming the field and value, and counted on /diagnostics
+(runtime.InputGuard; any other failure of a request is answered the same way). Answers to identical
 feature requests are cached in memory (the updater asks for the same raster
 chunks on every run start), bounded by cache_entries.
 """
 from __future__ import annotations
 
 import hashlib
+import math
 from collections import OrderedDict
 
 import numpy as np
@@ -20,21 +23,23 @@ from rclpy.node import Node
 
 from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes.conversions import array_to_image
-from nerf_nav.nodes.runtime import cap_threads, run_node
+from nerf_nav.nodes.params import declare_config
+from nerf_nav.nodes.runtime import InputGuard, cap_threads, run_node
 
 
 class NerfServerNode(Node):
-    def __init__(self):
-        super().__init__("nerf_server")
+    def __init__(self, **node_kwargs):
+        super().__init__("nerf_server", **node_kwargs)
         from nerf_nav_msgs.srv import GetTerrainFeatures, RenderTopDown
 
-        from nerf_nav.nerf.map import NerfMap
+        from nerf_nav.nerf.map import NerfMap, NerfServerConfig
 
-        map_path = self.declare_parameter("map_path", "").value
-        self.max_points = int(self.declare_parameter("max_points", 65536).value)
-        self.max_pixels = int(self.declare_parameter("max_pixels", 4_000_000).value)
-        self.cache_entries = int(self.declare_parameter("cache_entries", 64).value)
-        threads = int(self.declare_parameter("torch_threads", 1).value)
+        self.config = declare_config(self, NerfServerConfig)  # ConfigError names a bad field
+        map_path = self.config.map_path
+        self.max_points = int(self.config.max_points)
+        self.max_pixels = int(self.config.max_pixels)
+        self.cache_entries = int(self.config.cache_entries)
+        threads = int(self.config.torch_threads)
         cap_threads(threads)
         import torch
 
@@ -44,8 +49,9 @@ class NerfServerNode(Node):
         self.map = NerfMap.load(map_path)  # MapLoadError -> clear exit 1
         self._cache: OrderedDict[str, np.ndarray] = OrderedDict()
         fc = self.map.feature_config
-        self.create_service(GetTerrainFeatures, "/nerf/get_features", self.on_features)
-        self.create_service(RenderTopDown, "/nerf/render_top_down", self.on_render)
+        self.guard = InputGuard(self)
+        self.guard.service(GetTerrainFeatures, "/nerf/get_features", self.on_features)
+        self.guard.service(RenderTopDown, "/nerf/render_top_down", self.on_render)
         self.get_logger().info(f"NeRF map {map_path} (hash {self.map.map_hash}) loaded: aabb {self.map.aabb}, "
                                f"n_rays {fc.n_rays}, patch {fc.patch_size_m} m")
 
@@ -60,8 +66,10 @@ class NerfServerNode(Node):
                 raise NerfNavError(f"x_m has {x.size} points but y_m has {y.size}")
             if x.size > self.max_points:
                 raise NerfNavError(f"{x.size} points requested; at most max_points={self.max_points} per call")
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-                raise NerfNavError("points contain NaN or inf")
+            for name, v in (("x_m", x), ("y_m", y)):
+                if not np.all(np.isfinite(v)):
+                    k = int(np.flatnonzero(~np.isfinite(v))[0])
+                    raise NerfNavError(f"{name}[{k}]={v[k]} is not finite")
             key = hashlib.sha1(x.tobytes() + y.tobytes()).hexdigest()
             phi = self._cache.get(key)
             if phi is None:
@@ -71,28 +79,33 @@ class NerfServerNode(Node):
                     self._cache.popitem(last=False)
         except NerfNavError as exc:
             response.success, response.message = False, str(exc)
-            self.get_logger().warning(f"get_features refused: {exc}", throttle_duration_sec=5.0)
+            self.guard.reject("/nerf/get_features", f"refused: {exc}")
             return response
         response.success, response.n_points = True, int(x.size)
         response.features = phi.ravel()
         return response
 
     def on_render(self, request, response):
+        from nerf_nav.nerf.map import raster_shape  # loaded with the map in __init__
+
         try:
             res = float(request.resolution_m)
-            if not res > 0:
-                raise NerfNavError(f"resolution_m={res}: must be > 0")
-            w = int(round((request.x_max_m - request.x_min_m) / res))
-            h = int(round((request.y_max_m - request.y_min_m) / res))
-            if w <= 0 or h <= 0:
+            if not (math.isfinite(res) and res > 0):
+                raise NerfNavError(f"resolution_m={res}: must be a finite number > 0")
+            for name in ("x_min_m", "y_min_m", "x_max_m", "y_max_m"):
+                if not math.isfinite(getattr(request, name)):
+                    raise NerfNavError(f"{name}={getattr(request, name)}: must be finite")
+            if request.x_max_m <= request.x_min_m or request.y_max_m <= request.y_min_m:
                 raise NerfNavError("empty region: need x_max_m > x_min_m and y_max_m > y_min_m")
+            # the shape render_top_down renders, so max_pixels bounds what is rendered
+            h, w = raster_shape(request.x_min_m, request.y_min_m, request.x_max_m, request.y_max_m, res)
             if w * h > self.max_pixels:
                 raise NerfNavError(f"{w}x{h} pixels requested; at most max_pixels={self.max_pixels}")
             rgb, depth = self.map.render_top_down(request.x_min_m, request.y_min_m, request.x_max_m,
                                                   request.y_max_m, res)
         except NerfNavError as exc:
             response.success, response.message = False, str(exc)
-            self.get_logger().warning(f"render_top_down refused: {exc}", throttle_duration_sec=5.0)
+            self.guard.reject("/nerf/render_top_down", f"refused: {exc}")
             return response
         stamp = self.get_clock().now().to_msg()
         rgb8 = np.clip(np.rint(np.asarray(rgb) * 255.0), 0, 255).astype(np.uint8)

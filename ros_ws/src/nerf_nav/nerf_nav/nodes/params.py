@@ -1,4 +1,4 @@
-"""Declare ROS parameters from a core's config dataclass (style.md point 3).
+"""Declare ROS parameters from a core's config dataclass.
 
 YAML -> ROS parameters (declared from the dataclass fields, so each default lives
 in one place: the dataclass) -> config object -> core. The field's doc line becomes

@@ -1,15 +1,26 @@
-"""The jazzy-shaped `main()` shared by every node, and per-process thread caps.
+"""The jazzy-shaped `main()` shared by every node, per-process thread caps, and the
+one rule for every callback (`InputGuard`).
 
 Seven node processes share two cores: each caps torch/BLAS threads (1 by default,
 NERF_NAV_THREADS to change) before any heavy import, and spins an executor that
 sleeps when idle (no busy polling).
+
+No callback may let an exception kill its node: every subscription, service and
+timer of a node is created through its `InputGuard`, which rejects a bad input
+with one throttled warning per input (naming the field and the value, from the
+exception's message), counts it, and publishes the counts of every node as
+diagnostic_msgs/DiagnosticArray on /diagnostics (the ROS convention, what
+`rqt_robot_monitor` and the diagnostic aggregator read).
 """
 from __future__ import annotations
 
 import logging
 import os
+import signal
 import sys
-from typing import Callable
+import time
+import traceback
+from typing import Any, Callable
 
 from nerf_nav.errors import NerfNavError
 
@@ -40,34 +51,259 @@ def wall_timer(node, period_s: float, callback):
     return node.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
+def require_positive(**values: float) -> None:
+    """ConfigError naming the first parameter that is not a finite number > 0 (rates, sizes, periods)."""
+    import math
+
+    from nerf_nav.errors import ConfigError
+
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ConfigError(f"parameter {name}={value!r}: must be a finite number > 0")
+
+
+#: /diagnostics: the ROS default profile (reliable, volatile, depth 10).
+DIAGNOSTICS_TOPIC = "/diagnostics"
+
+
+class InputGuard:
+    """Rejects bad inputs of one node instead of letting them kill it; counts them.
+
+    `subscription`, `service` and `timer` create the node's endpoints with the
+    callback wrapped: a `NerfNavError` is a rejected input (the message names the
+    field and value), any other exception an internal error (its traceback logged
+    once); both are counted per input name and warned about at most once per
+    warn_period_s per input. Counts go out on /diagnostics every period_s (wall).
+    """
+
+    def __init__(self, node, period_s: float = 1.0, warn_period_s: float = 5.0):
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from nerf_nav.nodes import qos
+
+        self._node = node
+        self.warn_period_s = float(warn_period_s)
+        self.rejected: dict[str, int] = {}  #: input name -> rejected messages / requests
+        self.errors: dict[str, int] = {}  #: input name -> internal errors (bugs) caught
+        self._last_warn: dict[str, float] = {}
+        self._pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, qos.RELIABLE)
+        self._timer = wall_timer(node, period_s, self._publish_safely)
+
+    @property
+    def total(self) -> int:
+        return sum(self.rejected.values()) + sum(self.errors.values())
+
+    # --- counting ----------------------------------------------------------
+    def _warn(self, what: str, text: str) -> None:
+        now = time.monotonic()
+        if now - self._last_warn.get(what, -float("inf")) >= self.warn_period_s:
+            self._last_warn[what] = now
+            try:
+                self._node.get_logger().warning(text)
+            except Exception:  # the logger is gone after shutdown: fall back to stderr
+                print(text, file=sys.stderr, flush=True)
+
+    def reject(self, what: str, why: Any) -> None:
+        """Count a rejected input `what` (e.g. '/odom') and warn (throttled per input)."""
+        n = self.rejected[what] = self.rejected.get(what, 0) + 1
+        self._warn(what, f"{what} rejected: {why} ({n} rejected so far)")
+
+    def error(self, what: str, exc: BaseException) -> None:
+        """Count an unexpected exception in the handling of `what`; its traceback is logged once."""
+        n = self.errors[what] = self.errors.get(what, 0) + 1
+        detail = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)) if n == 1 else ""
+        self._warn(what, f"{what}: internal error {type(exc).__name__}: {exc} ({n} so far); input dropped\n{detail}")
+
+    def call(self, what: str, fn: Callable, *args, on_reject: Callable | None = None):
+        """fn(*args); on an exception count it, run on_reject(*args) (also guarded) and return None."""
+        from nerf_nav.errors import NerfNavError
+
+        try:
+            return fn(*args)
+        except NerfNavError as exc:
+            self.reject(what, exc)
+        except Exception as exc:  # noqa: BLE001 - the rule: no callback kills the node
+            self.error(what, exc)
+        if on_reject is not None:
+            try:
+                on_reject(*args)
+            except Exception as exc:  # noqa: BLE001
+                self.error(f"{what} (fallback)", exc)
+        return None
+
+    def wrap(self, what: str, fn: Callable, on_reject: Callable | None = None) -> Callable:
+        """The guarded callback: what rclpy calls instead of fn."""
+        def guarded(*args):
+            return self.call(what, fn, *args, on_reject=on_reject)
+        guarded.__wrapped__ = fn  # type: ignore[attr-defined]
+        guarded.__name__ = getattr(fn, "__name__", "callback")
+        return guarded
+
+    # --- endpoints -----------------------------------------------------------
+    def subscription(self, msg_type, topic: str, fn: Callable, qos_profile, on_reject: Callable | None = None,
+                     **kwargs):
+        """create_subscription with `fn` guarded; `on_reject(msg)` answers a message that failed."""
+        return self._node.create_subscription(msg_type, topic, self.wrap(topic, fn, on_reject), qos_profile, **kwargs)
+
+    def service(self, srv_type, name: str, fn: Callable):
+        """create_service whose handler never raises: a failure is success=false with the reason."""
+        def handle(request, response):
+            out = self.call(name, fn, request, response, on_reject=lambda *_: None)
+            if out is None:
+                if hasattr(response, "success"):
+                    response.success = False
+                if hasattr(response, "message") and not response.message:
+                    response.message = "request rejected (see the server's log)"
+                return response
+            return out
+        return self._node.create_service(srv_type, name, handle)
+
+    def timer(self, period_s: float, fn: Callable, what: str = "timer", wall: bool = True):
+        """A guarded timer (on the steady clock by default, see wall_timer)."""
+        guarded = self.wrap(what, fn)
+        return wall_timer(self._node, period_s, guarded) if wall else self._node.create_timer(period_s, guarded)
+
+    # --- /diagnostics ----------------------------------------------------------
+    def diagnostic_array(self):
+        """DiagnosticArray with this node's counts: level OK, WARN (rejections) or ERROR (internal errors)."""
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+        status = DiagnosticStatus()
+        status.name = f"{self._node.get_name()}: inputs"
+        status.hardware_id = self._node.get_fully_qualified_name()
+        n_rejected, n_errors = sum(self.rejected.values()), sum(self.errors.values())
+        if n_errors:
+            status.level, status.message = DiagnosticStatus.ERROR, f"{n_errors} internal errors, {n_rejected} inputs rejected"
+        elif n_rejected:
+            status.level, status.message = DiagnosticStatus.WARN, f"{n_rejected} inputs rejected"
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "no input rejected"
+        status.values = [KeyValue(key="rejected_total", value=str(n_rejected)),
+                         KeyValue(key="internal_errors_total", value=str(n_errors))]
+        status.values += [KeyValue(key=f"rejected {k}", value=str(v)) for k, v in sorted(self.rejected.items())]
+        status.values += [KeyValue(key=f"internal_errors {k}", value=str(v)) for k, v in sorted(self.errors.items())]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self._node.get_clock().now().to_msg()
+        return msg
+
+    def publish(self) -> None:
+        self._pub.publish(self.diagnostic_array())
+
+    def _publish_safely(self) -> None:
+        try:
+            self.publish()
+        except Exception:  # noqa: BLE001 - e.g. the context shutting down under the timer
+            pass
+
+
+def diagnostic_counts(msg) -> dict[str, dict[str, int]]:
+    """{status name: {key: int value}} of a DiagnosticArray (tests, tools)."""
+    out: dict[str, dict[str, int]] = {}
+    for status in msg.status:
+        values = {}
+        for kv in status.values:
+            try:
+                values[kv.key] = int(kv.value)
+            except ValueError:
+                continue
+        out[status.name] = values
+    return out
+
+
+def flush_reliable(node, timeout_s: float = 5.0) -> bool:
+    """Wait (at most timeout_s in all) until every reliable publisher's messages are
+    acknowledged by their subscribers: a node that exits right after publishing (the
+    simulator's terminal status) must not take its last messages with it (a reader that has
+    not taken a sample from a writer's shared memory loses it when the writer exits).
+    5 s: 2 s lost a recorder's last image frame while a map build shared the 2 cores; the
+    launcher waits 8 s before it escalates to SIGTERM."""
+    from rclpy.duration import Duration
+    from rclpy.qos import ReliabilityPolicy
+
+    deadline = time.monotonic() + timeout_s
+    acked = True
+    for pub in list(node.publishers):
+        if pub.qos_profile.reliability != ReliabilityPolicy.RELIABLE:
+            continue
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return False
+        try:
+            acked = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and acked
+        except Exception:  # noqa: BLE001 - a publisher already gone: nothing to flush
+            continue
+    return acked
+
+
 def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False) -> int:
-    """Init rclpy, build the node, spin until shutdown; always clean up.
+    """Init rclpy, build the node, spin until SIGINT/SIGTERM; always clean up.
 
     A NerfNavError while building the node (bad config, missing map) is a clear
     one-line error and exit status 1, not a traceback wall or a crash loop.
+
+    Shutdown is ours, not rclpy's signal handler's: SIGINT or SIGTERM only sets a
+    flag, the executor finishes the callback it is in (a signal never lands in the
+    middle of one, nor shuts the context down under a message being taken), the
+    node may drain what is queued (`drain(executor)`, the recorder), its reliable
+    publishers are flushed (`flush_reliable`) and the node exits 0. A signal while the node is
+    still being built lets the build end, then exits without spinning; a second signal stops at
+    once (still exit 0; the launcher escalates SIGINT to SIGTERM).
     """
+    import threading
+
     import rclpy
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
     cap_threads()
-    # Cores log with the logging module (style.md point 11): show INFO and up.
+    stop = threading.Event()
+
+    def on_signal(signum, _frame) -> None:
+        if stop.is_set():
+            raise KeyboardInterrupt  # a second signal: stop now
+        # Only a flag, also during the build: a KeyboardInterrupt raised in the middle of the
+        # build lands in whatever Python code runs (numba's compile reaches Python through
+        # llvmlite's ctypes callbacks, which print the exception as "ignored" and go on) and is
+        # lost. The build (a few seconds: a map load, a JIT warm-up) ends, then the spin loop
+        # below is skipped.
+        stop.set()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    # Cores log with the logging module: show INFO and up.
     logging.basicConfig(level=logging.INFO, format="[%(levelname)s] [%(name)s]: %(message)s")
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
     try:
         node = make_node()
         executor = MultiThreadedExecutor(num_threads=2) if multithreaded else SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not stop.is_set():  # also skipped when a signal came during the build
+            executor.spin_once(timeout_sec=0.1)  # a signal is seen within 0.1 s
+        drain = getattr(node, "drain", None)
+        if drain is not None:
+            drain(executor)
+        flush_reliable(node)
+    except KeyboardInterrupt:
         pass
     except NerfNavError as exc:
         name = getattr(node, "get_name", lambda: "node")() if node is not None else "node"
         print(f"[{name}] fatal: {exc}", file=sys.stderr, flush=True)
         status = 1
+    except Exception as exc:  # noqa: BLE001
+        if not stop.is_set():
+            raise  # not a shutdown: a real failure, shown with its traceback
+        # A second signal raised KeyboardInterrupt inside rclpy's C++ (e.g. while take_message
+        # converts a message, which then reports "Unable to convert call argument"): shutdown.
+        print(f"[node] stopped during {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)  # the clean-up below runs to its end
         if node is not None:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except Exception as exc:  # noqa: BLE001 - reported, but the node still ends cleanly
+                print(f"[node] destroy: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
     return status

@@ -1,4 +1,4 @@
-"""Constant-curvature arc selection on the local costmap (method.md section 5, AutoNav).
+"""Constant-curvature arc selection on the local costmap (docs/method.md section 5, AutoNav).
 
 Candidate arcs: speed v [m/s] and turn rate omega_k = linspace(-omega_max, omega_max,
 n_arcs) [rad/s], sampled every dt_s for arc_horizon_s. The closed form of the unicycle
@@ -35,6 +35,15 @@ replan period (2 s, 7 m at 3.5 m/s) and 0.12-0.24 m rocks show as lethal only wi
 a few metres (docs/planning.md), so at full speed the rover is inside a rock field
 before the frame that would have stopped it; near high cost it now takes more frames
 per metre.
+Sensor-limited speed (never out-drive the sensor): the command holds for one sensor
+period (sensor_period_s) before the next frame can change it, so the rover must not
+drive further in that period than it has seen clear. Along the chosen arc, the seen-clear
+distance d_clear is the arc length before the first sample that is unknown in the local
+costmap (beyond blind_zone_m, the stereo pair's blind near field, which the previous
+frame saw) or costs >= slow_cost (local or global layer); then
+    v <= max(min_speed_ratio v_m_s, (d_clear - stop_margin_m) / sensor_period_s)
+and omega scales with v (same arc). With sensor_period_s = 0 (the default: its
+closed-loop effect is not shown yet, docs/planning.md) it is off.
 When the local goal is more than rotate_in_place_rad off the heading, the rover turns
 in place toward it (v = 0, omega = +-omega_max; Nav2's rotation shim) instead of
 driving an 11.7 m-radius loop after a re-plan that reversed the route.
@@ -77,7 +86,7 @@ LOCAL_LAYER_INFLATION = InflationConfig(radius_m=1.0, decay_radius_m=0.0, decay_
 
 @dataclasses.dataclass(frozen=True)
 class ArcSelectorConfig:
-    """Parameters of the arc selector (method.md section 5)."""
+    """Parameters of the arc selector (docs/method.md section 5)."""
 
     v_m_s: float = doc_field(3.5, "forward speed of every candidate arc [m/s] (paper: 3.5)")
     omega_max_rad_s: float = doc_field(0.3, "largest turn rate of the arc fan [rad/s] (paper: 0.3)")
@@ -104,6 +113,13 @@ class ArcSelectorConfig:
                                       "are scaled down (same arc, slower); >= lethal_cost disables [cost units]")
     slow_distance_m: float = doc_field(10.0, "the part of the chosen arc whose peak cost regulates the speed [m]")
     min_speed_ratio: float = doc_field(0.3, "speed scale as the peak cost reaches lethal_cost [fraction]")
+    sensor_period_s: float = doc_field(0.0, "time one command holds before the next sensor frame; caps v at the "
+                                            "seen-clear distance per period (0: off) [s]")
+    stop_margin_m: float = doc_field(2.0, "distance kept short of the first unseen or costly sample [m]")
+    unknown_ends_clear: bool = doc_field(True, "an unknown local sample (beyond blind_zone_m) ends the seen-clear "
+                                               "distance; False: only samples >= slow_cost do [-]")
+    blind_zone_m: float = doc_field(3.0, "arc length within which unknown local samples count as seen (the stereo "
+                                         "near-field blind zone, covered by the previous frame) [m]")
     lookahead_m: float = doc_field(15.0, "distance along the global path of the local goal [m]")
     goal_tolerance_m: float = doc_field(10.0, "the mission goal counts as reached within this distance [m] (paper: 10)")
 
@@ -114,7 +130,7 @@ class ArcSelectorConfig:
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
         for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad",
-                  "rotate_in_place_rad"):
+                  "rotate_in_place_rad", "sensor_period_s", "stop_margin_m", "blind_zone_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(isinstance(self.min_speed_ratio, (int, float)) and 0.0 < self.min_speed_ratio <= 1.0, n,
@@ -290,6 +306,16 @@ class ArcSelector:
                 f = min(1.0, (peak - c.slow_cost) / (c.lethal_cost - c.slow_cost))
                 scale = 1.0 - (1.0 - c.min_speed_ratio) * f
             why = f"peak cost {peak:.1f} ahead: speed x{scale:.2f}" if scale < 1.0 else ""
+            if c.sensor_period_s > 0:
+                s_arc = ds * np.arange(1, cost.shape[1] + 1)
+                bad = cost[k] >= c.slow_cost
+                if c.unknown_ends_clear:
+                    bad = bad | (unknown[k] & (s_arc > c.blind_zone_m))
+                d_clear = float(s_arc[int(np.argmax(bad))] - ds) if bad.any() else float(s_arc[-1])
+                v_cap = max(c.min_speed_ratio * c.v_m_s, (d_clear - c.stop_margin_m) / c.sensor_period_s)
+                if v_cap < scale * c.v_m_s:
+                    scale = v_cap / c.v_m_s
+                    why = f"seen clear {d_clear:.1f} m ahead: speed x{scale:.2f}"
             return ArcChoice(scale * c.v_m_s, scale * float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(),
                              scores, trav, dist, admissible, arcs, why, speed_scale=scale)
         n_leth = int(lethal.sum())

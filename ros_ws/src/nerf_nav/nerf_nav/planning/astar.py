@@ -1,4 +1,4 @@
-"""A* on a Grid2D costmap (method.md section 6) and the replanning hysteresis (section 9).
+"""A* on a Grid2D costmap (docs/method.md section 6) and the replanning hysteresis (section 9).
 
 Graph: one node per cell, 4- or 8-connected. Edge cost between neighbouring cells u, v
 
@@ -19,19 +19,19 @@ heuristic_scale <= 1 and A* returns an optimal path; > 1 is weighted A* (faster,
 optimal).
 
 Implementation: a binary-heap A* compiled with numba (falls back to the same
-algorithm in pure Python when numba is missing). ``plan_reference`` is a
-straightforward heapq A* kept as the slow reference for tests and benchmarks.
+algorithm in pure Python when numba is missing).
 """
 from __future__ import annotations
 
 import dataclasses
-import heapq
 import logging
 import math
 import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
-from nerf_nav.errors import GoalOccupiedError, InputError, NoPathFoundError, OutOfMapError, StartOccupiedError
+from nerf_nav.errors import (
+    GoalOccupiedError, InputError, NoPathFoundError, OutOfMapError, SearchBudgetError, StartOccupiedError,
+)
 from nerf_nav.planning.grid import Grid2D
 
 logger = logging.getLogger(__name__)
@@ -55,7 +55,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
 
 @dataclasses.dataclass(frozen=True)
 class AStarConfig:
-    """Parameters of the global A* planner (method.md section 6)."""
+    """Parameters of the global A* planner (docs/method.md section 6)."""
 
     connectivity: int = doc_field(4, "neighbourhood: 4 (paper) or 8 [count]")
     base_cost: float = doc_field(0.25, "cost per metre of driving on a zero-cost cell [cost units per m]; small, "
@@ -66,7 +66,7 @@ class AStarConfig:
     heuristic: str = doc_field("grid", "'grid' (Manhattan for 4-, octile for 8-connectivity; tightest admissible) or 'euclidean' (paper)")
     heuristic_scale: float = doc_field(1.0, "multiplier of the admissible heuristic [-]; <= 1 keeps A* optimal")
     waypoint_spacing_m: float = doc_field(2.0, "the output path is thinned to waypoints about this far apart [m]")
-    max_expansions: int = doc_field(0, "search budget: give up (NoPathFoundError) after this many expansions; 0 = unlimited [count]")
+    max_expansions: int = doc_field(0, "search budget: give up (SearchBudgetError) after this many expansions; 0 = unlimited [count]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -256,7 +256,7 @@ def plan(costmap: Grid2D, start_xy, goal_xy, config: AStarConfig | None = None) 
     Raises:
         OutOfMapError: start or goal outside the grid.
         StartOccupiedError / GoalOccupiedError: start / goal cell impassable.
-        NoPathFoundError: no passable connection.
+        NoPathFoundError: no passable connection (SearchBudgetError: budget spent first).
         InputError: non-finite start/goal.
     """
     config = config or AStarConfig()
@@ -273,68 +273,12 @@ def plan(costmap: Grid2D, start_xy, goal_xy, config: AStarConfig | None = None) 
                                             float(config.base_cost), float(config.heuristic_scale), hmode, _cmin(cost),
                                             int(config.max_expansions))
     if expanded < 0:
-        raise NoPathFoundError(f"search budget of {config.max_expansions} expansions exhausted from "
+        raise SearchBudgetError(f"search budget of {config.max_expansions} expansions exhausted from "
                                f"{tuple(start_xy)} to {tuple(goal_xy)}")
     if not math.isfinite(total):
         raise NoPathFoundError(f"no path from {tuple(start_xy)} to {tuple(goal_xy)} ({expanded} nodes expanded)")
     cells = _trace(parent, sp, gp, wp) - 1
     return _result(costmap, cells, float(total), int(expanded), start_xy, goal_xy, config)
-
-
-def plan_reference(costmap: Grid2D, start_xy, goal_xy, config: AStarConfig | None = None) -> PlanResult:
-    """Straightforward heapq A* with the same edge cost and heuristic (slow reference)."""
-    config = config or AStarConfig()
-    cost = node_costs(costmap.data, config)
-    s, gl = _endpoints(costmap, start_xy, goal_xy, cost)
-    h, w = cost.shape
-    res = float(costmap.resolution_m)
-    moves = [(-1, 0, res), (1, 0, res), (0, -1, res), (0, 1, res)]
-    if config.connectivity == 8:
-        moves += [(di, dj, res * math.sqrt(2.0)) for di in (-1, 1) for dj in (-1, 1)]
-    hk = config.heuristic_scale * (config.base_cost + _cmin(cost))
-    gi, gj = divmod(gl, w)
-
-    def heur(i: int, j: int) -> float:
-        ai, aj = abs(i - gi), abs(j - gj)
-        if config.heuristic == "euclidean":
-            return hk * res * math.hypot(ai, aj)
-        if config.connectivity == 4:
-            return hk * res * (ai + aj)
-        return hk * res * (max(ai, aj) + (math.sqrt(2.0) - 1.0) * min(ai, aj))
-
-    g = {s: 0.0}
-    parent = {s: -1}
-    closed = set()
-    heap = [(0.0, s)]
-    expanded = 0
-    while heap:
-        _, u = heapq.heappop(heap)
-        if u in closed:
-            continue
-        closed.add(u)
-        expanded += 1
-        if u == gl:
-            break
-        ui, uj = divmod(u, w)
-        for di, dj, length in moves:
-            vi, vj = ui + di, uj + dj
-            if not (0 <= vi < h and 0 <= vj < w):
-                continue
-            v = vi * w + vj
-            if v in closed or not math.isfinite(cost[vi, vj]):
-                continue
-            ng = g[u] + length * (config.base_cost + 0.5 * (cost[ui, uj] + cost[vi, vj]))
-            if ng < g.get(v, math.inf):
-                g[v] = ng
-                parent[v] = u
-                heapq.heappush(heap, (ng + heur(vi, vj), v))
-    if gl not in closed:
-        raise NoPathFoundError(f"no path from {tuple(start_xy)} to {tuple(goal_xy)}")
-    par = np.full(h * w, -1, np.int64)
-    for k, v in parent.items():
-        par[k] = v
-    cells = _trace(par, s, gl, w)
-    return _result(costmap, cells, g[gl], expanded, start_xy, goal_xy, config)
 
 
 def _trace(parent: np.ndarray, s: int, gl: int, w: int) -> np.ndarray:
@@ -409,8 +353,32 @@ def path_cost(costmap: Grid2D, cells: np.ndarray, config: AStarConfig | None = N
     return float(np.sum(length * (config.base_cost + 0.5 * (c[:-1] + c[1:]))))
 
 
+def goal_region_reachable(costmap: Grid2D, start_xy, goal_xy, radius_m: float,
+                          config: AStarConfig | None = None) -> bool:
+    """Whether any passable cell within radius_m of the goal is connected to the start cell.
+
+    The proof behind an "unreachable goal": A* failing to reach the goal *cell* (lethal,
+    or walled off) proves nothing when the goal counts as reached within a tolerance, and
+    a lethal start cell (the rover inside a grown obstacle) proves nothing either (True
+    is returned then). Connected components of the passable cells (scipy.ndimage.label,
+    the search's own connectivity).
+    """
+    from scipy import ndimage
+
+    config = config or AStarConfig()
+    passable = np.isfinite(node_costs(costmap.data, config))
+    si, sj, s_in = costmap.world_to_cell(np.asarray(start_xy, dtype=np.float64))
+    if not bool(s_in) or not passable[si, sj]:
+        return True
+    structure = ndimage.generate_binary_structure(2, 1 if config.connectivity == 4 else 2)
+    labels, _ = ndimage.label(passable, structure=structure)
+    centers = costmap.cell_centers_map()
+    near = np.hypot(centers[..., 0] - goal_xy[0], centers[..., 1] - goal_xy[1]) <= radius_m
+    return bool(np.any(labels[near] == labels[si, sj]))
+
+
 def should_replace_path(old_cost_on_new_map: float, new_cost: float, margin: float) -> bool:
-    """Replanning hysteresis (method.md section 9).
+    """Replanning hysteresis (docs/method.md section 9).
 
     Keep the current path unless it became impassable (inf/NaN cost on the new map) or
     the new path is cheaper by more than the relative ``margin`` (e.g. 0.05 = 5 %):

@@ -1,4 +1,4 @@
-"""Terrain clusters of the global map (method.md section 7, step 3).
+"""Terrain clusters of the global map (docs/method.md section 7, step 3).
 
 The paper segments a top-down render with Segment Anything; its weights cannot be
 downloaded here, so this module segments unsupervised on per-cell features of the
@@ -13,7 +13,7 @@ with G_s a Gaussian of std feature_sigma_m. Each feature is standardised (z-scor
 over the map) and weighted. Methods:
 
 - 'kmeans' (default, chosen by measurement, see docs/planning.md): k-means
-  (k-means++ seeding, seeded RNG) on the weighted features into n_clusters classes,
+  (scipy's kmeans2, k-means++ seeding, seeded RNG) on the weighted features into n_clusters classes,
   then each class is split into 8-connected components and components smaller than
   min_cluster_area_m2 are merged into the nearest larger component.
 - 'felzenszwalb': scikit-image's graph segmentation of the
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 from scipy import ndimage
@@ -91,28 +92,16 @@ def terrain_features(rgb: np.ndarray, height: np.ndarray, resolution_m: float, s
 
 
 def _kmeans(x: np.ndarray, k: int, iters: int, rng: np.random.Generator, max_samples: int) -> np.ndarray:
-    """Lloyd's k-means with k-means++ seeding, fitted on a subsample; returns labels of all rows."""
+    """k-means (scipy's kmeans2: k-means++ seeding, Lloyd iterations) fitted on a random subsample
+    of the rows; returns the label of every row (nearest centre, scipy's vq)."""
+    from scipy.cluster.vq import kmeans2, vq
+
     n = x.shape[0]
     sub = x if n <= max_samples else x[rng.choice(n, max_samples, replace=False)]
-    centers = np.empty((k, x.shape[1]))
-    centers[0] = sub[rng.integers(sub.shape[0])]
-    d2 = np.sum((sub - centers[0]) ** 2, axis=1)
-    for c in range(1, k):
-        p = d2 / d2.sum() if d2.sum() > 0 else np.full(len(d2), 1.0 / len(d2))
-        centers[c] = sub[rng.choice(sub.shape[0], p=p)]
-        d2 = np.minimum(d2, np.sum((sub - centers[c]) ** 2, axis=1))
-    for _ in range(iters):
-        lab = _assign(sub, centers)
-        for c in range(k):
-            m = lab == c
-            if np.any(m):
-                centers[c] = sub[m].mean(axis=0)
-    return _assign(x, centers)
-
-
-def _assign(x: np.ndarray, centers: np.ndarray) -> np.ndarray:
-    d = (x * x).sum(1)[:, None] - 2 * x @ centers.T + (centers * centers).sum(1)[None, :]
-    return np.argmin(d, axis=1)
+    with warnings.catch_warnings():  # an empty cluster keeps its centre (missing="warn"): not an error here
+        warnings.simplefilter("ignore", UserWarning)
+        centers, _ = kmeans2(sub, k, iter=iters, minit="++", missing="warn", seed=rng)
+    return vq(x, centers, check_finite=False)[0]
 
 
 def _merge_small(labels: np.ndarray, min_cells: int, split: bool) -> np.ndarray:

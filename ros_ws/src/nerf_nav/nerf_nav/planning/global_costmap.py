@@ -1,4 +1,4 @@
-"""Local-to-global costmap update with per-cluster linear KRR (method.md section 7).
+"""Local-to-global costmap update with per-cluster linear KRR (docs/method.md section 7).
 
 Given the prior global costmap C_prior (a Grid2D in map), per-cell cluster labels and
 the per-cell feature raster Phi (H, W, D) (the NeRF features of every cell centre,
@@ -41,7 +41,22 @@ predicted at 2.9 mean with its top 5 % at the 9.9 clip, from observations of 1.2
 mean and 2.4 max. The default 'relative' subtracts each patch's mean depth, which
 keeps the patch's shape and drops the altitude (same frame: 1.1 mean, 1.5 top 5 %).
 
-Methods (the experiment's switch): 'krr_nerf' (the paper: NeRF features),
+Method 'krr_nerf_hazard' (experimental; not the default, see docs/planning.md for its
+closed-loop measurements): one regression shared by all clusters on the NeRF's
+hazard features (planning/hazard_features.py: the height spread of the NeRF over a
+cell and a 5 m window, z-scored over the map, with two hinges of the 5 m spread at
+1 and 2 standard deviations), plus a ridge-shrunk offset per cluster:
+    c_hat(x) = b + w . h(x) + o_k(x),   w >= 0
+fitted online on every observed cell (scipy.optimize.lsq_linear on the ridge-augmented
+system; weights bounded below by 0 because a rougher NeRF surface never makes ground
+cheaper, which keeps a noisy fit from lowering a rock field). Once it has
+min_samples_shared observed cells it predicts every unobserved cell, in every cluster,
+seen or not: it replaces the blanket calibrated prior where it has evidence, so the
+rover's first look at part of a field raises the rest of that field, and unseen open
+ground stays at what open ground costs. Before that, the calibrated prior holds.
+
+Methods (the experiment's switch): 'krr_nerf' (the paper: per-cluster KRR on the
+raw ray colour and depth),
 'krr_position' (the same KRR on features (x, y) of the cell centre in map metres,
 i.e. a plane per cluster; no NeRF), 'naive' (only step 5: observed cells),
 'none' (baseline: the prior, never changed), 'oracle' (the true cost from the start).
@@ -57,19 +72,23 @@ import numpy as np
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
 from nerf_nav.planning.clusters import feature_rays
+from scipy.optimize import lsq_linear
+
 from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.hazard_features import hazard_features, standardise, with_hinges
 from nerf_nav.planning.krr import LinearKRR
 
 logger = logging.getLogger(__name__)
 
-METHODS = ("krr_nerf", "none", "naive", "krr_position", "oracle")
+METHODS = ("krr_nerf", "krr_nerf_hazard", "none", "naive", "krr_position", "oracle")
 
 
 @dataclasses.dataclass(frozen=True)
 class GlobalCostmapConfig:
-    """Parameters of the global costmap updater (method.md section 7)."""
+    """Parameters of the global costmap updater (docs/method.md section 7)."""
 
-    method: str = doc_field("krr_nerf", "'krr_nerf' (paper), 'none' (baseline), 'naive', 'krr_position', 'oracle'")
+    method: str = doc_field("krr_nerf", "'krr_nerf' (the paper: per-cluster KRR on NeRF rays), 'krr_nerf_hazard' "
+                            "(shared regression on NeRF hazard features), 'none' (baseline), 'naive', 'krr_position', 'oracle'")
     lambda_: float = doc_field(1.0, "ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)")
     fit_intercept: bool = doc_field(True, "fit an unregularised bias per cluster (False = sklearn KernelRidge) [-]")
     merge_policy: str = doc_field("replace", "prediction vs prior in a touched cluster: 'replace' (authors) or 'max'")
@@ -83,6 +102,14 @@ class GlobalCostmapConfig:
                                        "paper; see module docstring)")
     depth_features: str = doc_field("relative", "'krr_nerf' regressors: 'relative' (each ray's depth minus its patch "
                                     "mean, i.e. local shape) or 'absolute' (the paper's raw depth; see module docstring)")
+    hazard_window_m: float = doc_field(5.0, "'krr_nerf_hazard': window of the NeRF hazard features [m]")
+    shared_lambda: float = doc_field(0.01, "'krr_nerf_hazard': ridge penalty of the shared weights per observed cell "
+                                     "(mean-squared-error scale) [cost^2 per std^2]")
+    offset_lambda: float = doc_field(20.0, "'krr_nerf_hazard': ridge penalty of each cluster's offset, in observed cells: "
+                                     "a cluster seen in n cells keeps n / (n + this) of its mean residual [cells]")
+    min_samples_shared: int = doc_field(50, "'krr_nerf_hazard': observed cells before the shared model predicts [count]")
+    max_samples_shared: int = doc_field(40000, "'krr_nerf_hazard': at most this many observed cells in a fit (evenly "
+                                        "strided, deterministic) [count]")
     prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
                                                   "non-lethal costs [fraction] (higher = warier of unseen terrain)")
 
@@ -99,6 +126,11 @@ class GlobalCostmapConfig:
         require(isinstance(self.prior_calibration_quantile, (int, float))
                 and 0.0 <= self.prior_calibration_quantile <= 1.0, n, "prior_calibration_quantile",
                 self.prior_calibration_quantile, "must be in [0, 1]")
+        for f in ("hazard_window_m", "shared_lambda", "offset_lambda"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
+        for f in ("min_samples_shared", "max_samples_shared"):
+            require(isinstance(getattr(self, f), int) and getattr(self, f) >= 1, n, f, getattr(self, f), "int >= 1")
         require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
                 "max_samples_per_cluster", self.max_samples_per_cluster, "int >= 1")
         require(isinstance(self.min_samples_to_fit, int) and self.min_samples_to_fit >= 1, n,
@@ -162,7 +194,7 @@ class GlobalCostmapUpdater:
         config: GlobalCostmapConfig.
         prior: the initial global costmap (map frame).
         labels: (H, W) int cluster label per cell.
-        features: (H, W, D) float32 features per cell ('krr_nerf'; may be None otherwise).
+        features: (H, W, D) float32 features per cell ('krr_nerf', 'krr_nerf_hazard'; may be None otherwise).
         oracle_cost: (H, W) true cost ('oracle' only).
     """
 
@@ -176,15 +208,20 @@ class GlobalCostmapUpdater:
             raise InputError(f"labels must be an (H, W)={(h, w)} int array, got {labels.shape} {labels.dtype}")
         self.labels = labels.astype(np.int64)
         m = config.method
-        if m == "krr_nerf":
+        self._hazard = None
+        if m in ("krr_nerf_hazard", "krr_nerf"):
             if features is None:
-                raise InputError("method 'krr_nerf' needs the feature raster")
+                raise InputError(f"method {m!r} needs the feature raster")
             f = np.asarray(features, dtype=np.float32)
             if f.ndim != 3 or f.shape[:2] != (h, w):
                 raise InputError(f"features must be (H, W, D) with (H, W)={(h, w)}, got {f.shape}")
             if not np.all(np.isfinite(f)):
                 raise InputError("features hold NaN/inf")
-            if config.depth_features == "relative":
+            if m == "krr_nerf_hazard":
+                hf = with_hinges(standardise(hazard_features(f, prior.resolution_m, config.hazard_window_m)))
+                self._hazard = hf.reshape(h * w, -1).astype(np.float64)
+                f = None
+            elif config.depth_features == "relative":
                 f = relative_depth_features(f)
         elif m == "krr_position":
             f = prior.cell_centers_map().astype(np.float32)
@@ -212,6 +249,7 @@ class GlobalCostmapUpdater:
         self._history: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._batch = 0
         self._predicted = np.zeros(h * w, bool)  # cells written by a cluster prediction
+        self.shared_model_: dict | None = None  # 'krr_nerf_hazard': the last shared fit (weights, offsets, n)
 
     @property
     def costmap(self) -> Grid2D:
@@ -248,7 +286,10 @@ class GlobalCostmapUpdater:
         self._observed[cells] = vals
         self._batch += 1
         touched: list[int] = []
-        if m in ("krr_nerf", "krr_position"):
+        if m == "krr_nerf_hazard":
+            if self._fit_shared():
+                touched = [int(k) for k in np.unique(self.labels.ravel()[cells])]
+        elif m in ("krr_nerf", "krr_position"):
             labs = self.labels.ravel()[cells]
             for lab in np.unique(labs):
                 if lab == self.config.ignore_label:
@@ -294,6 +335,38 @@ class GlobalCostmapUpdater:
             self._current[idx] = pred
         else:
             self._current[idx] = np.maximum(self.prior.data.ravel()[idx], pred)
+        return True
+
+    def _fit_shared(self) -> bool:
+        """'krr_nerf_hazard': refit b + w.h + o_k on every observed cell and predict all cells."""
+        cfg = self.config
+        obs_idx = np.flatnonzero(np.isfinite(self._observed))
+        if obs_idx.size < cfg.min_samples_shared:
+            return False
+        if obs_idx.size > cfg.max_samples_shared:
+            obs_idx = obs_idx[np.linspace(0, obs_idx.size - 1, cfg.max_samples_shared).round().astype(np.int64)]
+        y = np.clip(self._observed[obs_idx].astype(np.float64), 0.0, cfg.lethal_cost)
+        hx = self._hazard[obs_idx]
+        labs = self.labels.ravel()[obs_idx]
+        clusters, col = np.unique(labs, return_inverse=True)
+        n, d, k = obs_idx.size, hx.shape[1], clusters.size
+        a = np.zeros((n + d + k, 1 + d + k))
+        a[:n, 0] = 1.0
+        a[:n, 1:1 + d] = hx
+        a[np.arange(n), 1 + d + col] = 1.0
+        a[n + np.arange(d), 1 + np.arange(d)] = np.sqrt(cfg.shared_lambda * n)  # ridge rows
+        a[n + d + np.arange(k), 1 + d + np.arange(k)] = np.sqrt(cfg.offset_lambda)
+        rhs = np.concatenate([y, np.zeros(d + k)])
+        lower = np.full(1 + d + k, -np.inf)
+        lower[1:1 + d] = 0.0  # a rougher NeRF surface never lowers the cost
+        sol = lsq_linear(a, rhs, bounds=(lower, np.full(1 + d + k, np.inf)), method="bvls")
+        b, wts, offs = sol.x[0], sol.x[1:1 + d], sol.x[1 + d:]
+        offset_of = np.zeros(int(self.labels.max()) + 2)
+        offset_of[clusters] = offs
+        pred = b + self._hazard @ wts + offset_of[self.labels.ravel()]
+        self._current[:] = np.clip(pred, 0.0, cfg.max_predicted_cost).astype(np.float32)
+        self._predicted[:] = True
+        self.shared_model_ = {"intercept": float(b), "weights": wts.tolist(), "n": int(n), "clusters": int(k)}
         return True
 
     def _calibrate_prior(self, obs: np.ndarray) -> None:

@@ -4,7 +4,7 @@ Layout follows nav_msgs/OccupancyGrid: cell (i, j) is row i, column j; column j 
 along the grid's own x axis, row i along its own y axis; the grid's corner (the
 outer corner of cell (0, 0), not its centre) sits at (origin_x_m, origin_y_m) in the
 parent frame, rotated by origin_yaw_rad. The centre of cell (i, j) is at grid-frame
-((j + 0.5) * res, (i + 0.5) * res). Costs are float32 in "cost units" (method.md
+((j + 0.5) * res, (i + 0.5) * res). Costs are float32 in "cost units" (docs/method.md
 section 4: w_slope * slope + w_rough * roughness ...), NaN = unknown.
 """
 from __future__ import annotations
@@ -117,7 +117,7 @@ class Grid2D:
     def known_cells_map(self) -> tuple[np.ndarray, np.ndarray]:
         """Samples of the known cells: ((N, 2) parent-frame centres [m], (N,) float64 costs).
 
-        This is the local-costmap -> global-samples conversion of method.md section 7 step 1
+        This is the local-costmap -> global-samples conversion of docs/method.md section 7 step 1
         (call it on the map-frame local grid).
         """
         known = np.isfinite(self.data)

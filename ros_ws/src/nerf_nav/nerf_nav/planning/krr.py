@@ -1,4 +1,4 @@
-"""Linear-kernel ridge regression solved in the primal (method.md section 7, step 4).
+"""Linear-kernel ridge regression solved in the primal (docs/method.md section 7, step 4).
 
 The paper minimises 1/2 sum_i (c_i - w^T Phi_i)^2 + 1/2 lambda ||w||^2 (kernel ridge
 regression with a linear kernel). With a linear kernel K = Phi Phi^T, the dual solution
@@ -81,15 +81,3 @@ class LinearKRR:
         if x.dtype == np.float32:  # keep big float32 rasters float32 (speed); small error, documented
             return (x @ self.coef_.astype(np.float32)).astype(np.float64) + self.intercept_
         return np.asarray(x, dtype=np.float64) @ self.coef_ + self.intercept_
-
-
-def dual_krr_reference(Phi: np.ndarray, c: np.ndarray, lambda_: float, fit_intercept: bool = True):
-    """Slow reference: (coef, intercept) via the dual alpha = (K + lambda I)^-1 c, K = Phi Phi^T."""
-    x = np.asarray(Phi, dtype=np.float64)
-    y = np.asarray(c, dtype=np.float64)
-    xm = x.mean(axis=0) if fit_intercept else np.zeros(x.shape[1])
-    ym = y.mean() if fit_intercept else 0.0
-    xc, yc = x - xm, y - ym
-    alpha = np.linalg.solve(xc @ xc.T + lambda_ * np.eye(x.shape[0]), yc)
-    w = xc.T @ alpha
-    return w, ym - xm @ w

@@ -1,4 +1,4 @@
-"""Stereo pair -> local traversability costmap (method.md section 4, AutoNav/GESTALT style).
+"""Stereo pair -> local traversability costmap (docs/method.md section 4, AutoNav/GESTALT style).
 
 Pipeline (all vectorised, no Python loop over cells or pixels):
 
@@ -33,6 +33,25 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
    distance from base_link because stereo height noise does) or slope >= max_slope. Costs are clipped to
    [0, lethal_cost]. Cells with fewer than min_points points, or whose points are
    degenerate for a plane fit (collinear), are NaN (unknown).
+   Image-contrast channel (``contrast_layer``): per cell, the coefficient of variation
+   of the grey level of the stereo-valid left-image pixels that land in it,
+       contrast = std(grey) / mean(grey)               [-]
+   A rock field at a low sun is a field of small shadows and lit faces: its cells'
+   grey level varies far more than regolith's, and this is visible at 5-15 m where
+   the 320x240 rig's height noise hides 0.1-0.2 m rocks (docs/planning.md, "Sensor
+   model"). With w_contrast > 0 it adds
+       w_contrast * clip((contrast - contrast_floor) / (contrast_full - contrast_floor), 0, 1)
+   to the geometric cost of the cell (never lethal by itself: shadows are not
+   obstacles, only evidence of them: the sum is capped at lethal_cost - 0.1). Needs >= min_points pixels like the plane fit.
+   Contrast needs no depth precision, only the pixel's cell, so it reaches further
+   than the plane fit (contrast_max_depth_m): a cell beyond max_depth_m that only the
+   contrast layer sees gets far_ground_cost plus its contrast term.
+   Fusion (off by default, contrast_lethal = 0): a step that alone is too low to be
+   lethal (>= fused_step_ratio of the lethal step at the cell's range) is lethal where
+   the contrast is >= contrast_lethal. On medium rocks (0.15, 0.3) raises the lethal
+   recall within 10 m from 0.07 to 0.66 at precision 0.67, but it also marks 10 % of a
+   passable small-rock field lethal, which walls in a rover whose global plan crosses
+   it (docs/planning.md, "Sensor model").
 4. ``grid_to_map``: the same grid re-posed in ``map`` with the rover pose.
 
 The authors' code used cell indices as metres for the gradient; here every quantity is
@@ -49,6 +68,7 @@ import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
+from nerf_nav.planning.camera_mount import optical_to_base_transform  # noqa: F401 - re-exported
 from nerf_nav.planning.grid import Grid2D
 
 logger = logging.getLogger(__name__)
@@ -56,7 +76,7 @@ logger = logging.getLogger(__name__)
 
 @dataclasses.dataclass(frozen=True)
 class StereoCostmapConfig:
-    """Parameters of the stereo local costmap (method.md section 4)."""
+    """Parameters of the stereo local costmap (docs/method.md section 4)."""
 
     cell_size_m: float = doc_field(1.0, "edge of one local costmap cell [m]")
     d_thresh_m: float = doc_field(20.0, "grid extent ahead of the rover; the grid is d_thresh ahead x 2*d_thresh across [m]")
@@ -90,6 +110,17 @@ class StereoCostmapConfig:
     sgbm_speckle_range: int = doc_field(2, "StereoSGBM speckleRange (x16 internally) [px]")
     sgbm_disp12_max_diff: int = doc_field(1, "StereoSGBM disp12MaxDiff, left-right check, <0 disables [px]")
     sgbm_pre_filter_cap: int = doc_field(31, "StereoSGBM preFilterCap [intensity]")
+    w_contrast: float = doc_field(0.0, "cost added at full image contrast (0: geometric cost only; the layer is still computed) [cost units]")
+    contrast_floor: float = doc_field(0.06, "grey-level std/mean at or below which the contrast term is 0 [-]")
+    contrast_full: float = doc_field(0.2, "grey-level std/mean at or above which the contrast term is w_contrast [-]")
+    contrast_lethal: float = doc_field(0.0, "a cell with contrast >= this and a step >= fused_step_ratio x the lethal "
+                                       "step is lethal (0: off) [-]")
+    fused_step_ratio: float = doc_field(0.3, "the step, as a fraction of the lethal step at the cell's range, that "
+                                        "strong contrast makes lethal [-]")
+    contrast_max_depth_m: float = doc_field(16.0, "the contrast layer also uses pixels up to this depth (0: max_depth_m); "
+                                            "beyond max_depth_m a cell has no plane fit [m]")
+    far_ground_cost: float = doc_field(1.0, "cost of a cell seen only by the contrast layer, before its contrast term "
+                                       "(typical benign ground) [cost units]")
     sgbm_mode: str = doc_field("hh", "StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'")
 
     def __post_init__(self) -> None:
@@ -97,7 +128,10 @@ class StereoCostmapConfig:
         for f in ("cell_size_m", "d_thresh_m", "max_depth_m", "lethal_step_height_m", "max_slope", "lethal_cost"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
-        for f in ("w_slope", "w_rough", "w_step", "lethal_step_per_m", "noise_slope_per_m", "noise_rough_m",
+        require(isinstance(self.contrast_floor, (int, float)) and isinstance(self.contrast_full, (int, float))
+                and 0 <= self.contrast_floor < self.contrast_full, n, "contrast_full", self.contrast_full,
+                "need 0 <= contrast_floor < contrast_full")
+        for f in ("w_slope", "w_rough", "w_step", "w_contrast", "contrast_lethal", "fused_step_ratio", "contrast_max_depth_m", "far_ground_cost", "lethal_step_per_m", "noise_slope_per_m", "noise_rough_m",
                   "noise_rough_per_m", "noise_step_m", "noise_step_per_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
@@ -176,21 +210,6 @@ def _check_transform(t: np.ndarray) -> np.ndarray:
     return t
 
 
-def optical_to_base_transform(x_m: float, y_m: float, z_m: float, pitch_down_rad: float = 0.0) -> np.ndarray:
-    """4x4 T_base_cam of a forward-looking camera at (x, y, z) in base_link, pitched down.
-
-    The optical frame is x right, y down, z forward (REP-103 ``*_optical``).
-    """
-    # optical -> body axes for a level camera: z_opt -> x_b, x_opt -> -y_b, y_opt -> -z_b
-    r_level = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-    cp, sp = math.cos(pitch_down_rad), math.sin(pitch_down_rad)
-    r_pitch = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])  # rotation about +y_b (nose down)
-    t = np.eye(4)
-    t[:3, :3] = r_pitch @ r_level
-    t[:3, 3] = [x_m, y_m, z_m]
-    return t
-
-
 def _ground_disparity(k: np.ndarray, t: np.ndarray, baseline_m: float, shape: tuple[int, int]) -> np.ndarray:
     """(H, W) disparity [px] the flat ground z_base = 0 would have at each pixel (0 above the horizon).
 
@@ -227,6 +246,7 @@ class StereoCostmap:
         c = self.config
         self._n_ahead = int(round(c.d_thresh_m / c.cell_size_m))
         self._matchers: dict[int, cv2.StereoSGBM] = {}
+        self.last_contrast: np.ndarray | None = None  # (H, W) contrast layer of the last grid, NaN unknown
 
     def _matcher(self, channels: int) -> cv2.StereoSGBM:
         if channels not in self._matchers:
@@ -266,10 +286,11 @@ class StereoCostmap:
         return d16.astype(np.float32) * np.float32(1.0 / 16.0)
 
     def points_from_disparity(self, disp: np.ndarray, K: np.ndarray, baseline_m: float,
-                              T_base_cam: np.ndarray) -> np.ndarray:
+                              T_base_cam: np.ndarray, return_pixels: bool = False):
         """(H, W) disparity [px] -> (N, 3) float64 points in base_link [m].
 
         Depth Z = fx * baseline_m / d; pixels with d <= 0 (or NaN) or Z > max_depth_m dropped.
+        With return_pixels, also the (row, column) index arrays of the kept pixels.
 
         Raises:
             InputError: bad K, baseline, transform or disparity shape.
@@ -282,8 +303,8 @@ class StereoCostmap:
         if d.ndim != 2:
             raise InputError(f"disparity must be (H, W), got {d.shape}")
         fx, fy, cx, cy = k[0, 0], k[1, 1], k[0, 2], k[1, 2]
-        min_d = fx * baseline_m / self.config.max_depth_m
         c = self.config
+        min_d = fx * baseline_m / (max(c.max_depth_m, c.contrast_max_depth_m) if return_pixels else c.max_depth_m)
         d_max = c.sgbm_min_disparity + c.sgbm_num_disparities - 1  # largest disparity SGBM can report
         with np.errstate(invalid="ignore"):
             valid = (d > max(min_d, 0.0)) & (d < d_max)
@@ -294,11 +315,16 @@ class StereoCostmap:
         z = fx * baseline_m / dv
         x = (u - cx) * z / fx
         y = (v - cy) * z / fy
-        p = np.stack([x, y, z], axis=1)
-        return p @ t[:3, :3].T + t[:3, 3]
+        p = np.stack([x, y, z], axis=1) @ t[:3, :3].T + t[:3, 3]
+        return (p, (v, u)) if return_pixels else p
 
-    def grid_from_points(self, points: np.ndarray) -> Grid2D:
+    def grid_from_points(self, points: np.ndarray, grey: np.ndarray | None = None,
+                         geometric: np.ndarray | None = None) -> Grid2D:
         """(N, 3) base_link points [m] -> Grid2D in base_link (origin (0, -d_thresh), yaw 0).
+
+        `grey` (N,) is each point's grey level (any scale); with it the contrast layer is
+        computed (`self.last_contrast`, NaN where unknown) and, if w_contrast > 0, added
+        to the cost. `geometric` (N,) bool selects the points of the plane fit (default all).
 
         Raises:
             InputError: wrong shape or NaN/inf in points.
@@ -315,17 +341,54 @@ class StereoCostmap:
         j = np.floor(p[:, 0] / res)
         i = np.floor((p[:, 1] + c.d_thresh_m) / res)
         keep = (j >= 0) & (j < w) & (i >= 0) & (i < h)
-        p = p[keep]
-        cell = (i[keep] * w + j[keep]).astype(np.int64)
-        data = _plane_fit_costs(p, cell, h, w, c).reshape(h, w).astype(np.float32)
-        return Grid2D(data, res, 0.0, -c.d_thresh_m, 0.0)
+        cell_all = (i * w + j)
+        geo = keep if geometric is None else keep & np.asarray(geometric, bool).ravel()
+        p = p[geo]
+        cell = cell_all[geo].astype(np.int64)
+        data, step_ratio = _plane_fit_costs(p, cell, h, w, c)
+        self.last_contrast = None
+        if grey is not None:
+            g = np.asarray(grey, dtype=np.float64).ravel()
+            if g.shape[0] != keep.shape[0] or not np.all(np.isfinite(g)):
+                raise InputError(f"grey must be (N,) finite, one per point; got {np.shape(grey)} for {keep.shape[0]} points")
+            contrast = contrast_per_cell(g[keep], cell_all[keep].astype(np.int64), h * w, c.min_points)
+            self.last_contrast = contrast.reshape(h, w).astype(np.float32)
+            if c.contrast_lethal > 0:  # weak geometric step + strong contrast: a rock seen by both
+                data[(contrast >= c.contrast_lethal) & (step_ratio >= c.fused_step_ratio)] = c.lethal_cost
+            if c.w_contrast > 0:
+                term = np.clip((contrast - c.contrast_floor) / (c.contrast_full - c.contrast_floor), 0.0, 1.0)
+                far = np.isnan(data) & np.isfinite(term)
+                data[far] = c.far_ground_cost
+                known = np.isfinite(data) & np.isfinite(term) & (data < c.lethal_cost)
+                # capped just below lethal: contrast is evidence of rocks, not an obstacle
+                data[known] = np.minimum(data[known] + c.w_contrast * term[known], c.lethal_cost - 0.1)
+        return Grid2D(data.reshape(h, w).astype(np.float32), res, 0.0, -c.d_thresh_m, 0.0)
 
     def compute(self, left: np.ndarray, right: np.ndarray, K: np.ndarray, baseline_m: float,
                 T_base_cam: np.ndarray) -> Grid2D:
-        """Whole pipeline: rectified pair + calibration -> base_link Grid2D."""
-        disp = self.disparity(left, right)
-        pts = self.points_from_disparity(disp, K, baseline_m, T_base_cam)
-        return self.grid_from_points(pts)
+        """Whole pipeline: rectified pair + calibration -> base_link Grid2D (contrast layer included)."""
+        return self.compute_from_disparity(self.disparity(left, right), left, K, baseline_m, T_base_cam)
+
+    def compute_from_disparity(self, disp: np.ndarray, left: np.ndarray, K: np.ndarray, baseline_m: float,
+                               T_base_cam: np.ndarray) -> Grid2D:
+        """`compute` after SGBM: one disparity can serve several configs (the benches compare them)."""
+        pts, (v, u) = self.points_from_disparity(disp, K, baseline_m, T_base_cam, return_pixels=True)
+        grey = _to_gray_u8(left, "left")[v, u]
+        depth = float(np.asarray(K, float)[0, 0]) * baseline_m / disp[v, u]
+        return self.grid_from_points(pts, grey, geometric=depth <= self.config.max_depth_m)
+
+
+def contrast_per_cell(grey: np.ndarray, cell: np.ndarray, n_cells: int, min_n: int) -> np.ndarray:
+    """Per cell std/mean of the grey levels of its pixels (NaN below min_n pixels or a black cell)."""
+    n = np.bincount(cell, minlength=n_cells).astype(np.float64)
+    s1 = np.bincount(cell, grey, n_cells)
+    s2 = np.bincount(cell, grey * grey, n_cells)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = s1 / n
+        var = np.maximum(s2 / n - mean * mean, 0.0)
+        out = np.sqrt(var) / mean
+    out[(n < min_n) | ~(mean > 0)] = np.nan
+    return out
 
 
 def _fit_planes(s1, sx, sy, sz, sxx, sxy, syy, sxz, syz, min_n):
@@ -351,7 +414,7 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoC
     n_cells = h * w
     out = np.full(n_cells, np.nan)
     if p.shape[0] == 0:
-        return out
+        return out, np.full(n_cells, np.nan)
     # coordinates relative to the point's cell centre keep the moment sums well conditioned
     res = c.cell_size_m
     ci, cj = np.divmod(cell, w)
@@ -383,7 +446,9 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoC
     lethal = (step >= c.lethal_step_height_m + c.lethal_step_per_m * range_m) | (slope >= c.max_slope)
     cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
     out[ok] = cost[ok]
-    return out
+    step_ratio = np.full(n_cells, np.nan)
+    step_ratio[ok] = (step / (c.lethal_step_height_m + c.lethal_step_per_m * range_m))[ok]
+    return out, step_ratio
 
 
 def _window_residual(n, mom, x, y, z, cell, h, w, k, res, min_n):

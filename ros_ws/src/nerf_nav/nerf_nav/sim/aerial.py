@@ -1,4 +1,4 @@
-"""Aerial image capture for the NeRF map (method.md section 2; issue 3).
+"""Aerial image capture for the NeRF map (docs/method.md section 2).
 
 The paper flies roughly concentric circles over the global region at 10-200 m with
 the camera pitched 45 deg down, ~200 images. Here each ring k has an altitude h_k

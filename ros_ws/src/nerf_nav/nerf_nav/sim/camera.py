@@ -1,4 +1,4 @@
-"""Pinhole cameras and the rover's stereo rig (method.md section 4; issue 3).
+"""Pinhole cameras and the rover's stereo rig (docs/method.md section 4).
 
 Conventions
   * Camera frames are OpenCV optical frames: x right, y down, z forward (the ROS
@@ -8,7 +8,8 @@ Conventions
   * base_link: x forward, y left, z up, origin on the ground under the rover centre.
     The left camera sits at (mount_x_m, +baseline/2, mount_height_m) in base_link,
     the right one at (mount_x_m, -baseline/2, mount_height_m), both pitched down by
-    ``pitch_down_rad`` with parallel optical axes (a rectified pair).
+    ``pitch_down_rad`` with parallel optical axes (a rectified pair). The transform
+    has one home, planning/camera_mount.py, which the stereo costmap uses too.
 """
 from __future__ import annotations
 
@@ -18,6 +19,10 @@ import math
 import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
+from nerf_nav.planning.camera_mount import CameraMount, side_sign
+from nerf_nav.sim.geometry import OPENCV_TO_OPENGL, look_at, opencv_to_opengl_c2w  # noqa: F401 (re-exported)
+
+_MOUNT = CameraMount()  # the rover's default mount (planning/camera_mount.py)
 
 
 class PinholeCamera:
@@ -66,9 +71,9 @@ class StereoRig:
     height: int = doc_field(240, "image height [px] (paper: 480)")
     hfov_deg: float = doc_field(70.0, "horizontal field of view [deg]")
     baseline_m: float = doc_field(1.0, "distance between the optical centres [m] (paper's rig: 1 m)")
-    mount_x_m: float = doc_field(0.4, "rig centre ahead of base_link [m]")
-    mount_height_m: float = doc_field(1.5, "optical centres above base_link (the ground) [m]")
-    pitch_down_rad: float = doc_field(0.25, "optical axes pitched down from base_link's x axis [rad]")
+    mount_x_m: float = doc_field(_MOUNT.mount_x_m, "rig centre ahead of base_link [m]")
+    mount_height_m: float = doc_field(_MOUNT.mount_height_m, "optical centres above base_link (the ground) [m]")
+    pitch_down_rad: float = doc_field(_MOUNT.pitch_down_rad, "optical axes pitched down from base_link's x axis [rad]")
     noise_std_dn: float = doc_field(2.0, "std of additive Gaussian image noise [8-bit DN], 0 = none")
     left_frame_id: str = doc_field("stereo_left_optical", "TF frame of the left camera (OpenCV optical)")
     right_frame_id: str = doc_field("stereo_right_optical", "TF frame of the right camera (OpenCV optical)")
@@ -87,25 +92,14 @@ class StereoRig:
     def camera(self) -> PinholeCamera:
         return PinholeCamera(self.width, self.height, self.hfov_deg)
 
+    @property
+    def mount(self) -> CameraMount:
+        """The rig's place on the rover (planning/camera_mount.py, shared with the stereo costmap)."""
+        return CameraMount(self.mount_x_m, self.mount_height_m, self.pitch_down_rad)
+
     def base_to_camera(self, which: str = "left") -> np.ndarray:
         """4x4 camera-to-base_link transform of one camera (maps optical-frame points to base_link)."""
-        side = _side(which)
-        p = self.pitch_down_rad
-        z_axis = np.array([math.cos(p), 0.0, -math.sin(p)])  # forward, pitched down
-        x_axis = np.array([0.0, -1.0, 0.0])  # right
-        y_axis = np.cross(z_axis, x_axis)  # down
-        t = np.eye(4)
-        t[:3, 0], t[:3, 1], t[:3, 2] = x_axis, y_axis, z_axis
-        t[:3, 3] = (self.mount_x_m, side * 0.5 * self.baseline_m, self.mount_height_m)
-        return t
-
-
-def _side(which: str) -> float:
-    if which == "left":
-        return 1.0
-    if which == "right":
-        return -1.0
-    raise ValueError(f"which={which!r}: expected 'left' or 'right'")
+        return self.mount.optical_to_base(self.baseline_m, which)
 
 
 def camera_info(rig: StereoRig, which: str = "left") -> dict:
@@ -115,7 +109,7 @@ def camera_info(rig: StereoRig, which: str = "left") -> dict:
     P (3, 4) with P[0, 3] = -fx * baseline for the right camera (0 for the left),
     frame_id, baseline_m.
     """
-    side = _side(which)
+    side = side_sign(which)
     cam = rig.camera
     k = cam.K
     p = np.zeros((3, 4))
@@ -133,26 +127,3 @@ def camera_info(rig: StereoRig, which: str = "left") -> dict:
         "frame_id": rig.left_frame_id if side > 0 else rig.right_frame_id,
         "baseline_m": rig.baseline_m,
     }
-
-
-def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
-    """4x4 camera-to-world (OpenCV optical axes) of a camera at ``eye`` looking at ``target``."""
-    eye = np.asarray(eye, dtype=np.float64)
-    z = np.asarray(target, dtype=np.float64) - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    if np.linalg.norm(x) < 1e-9:  # looking straight up/down: pick north as image-up
-        x = np.cross(z, np.array([0.0, 1.0, 0.0]))
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    t = np.eye(4)
-    t[:3, 0], t[:3, 1], t[:3, 2], t[:3, 3] = x, y, z, eye
-    return t
-
-
-OPENCV_TO_OPENGL = np.diag([1.0, -1.0, -1.0, 1.0])
-
-
-def opencv_to_opengl_c2w(c2w_cv: np.ndarray) -> np.ndarray:
-    """Camera-to-world with OpenCV axes -> nerfstudio/OpenGL axes (x right, y up, z back)."""
-    return np.asarray(c2w_cv) @ OPENCV_TO_OPENGL

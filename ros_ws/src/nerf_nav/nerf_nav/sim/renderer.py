@@ -6,7 +6,7 @@ moderngl on an EGL standalone context (Mesa llvmpipe on CPU machines). One frame
   2. colour pass: Lambertian shading (albedo x (ambient + sun * cos * shadow)), gamma
      2.2, black lunar sky; a second float attachment receives the z-depth.
 Shadows cast by the relief come from static "horizon height" grids S(x, y) computed
-once (``terrain.sun_horizon_grid``, 0.5 m over the fine extent, coarse resolution
+once (``sun_horizon.sun_horizon_grid``, 0.5 m over the fine extent, coarse resolution
 beyond): a surface point is lit iff z >= S(x, y). Shadow = min(rock map, relief).
 
 Level of detail (geometry clipmap): ``levels`` nested square grids of (2n)^2 cells
@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError, NerfNavError
 from nerf_nav.sim.camera import PinholeCamera
 from nerf_nav.sim.world import World
@@ -40,6 +41,35 @@ _LOG = logging.getLogger(__name__)
 
 class RendererUnavailableError(NerfNavError):
     """No OpenGL context could be created (moderngl/EGL missing or broken)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class RenderConfig:
+    """Settings of a TerrainRenderer (level of detail, shadows, rocks, clip planes)."""
+
+    levels: int = doc_field(8, "Clipmap levels [count].")
+    grid_n: int = doc_field(32, "Half size of each clipmap level [cells].")
+    shadow_map_size: int = doc_field(1024, "Sun depth-map side [texels].")
+    shadow_max_distance_m: float = doc_field(40.0, "Default reach of the shadow map from the camera (per call in "
+                                             "``render``); beyond it surfaces are lit unshadowed [m].")
+    rock_max_distance_m: float | None = doc_field(120.0, "Rocks farther from the camera are not drawn (None: all) [m].")
+    rock_lod_distance_m: float = doc_field(12.0, "Rocks nearer than this use the 80-face mesh, nearer than a third "
+                                           "of it the 320-face one; farther ones 20 faces [m].")
+    rock_shape_noise: float = doc_field(0.12, "Relative radial irregularity of rock meshes (0 = exact ellipsoid) [-].")
+    texture_detail: float = doc_field(0.35, "Amplitude of the procedural regolith texture (0 = flat albedo) [-].")
+    near_m: float = doc_field(0.2, "Near clip plane [m].")
+    far_m: float = doc_field(6000.0, "Far clip plane [m].")
+    shadows: bool = doc_field(True, "False disables the shadow pass.")
+    shadow_occluder_reach_m: float = doc_field(150.0, "Relief farther than this towards the sun casts no shadow "
+                                               "(4x this beyond the fine grid) [m].")
+    min_rock_px: float = doc_field(0.75, "Rocks whose diameter would span fewer pixels are not drawn [px].")
+
+    def __post_init__(self) -> None:
+        n = type(self).__name__
+        require(self.levels >= 1, n, "levels", self.levels, "must be >= 1")
+        require(self.grid_n >= 1, n, "grid_n", self.grid_n, "must be >= 1")
+        require(self.shadow_map_size >= 1, n, "shadow_map_size", self.shadow_map_size, "must be >= 1")
+        require(0 < self.near_m < self.far_m, n, "near_m", self.near_m, "must be in (0, far_m)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -262,33 +292,20 @@ def _gl(m: np.ndarray) -> bytes:
 class TerrainRenderer:
     """Renders a ``World`` for arbitrary pinhole poses (see module docstring)."""
 
-    def __init__(self, world: World, levels: int = 8, grid_n: int = 32, shadow_map_size: int = 1024,
-                 shadow_max_distance_m: float = 40.0, rock_max_distance_m: float | None = 120.0,
-                 rock_lod_distance_m: float = 12.0, rock_shape_noise: float = 0.12, texture_detail: float = 0.35,
-                 near_m: float = 0.2, far_m: float = 6000.0, shadows: bool = True,
-                 shadow_occluder_reach_m: float = 150.0, min_rock_px: float = 0.75) -> None:
+    def __init__(self, world: World, config: RenderConfig | None = None, **overrides) -> None:
         """Create the GL context and upload the world.
 
         Args:
             world: the terrain and rocks.
-            levels, grid_n: clipmap levels and half size of each level [cells].
-            shadow_map_size: sun depth-map side [texels].
-            shadow_max_distance_m: default reach of the shadow map from the camera [m]
-                (per call in ``render``); beyond it surfaces are lit unshadowed.
-            rock_max_distance_m: rocks farther from the camera are not drawn (None: all).
-            rock_lod_distance_m: rocks nearer than this use the 80-face mesh, nearer than a
-                third of it the 320-face one; farther ones 20 faces.
-            rock_shape_noise: relative radial irregularity of rock meshes (0 = exact ellipsoid).
-            texture_detail: amplitude of the procedural regolith texture (0 = flat albedo).
-            near_m, far_m: clip planes [m].
-            shadows: False disables the shadow pass.
-            shadow_occluder_reach_m: relief farther than this towards the sun casts no shadow [m]
-                (4x this beyond the fine grid).
-            min_rock_px: rocks whose diameter would span fewer pixels are not drawn [px].
+            config: the renderer's settings (RenderConfig(); see its fields).
+            overrides: RenderConfig fields to replace, by name (e.g. ``shadows=False``).
 
         Raises:
             RendererUnavailableError: no EGL/OpenGL 3.3 context.
+            TypeError: an override that is no RenderConfig field.
         """
+        config = dataclasses.replace(config or RenderConfig(), **overrides)
+        self.config = config
         try:
             import moderngl
         except ImportError as exc:  # pragma: no cover - moderngl is pinned in requirements.txt
@@ -301,18 +318,18 @@ class TerrainRenderer:
                 "or a GPU driver; see docs/sim.md") from exc
         self._mgl = moderngl
         self.world = world
-        self.levels = int(levels)
-        self.grid_n = int(grid_n)
-        self.shadow_map_size = int(shadow_map_size)
-        self.shadow_max_distance_m = float(shadow_max_distance_m)
-        self.rock_max_distance_m = rock_max_distance_m
-        self.rock_lod_distance_m = float(rock_lod_distance_m)
-        self.rock_shape_noise = float(rock_shape_noise)
-        self.texture_detail = float(texture_detail)
-        self.near_m, self.far_m = float(near_m), float(far_m)
-        self.shadows = bool(shadows)
-        self.shadow_occluder_reach_m = float(shadow_occluder_reach_m)
-        self.min_rock_px = float(min_rock_px)
+        self.levels = int(config.levels)
+        self.grid_n = int(config.grid_n)
+        self.shadow_map_size = int(config.shadow_map_size)
+        self.shadow_max_distance_m = float(config.shadow_max_distance_m)
+        self.rock_max_distance_m = config.rock_max_distance_m
+        self.rock_lod_distance_m = float(config.rock_lod_distance_m)
+        self.rock_shape_noise = float(config.rock_shape_noise)
+        self.texture_detail = float(config.texture_detail)
+        self.near_m, self.far_m = float(config.near_m), float(config.far_m)
+        self.shadows = bool(config.shadows)
+        self.shadow_occluder_reach_m = float(config.shadow_occluder_reach_m)
+        self.min_rock_px = float(config.min_rock_px)
         self.gl_renderer = self.ctx.info.get("GL_RENDERER", "?")
         self._fbos: dict[tuple[int, int], tuple] = {}
         with self.ctx:
@@ -347,7 +364,7 @@ class TerrainRenderer:
         self.tex_noise.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
         self.tex_noise.repeat_x = self.tex_noise.repeat_y = True
         # terrain cast shadows: static horizon heights (the sun does not move)
-        from nerf_nav.sim.terrain import sun_horizon_grid
+        from nerf_nav.sim.sun_horizon import sun_horizon_grid
 
         f, c = w.fine, w.coarse
         self.sun_fine = sun_horizon_grid(w.ground_height_at, (f.x0, f.y0, f.x1, f.y1), max(0.5, f.res), w.sun_dir,

@@ -1,4 +1,4 @@
-"""Kinematic rover: unicycle on the terrain with a footprint/clearance rock model (issue 3).
+"""Kinematic rover: unicycle on the terrain with a footprint/clearance rock model.
 
 Motion: v [m/s] and omega [rad/s], clamped to the limits, integrated exactly along
 the arc over each step. Height = ground height at the centre; pitch/roll from the
@@ -11,6 +11,8 @@ circle) footprint overlaps it is "in contact".
     ``stuck`` (latched) and one collision event;
   * a lower rock is passed over; each rock newly entering the footprint counts one
     collision event and adds ``rock_contact_cost`` to the true cost (events, not ticks).
+  * ``field_collisions`` counts the events with rocks of a rock field; the rest are
+    background rocks (scattered everywhere, small), which every route meets.
 True cost = integral of C*(x, y) over the driven path length [cost*m] + contact costs.
 """
 from __future__ import annotations
@@ -22,6 +24,7 @@ from typing import Callable
 import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
+from nerf_nav.sim.geometry import pose_matrix, rotation_rpy  # noqa: F401 - their home; re-exported
 from nerf_nav.sim.world import World
 
 CostFn = Callable[[float, float], float]
@@ -71,25 +74,6 @@ class RoverPose:
         return pose_matrix(self.x, self.y, self.z, self.yaw, self.pitch, self.roll)
 
 
-def rotation_rpy(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """R = Rz(yaw) @ Ry(pitch) @ Rx(roll) (REP-103)."""
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cr, sr = math.cos(roll), math.sin(roll)
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]])
-    ry = np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]])
-    rx = np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
-
-
-def pose_matrix(x: float, y: float, z: float, yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """4x4 transform from (x, y, z) [m] and REP-103 yaw/pitch/roll [rad]."""
-    t = np.eye(4)
-    t[:3, :3] = rotation_rpy(yaw, pitch, roll)
-    t[:3, 3] = (x, y, z)
-    return t
-
-
 def wrap_angle(a: float) -> float:
     """Angle in [-pi, pi) [rad]."""
     return (a + math.pi) % (2 * math.pi) - math.pi
@@ -111,6 +95,7 @@ class Rover:
         self.distance_m = 0.0
         self.true_cost = 0.0
         self.collisions = 0
+        self.field_collisions = 0  # of those, with rocks of a rock field (not background rocks)
         self.stuck = False
         self.stuck_reason = ""
         self.contact_ids: frozenset[int] = frozenset()
@@ -172,6 +157,7 @@ class Rover:
             rid = hazards[0]
             self.stuck = True
             self.collisions += 1
+            self.field_collisions += int(self.world.rocks.field[rid] >= 0)
             self.collision_events.append((self.x, self.y, rid, True))
             self.stuck_reason = (f"blocked by rock {rid} (protrudes {heights[rid]:.2f} m > clearance "
                                  f"{cfg.clearance_m:.2f} m) at ({self.world.rocks.x[rid]:.1f}, "
@@ -180,6 +166,7 @@ class Rover:
             return 0.0
         for rid in new:
             self.collisions += 1
+            self.field_collisions += int(self.world.rocks.field[rid] >= 0)
             self.true_cost += cfg.rock_contact_cost
             self.collision_events.append((nx, ny, rid, False))
         self.contact_ids = frozenset(int(i) for i in ids)

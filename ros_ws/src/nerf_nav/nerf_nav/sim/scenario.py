@@ -1,4 +1,4 @@
-"""Scenario files of the simulator (method.md section 8: the paper's lunar experiment).
+"""Scenario files of the simulator (docs/method.md section 8: the paper's lunar experiment).
 
 A scenario is one YAML file under ``ros_ws/src/nerf_nav/config/scenarios/``: the
 terrain seed, the global region, start and goal, rock fields, background rocks,

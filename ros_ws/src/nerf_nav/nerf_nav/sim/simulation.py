@@ -1,6 +1,6 @@
-"""The simulator core that ``sim_node`` wraps: world + rover + stereo rig + renderer (issue 3).
+"""The simulator core that ``sim_node`` wraps: world + rover + stereo rig + renderer.
 
-No rclpy. The node calls, per lockstep cycle (method.md section 8: every 5 s):
+No rclpy. The node calls, per lockstep cycle (docs/method.md section 8: every 5 s):
     frame = sim.sensor_frame()          # stereo pair + depth + pose at sim time t
     ... planning answers with (v, omega) ...
     sim.apply_command(v, omega)
@@ -22,6 +22,7 @@ import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import ConfigError, InputError
+from nerf_nav.planning.grid import Grid2D
 from nerf_nav.sim.camera import StereoRig, camera_info
 from nerf_nav.sim.rover import Rover, RoverConfig
 from nerf_nav.sim.scenario import Scenario
@@ -115,6 +116,7 @@ class SimStatus:
     true_cost: float  # [cost*m]
     perceived_cost: float  # [cost*m]
     collisions: int
+    field_collisions: int  # of those, with rocks of a rock field
     stuck: bool
     goal_reached: bool
     distance_to_goal_m: float
@@ -178,6 +180,12 @@ class Simulation:
                                              shadow_max_distance_m=c.shadow_max_distance_m,
                                              rock_max_distance_m=c.rock_max_distance_m)
         return self._renderer
+
+    def true_costmap(self) -> Grid2D:
+        """The true cost C* over the scenario's region at cost_cell_m cells, as a Grid2D in map
+        (the oracle's global costmap; lethal cells at GroundTruthConfig.lethal_cost)."""
+        gt = self._cost_gt
+        return Grid2D(gt.cost, gt.resolution_m, float(gt.origin_xy[0]), float(gt.origin_xy[1]))
 
     def sensor_frame(self) -> StereoFrame:
         """Render the stereo pair at the current pose (advances nothing but the frame counter)."""
@@ -274,7 +282,7 @@ class Simulation:
         r = self.rover
         return SimStatus(sim_time_s=self.sim_time_s, pose=r.pose().as_tuple(), speed_m_s=r.v, yaw_rate_rad_s=r.omega,
                          distance_m=r.distance_m, true_cost=r.true_cost, perceived_cost=self.perceived_cost,
-                         collisions=r.collisions, stuck=r.stuck, goal_reached=self._state == "goal_reached",
+                         collisions=r.collisions, field_collisions=r.field_collisions, stuck=r.stuck, goal_reached=self._state == "goal_reached",
                          distance_to_goal_m=self.distance_to_goal(), state=self._state, message=self._message,
                          frames=self.frames, commands=self.commands)
 

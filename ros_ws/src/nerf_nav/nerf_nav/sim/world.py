@@ -1,4 +1,4 @@
-"""The simulated world: terrain + rocks + sun, and its ground truth (method.md sections 1, 6, 8).
+"""The simulated world: terrain + rocks + sun, and its ground truth (docs/method.md sections 1, 6, 8).
 
 ``World`` answers geometric queries (heights, normals, rock contacts) and builds the
 ``GroundTruth`` grids: the true traversal cost C*, the rock-hazard mask, the rock

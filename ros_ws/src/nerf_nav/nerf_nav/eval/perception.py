@@ -1,0 +1,160 @@
+"""Field separation of the local costmap at equal range (the sensor-model measurement).
+
+Protocol: for every edge of every rock field, the rover stands outside the field at
+range r (5-14 m) from the edge's midpoint, facing the field across the edge. The
+"outside" set uses the same poses shifted along the edge's direction onto open
+ground (no field cell within 20 m ahead), so both sets are seen at the same ranges,
+incidence and sun azimuth. Per range band the AUC of a local-costmap channel (field
+cells of the field poses vs all known cells of the open-ground poses) says how well
+that channel tells a rock field from regolith; 0.5 is chance. Lethal precision and
+recall of the medium rocks compare lethal cells with the true rock mask within 10 m.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable
+
+import numpy as np
+from scipy.stats import mannwhitneyu
+
+from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig, grid_to_map
+from nerf_nav.sim.scenario import Scenario
+from nerf_nav.sim.simulation import Simulation
+from nerf_nav.sim.world import World
+
+BANDS_M = ((4.0, 7.0), (7.0, 10.0), (10.0, 15.0))
+RANGES_M = (5.0, 8.0, 11.0, 14.0)
+
+
+def auc(pos: np.ndarray, neg: np.ndarray) -> float:
+    """P(score of a positive > score of a negative) (Mann-Whitney U / (n_pos n_neg)); NaN if a set is empty."""
+    pos, neg = np.asarray(pos, float), np.asarray(neg, float)
+    pos, neg = pos[np.isfinite(pos)], neg[np.isfinite(neg)]
+    if pos.size == 0 or neg.size == 0:
+        return float("nan")
+    return float(mannwhitneyu(pos, neg, alternative="two-sided").statistic / (pos.size * neg.size))
+
+
+def edge_poses(scenario: Scenario, world: World, ranges_m: Iterable[float] = RANGES_M,
+               edge_step_m: float = 25.0, shifts_m: Iterable[float] = (90.0, -90.0, 140.0, -140.0, 60.0, -60.0)):
+    """(field_poses, open_poses): lists of (x, y, yaw) facing a field edge, and their open-ground twins."""
+    gt = world.ground_truth(1.0)
+    reg = scenario.region
+    field, open_ = [], []
+    for fld in scenario.rock_fields:
+        pts = np.asarray(fld.outline(), float)
+        area2 = np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - np.roll(pts[:, 0], -1) * pts[:, 1])
+        for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+            e = b - a
+            length = float(np.hypot(*e))
+            if length < 1e-6:
+                continue
+            t = e / length
+            n_out = np.array([t[1], -t[0]]) if area2 > 0 else np.array([-t[1], t[0]])  # outward normal
+            for k in range(max(1, int(length // edge_step_m))):
+                mid = a + t * (length * (k + 0.5) / max(1, int(length // edge_step_m)))
+                for r in ranges_m:
+                    p = mid + r * n_out
+                    yaw = math.atan2(-n_out[1], -n_out[0])
+                    if not _clear(gt, p, yaw, 0.0, r - 1.0) or not _inside(reg, p, 20.0):
+                        continue  # the rover itself would stand on another field part
+                    for s in shifts_m:
+                        q = p + s * t
+                        if _inside(reg, q, 25.0) and _clear(gt, q, yaw, 0.0, 20.0):
+                            field.append((float(p[0]), float(p[1]), yaw))
+                            open_.append((float(q[0]), float(q[1]), yaw))
+                            break
+    return field, open_
+
+
+def _inside(reg, p, margin):
+    return reg.x_min + margin < p[0] < reg.x_max - margin and reg.y_min + margin < p[1] < reg.y_max - margin
+
+
+def _clear(gt, p, yaw, d0, d1, half_width_m: float = 12.0) -> bool:
+    """No field cell in the box from d0 to d1 ahead of p (half_width_m each side)."""
+    u = np.linspace(d0, d1, max(2, int(d1 - d0) + 1))
+    v = np.linspace(-half_width_m, half_width_m, 13)
+    uu, vv = np.meshgrid(u, v)
+    x = p[0] + uu * math.cos(yaw) - vv * math.sin(yaw)
+    y = p[1] + uu * math.sin(yaw) + vv * math.cos(yaw)
+    return not np.any(gt.lookup(gt.rock_field_mask.astype(float), x, y, 0.0) > 0.5)
+
+
+@dataclasses.dataclass
+class FrameCells:
+    """Known cells of one frame: channels, range from the rover, truth labels."""
+
+    cost: np.ndarray
+    geometric: np.ndarray
+    contrast: np.ndarray
+    range_m: np.ndarray
+    in_field: np.ndarray
+    rock: np.ndarray
+
+
+def frame_cells(f, core: StereoCostmap, gt) -> FrameCells:
+    """Channels of one rendered StereoFrame `f` under `core`, with truth labels."""
+    k = np.asarray(f.left_info["K"], float).reshape(3, 3)
+    b = float(f.left_info["baseline_m"])
+    d = core.disparity(f.left_rgb, f.right_rgb)  # SGBM once; both channels below reuse it
+    grid = core.compute_from_disparity(d, f.left_rgb, k, b, f.base_to_left)
+    contrast = core.last_contrast
+    geo_core = StereoCostmap(dataclasses.replace(core.config, w_contrast=0.0, contrast_lethal=0.0))
+    geometric = geo_core.compute_from_disparity(d, f.left_rgb, k, b, f.base_to_left).data
+    gm = grid_to_map(grid, f.pose[0], f.pose[1], f.pose[3])
+    c = gm.cell_centers_map()
+    known = np.isfinite(grid.data)
+    rng = np.hypot(c[..., 0] - f.pose[0], c[..., 1] - f.pose[1])
+    fld = gt.lookup(gt.rock_field_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
+    rock = gt.lookup(gt.rock_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
+    return FrameCells(grid.data[known], geometric[known], contrast[known], rng[known], fld[known], rock[known])
+
+
+def render_frames(scenario: Scenario, world: World | None = None, max_poses: int | None = None) -> dict:
+    """{'field': [StereoFrame], 'open': [StereoFrame], 'world': World} of the equal-range protocol."""
+    world = world or World.from_scenario(scenario)
+    field_poses, open_poses = edge_poses(scenario, world)
+    if max_poses is not None and len(field_poses) > max_poses:
+        pick = np.linspace(0, len(field_poses) - 1, max_poses).round().astype(int)
+        field_poses = [field_poses[i] for i in pick]
+        open_poses = [open_poses[i] for i in pick]
+    out = {"world": world}
+    for kind, poses in (("field", field_poses), ("open", open_poses)):
+        out[kind] = []
+        for x, y, yaw in poses:
+            sc = dataclasses.replace(scenario, start=dataclasses.replace(scenario.start, x=x, y=y, yaw_rad=yaw))
+            sim = Simulation(sc, world=world)
+            try:
+                out[kind].append(sim.sensor_frame())
+            finally:
+                sim.close()
+    return out
+
+
+def measure(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
+    """Per band AUCs of the cost, geometric cost and contrast channels, and lethal precision/recall."""
+    gt = frames["world"].ground_truth(1.0)
+    core = StereoCostmap(config or StereoCostmapConfig())
+    cells = {k: [frame_cells(f, core, gt) for f in frames[k]] for k in ("field", "open")}
+    out = {"n_field_poses": len(frames["field"]), "bands": {}}
+    cat = {k: FrameCells(*(np.concatenate([getattr(fc, f.name) for fc in v]) if v else np.zeros(0)
+                           for f in dataclasses.fields(FrameCells))) for k, v in cells.items()}
+    fl, op = cat["field"], cat["open"]
+    for lo, hi in BANDS_M:
+        sf = fl.in_field & (fl.range_m >= lo) & (fl.range_m < hi)
+        so = ~op.in_field & (op.range_m >= lo) & (op.range_m < hi)
+        out["bands"][f"{lo:g}-{hi:g}"] = {
+            "n_field": int(sf.sum()), "n_open": int(so.sum()),
+            **{f"auc_{ch}": auc(getattr(fl, ch)[sf], getattr(op, ch)[so]) for ch in ("cost", "geometric", "contrast")},
+            "contrast_q_field": np.nanquantile(fl.contrast[sf], [0.1, 0.5, 0.9]).round(3).tolist() if sf.any() else [],
+            "contrast_q_open": np.nanquantile(op.contrast[so], [0.1, 0.5, 0.9]).round(3).tolist() if so.any() else [],
+        }
+    near = fl.range_m < 10.0
+    lethal = near & (fl.cost >= core.config.lethal_cost)
+    n_rock = int((near & fl.rock).sum())
+    out["lethal_precision_10m"] = float((lethal & fl.rock).sum() / lethal.sum()) if lethal.sum() else float("nan")
+    out["lethal_recall_10m"] = float((lethal & fl.rock).sum() / n_rock) if n_rock else float("nan")
+    out["n_rock_cells_10m"] = n_rock
+    return out

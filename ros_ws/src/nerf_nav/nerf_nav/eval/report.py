@@ -1,0 +1,228 @@
+"""Generated sections of README.md and docs/*.md: tables written from committed result files.
+
+A generated section sits between two markers in a markdown file:
+
+    <!-- generated:NAME -->
+    ...(written by scripts/write_results.py; do not edit)...
+    <!-- /generated:NAME -->
+
+`render(NAME, root)` builds the section's body from the result files under `root`
+(docs/results/...); `update_text` replaces every section of a text. A unit test
+fails when a committed file differs from what this module writes, so a number in a
+generated section is always the committed result file's.
+"""
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+MARK = re.compile(r"(<!-- generated:(?P<name>[a-z_]+) -->\n)(?P<body>.*?)(<!-- /generated:(?P=name) -->)", re.S)
+
+
+def _json(root: Path, rel: str):
+    p = root / rel
+    if not p.is_file():
+        return None
+    return json.loads(p.read_text())
+
+
+def _missing(rel: str) -> str:
+    return f"_(no result file `{rel}` yet: run the command named above)_\n"
+
+
+def _section(rel: str):
+    """A generated section rendered from the JSON result file `rel` (said to be missing if absent)."""
+    def wrap(fn):
+        def render_section(root: Path) -> str:
+            data = _json(root, rel)
+            return _missing(rel) if data is None else fn(data)
+        render_section.__name__ = fn.__name__
+        return render_section
+    return wrap
+
+
+@_section("docs/results/perception.json")
+def perception(r) -> str:
+    lines = ["| site | set | sun az / el [deg] | band [m] | field / open cells | AUC local cost | AUC geometric only | "
+             "AUC contrast only |", "|---|---|---|---|---|---|---|---|"]
+    for name, s in r["sites"].items():
+        for band, b in s["bands"].items():
+            lines.append(f"| {name} | {s['set']} | {s['sun_azimuth_deg']:.0f} / {s['sun_elevation_deg']:.0f} | {band} | "
+                         f"{b['n_field']} / {b['n_open']} | {b['auc_cost']:.2f} | {b['auc_geometric']:.2f} | "
+                         f"{b['auc_contrast']:.2f} |")
+    lines.append("")
+    lines.append("| site | lethal precision / recall within 10 m, geometric | with contrast + step fusion | "
+                 "rock cells within 10 m |")
+    lines.append("|---|---|---|---|")
+    for name, s in r["sites"].items():
+        lines.append(f"| {name} | {s['lethal_precision_10m']:.2f} / {s['lethal_recall_10m']:.2f} | "
+                     f"{s['fused_lethal_precision_10m']:.2f} / {s['fused_lethal_recall_10m']:.2f} | {s['n_rock_cells_10m']} |")
+    return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/hazard_features.json")
+def hazard_features(r) -> str:
+    names = list(next(iter(r.values()))["auc"])
+    lines = ["| site | map | field / ring cells | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
+    for site, s in r.items():
+        lines.append(f"| {site} | {s['map_hash']} | {s['n_field']} / {s['n_ring']} | "
+                     + " | ".join(f"{s['auc'][n]:.2f}" for n in names) + " |")
+    return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/nerf_metrics.json")
+def nerf(m) -> str:
+    rows = [("PSNR, held-out views", f"{m['psnr_db']:.2f} dB", ">= 28 dB (aim 30)"),
+            ("SSIM (Gaussian 11/1.5)", f"{m['ssim']:.3f}", ">= 0.85"),
+            ("depth MAE (median) vs true depth", f"{m['depth_mae_m']:.2f} m ({m['depth_median_ae_m']:.2f} m)", ""),
+            ("map file", f"{m['model_bytes'] / 1e6:.1f} MB", "<= 32 MB (aim 16)"),
+            ("training", f"{m['train_s']:.0f} s, {m['train_steps']} steps", "<= 15 min (aim 10)"),
+            ("features of all cells at 1 m", f"{m['features_region_1m_s']:.1f} s ({m['features_region_cells']} cells)",
+             "<= 60 s"),
+            ("map hash / training seed", f"{m['map_hash']} / {m.get('train_seed', 'n/a')}", "")]
+    lines = [f"| {m['scenario']}, {m['n_test_views']} held-out views | measured | target |", "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/cluster_iou.json")
+def clusters(rows) -> str:
+    lines = ["| site | map | clusters | best-cluster IoU with the rock field (target >= 0.7) |", "|---|---|---|---|"]
+    lines += [f"| {r['scenario']} | {r.get('map_hash', r['map'])} | {r['n_clusters']} | {r['best_cluster_iou']:.2f} |"
+              for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/bench_sim.json")
+def bench_sim(r) -> str:
+    threads = f"LP_NUM_THREADS={r['lp_num_threads']}" if r.get("lp_num_threads") else "all rasteriser threads"
+    lines = [f"`scripts/bench_sim.py --out docs/results/bench_sim.json` ({r['scenario']}, {r['date']}, {r['cpus']} CPUs, "
+             f"{threads}, 1-min load {r['load_1min']}; {r['renderer']}):", "",
+             "| what | measured | target |", "|---|---|---|"]
+    for label, st in r["stereo"].items():
+        lines.append(f"| stereo pair + left depth 320x240, {label} ({r['frames']} frames) | wall median "
+                     f"{st['wall_median_ms']:.0f} ms (p90 {st['wall_p90_ms']:.0f}), CPU {st['cpu_median_ms']:.0f} ms "
+                     "| <= 100 ms |")
+    if "aerial_s" in r:
+        lines.append(f"| {r['aerial_images']} aerial images 320x240 incl. PNG + NPY writing | {r['aerial_s']:.1f} s "
+                     "| <= 120 s |")
+    lines.append(f"| world generation / ground truth at 1 m | {r['world_s']:.2f} s / {r['ground_truth_1m_s']:.2f} s "
+                 f"({r['rocks']} rocks) | |")
+    lines.append(f"| renderer creation (incl. horizon grids) | {r['renderer_s']:.2f} s | |")
+    lines.append(f"| rover physics step | {r['physics_step_ms']:.2f} ms | |")
+    return "\n".join(lines) + "\n"
+
+
+def _fresh_clone_table(r: dict) -> list[str]:
+    load = f"with `{r['load']}` beside each test run" if r.get("load") else "no added load"
+    lines = [f"Fresh clones of {r['commit']} ({r['date']}, {r['cpus']} CPUs, {load}; "
+             "`scripts/verify_fresh_clone.py`):", "",
+             "| command | run | result | time in all (set-up included) | pytest |", "|---|---|---|---|---|"]
+    for t in r["test_runs"]:
+        verdict = f"{t['passed']} passed, {t['failed']} failed, {t['errors']} errors"
+        if t["failures"]:
+            verdict += " (" + ", ".join(f"`{f}`" for f in t["failures"]) + ")"
+        pytest_s = f"{t['pytest_s'] / 60:.1f} min" if t.get("pytest_s") else "n/a"
+        lines.append(f"| `scripts/test.sh` | {t['run']} | {verdict} | {t['total_s'] / 60:.1f} min | {pytest_s} |")
+    d = r.get("demo")
+    if d:
+        verdict = d.get("outcome") or "no summary"
+        if d["rc"] == 124:
+            verdict += " (killed at the time limit)"
+        if d.get("true_cost") is not None:
+            verdict += (f": true cost {d['true_cost']:.0f}, {d['collisions']} collisions, {d['distance_m']:.0f} m, "
+                        f"{d['time_s']:.0f} s sim time in {d['wall_s']:.0f} s wall, map {d['map_hash']}")
+        where = "beside test run 1" if r["test_runs"] else "alone"
+        lines.append(f"| `scripts/demo.sh` ({where}) | 1 | {verdict} | {d['total_s'] / 60:.1f} min | |")
+    return lines
+
+
+def fresh_clone(root: Path) -> str:
+    """Every docs/results/fresh_clone*.json, one table each, oldest first."""
+    files = sorted((root / "docs" / "results").glob("fresh_clone*.json"),
+                   key=lambda p: json.loads(p.read_text())["date"])
+    if not files:
+        return _missing("docs/results/fresh_clone.json")
+    lines: list[str] = []
+    for p in files:
+        lines += _fresh_clone_table(json.loads(p.read_text())) + [""]
+    return "\n".join(lines[:-1]) + "\n"
+
+
+def experiment_targets(root: Path) -> str:
+    """The method's targets, computed from the default spec's runs.csv (per site: krr_nerf against
+    none, krr_position and the oracle; medians over the paired seeds, wall time per run)."""
+    import numpy as np
+
+    from nerf_nav.experiment.aggregate import read_csv
+
+    rel = "docs/results/experiment/runs.csv"
+    if not (root / rel).is_file():
+        return _missing(rel)
+    rows = read_csv(root / rel)
+    lines = ["| site | seeds | reached: krr_nerf / none | true cost vs none (target <= -70 %) | distance vs none "
+             "(target <= +15 %) | median collisions (target 0): all rocks / rock-field rocks; oracle's | "
+             "true cost / oracle's, seeds both reached (target <= 1.2) | wall time per run, median / max [s] |",
+             "|---|---|---|---|---|---|---|---|"]
+    for site in sorted({r["scenario"] for r in rows}):
+        by = {(r["method"], r["seed"]): r for r in rows if r["scenario"] == site}
+        seeds = sorted({seed for (m, seed) in by if m == "krr_nerf" and ("none", seed) in by})
+        if not seeds:
+            continue
+        ours = [by[("krr_nerf", k)] for k in seeds]
+        base = [by[("none", k)] for k in seeds]
+        mean = lambda rs, key: float(np.mean([r[key] for r in rs]))  # noqa: E731
+        cost = 100.0 * (mean(ours, "true_cost") / mean(base, "true_cost") - 1.0)
+        dist = 100.0 * (mean(ours, "distance_m") / mean(base, "distance_m") - 1.0)
+        oracle = [by[("oracle", k)] for k in seeds if ("oracle", k) in by]
+        # over the seeds both reached: a run stuck early drove less, and so cost less
+        both = [k for k in seeds
+                if ("oracle", k) in by and by[("krr_nerf", k)]["reached"] and by[("oracle", k)]["reached"]]
+        if both:
+            ours_both = mean([by[("krr_nerf", k)] for k in both], "true_cost")
+            ratio = f"{ours_both / mean([by[('oracle', k)] for k in both], 'true_cost'):.2f} ({len(both)})"
+        else:
+            ratio = "n/a"
+        walls = [r["wall_s"] for r in rows if r["scenario"] == site]
+
+        def collisions(rs):
+            field = [r["field_collisions"] for r in rs]
+            field_txt = f"{float(np.median(field)):.0f}" if rs and all(np.isfinite(field)) else "n/a"
+            return f"{float(np.median([r['collisions'] for r in rs])):.0f} / {field_txt}" if rs else "n/a"
+        lines.append(f"| {site} | {len(seeds)} | {sum(r['reached'] for r in ours)} / {sum(r['reached'] for r in base)} | "
+                     f"{cost:+.0f} % | {dist:+.0f} % | {collisions(ours)}; {collisions(oracle)} | "
+                     f"{ratio} | {float(np.median(walls)):.0f} / {max(walls):.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def _table(rel: str):
+    def render_table(root: Path) -> str:
+        p = root / rel
+        return p.read_text() if p.is_file() else _missing(rel)
+    return render_table
+
+
+SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features": hazard_features, "nerf": nerf,
+            "clusters": clusters, "fresh_clone": fresh_clone, "experiment_targets": experiment_targets,
+            "experiment": _table("docs/results/experiment/table.md"),
+            "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
+            "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md")}
+
+
+def render(name: str, root: Path) -> str:
+    if name not in SECTIONS:
+        raise KeyError(f"unknown generated section {name!r}; known: {sorted(SECTIONS)}")
+    body = SECTIONS[name](root)
+    return body if body.endswith("\n") else body + "\n"
+
+
+def update_text(text: str, root: Path) -> str:
+    """`text` with every generated section's body re-rendered."""
+    return MARK.sub(lambda m: m.group(1) + render(m.group("name"), root) + m.group(4), text)
+
+
+def targets(root: Path) -> list[Path]:
+    """The markdown files that hold generated sections: README.md and docs/*.md."""
+    files = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+    return [f for f in files if f.is_file() and MARK.search(f.read_text())]

@@ -1,0 +1,191 @@
+"""One experiment sweep, end to end (no rclpy in this process): plan, resume, run on the
+cluster, gather runs.csv, the tables and the timing.
+
+The plan is the spec's (site, map, seed, method) grid. A run finished in this checkout
+on the same map hash is kept (resume); a map missing here is a build task; every other
+run is a task. Every planned run has a row in runs.csv: its summary, or a failed row
+(crashed, map build failed, worker died twice) that says why.
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+from nerf_nav.experiment import engine, runner
+from nerf_nav.experiment.aggregate import (TERMINAL, aggregate, compare_table, markdown_table, row_from_summary,
+                                           write_csv)
+from nerf_nav.experiment.spec import MapJob, RunJob, Spec
+
+
+def existing_map_infos(spec: Spec, map_info_fn=None) -> dict[str, dict]:
+    """map_info of every map of the spec that exists in this checkout."""
+    map_info_fn = map_info_fn or runner.map_info
+    return {m.key: map_info_fn(m.path) for m in spec.maps() if m.path.exists()}
+
+
+def plan(spec: Spec, infos: dict[str, dict]) -> tuple[list[MapJob], list[RunJob], list[RunJob]]:
+    """(maps to build, runs to do, runs kept from an earlier sweep in this checkout)."""
+    maps = [m for m in spec.maps() if m.key not in infos]
+    todo, kept = [], []
+    for job in spec.runs():
+        info = infos.get(job.map_key)
+        if info is not None and runner.finished_here(job.run_dir, info["map_hash"]):
+            kept.append(job)
+        else:
+            todo.append(job)
+    return maps, todo, kept
+
+
+def failed_summary(job: RunJob, outcome: str, message: str, info: dict | None = None) -> dict:
+    info = info or {}
+    return {"scenario": job.site, "method": job.method, "seed": job.seed, "outcome": outcome, "reached": False,
+            "stuck": False, "message": message, "set": job.set, "map_seed": job.map_seed,
+            "map_hash": info.get("map_hash"), "map_train_seed": info.get("map_train_seed"),
+            "map_build": info.get("map_build"), "scenario_file": runner._repo_relative(job.scenario_file)}
+
+
+def job_row(job: RunJob, summary: dict) -> dict:
+    return row_from_summary(summary, scenario=job.site, method=job.method, seed=job.seed, set=job.set,
+                            map_seed=job.map_seed)
+
+
+def execute(spec: Spec, scheduler: str | None = None, n_workers: int | None = None,
+            domain_base: int = runner.domains.DEFAULT_BASE, log=print, progress=None, on_plan=None,
+            map_fn=None, run_fn=None, map_info_fn=None) -> dict:
+    """Run the sweep; writes <out>/runs.csv, table.md, table.json. Returns the timing.
+
+    map_fn(MapJob) -> map info, run_fn(RunJob, map info) -> summary and map_info_fn(path)
+    default to the real ones (`runner`); tests pass stand-ins."""
+    map_fn = map_fn or runner.ensure_map
+    run_fn = run_fn or functools.partial(runner.run_one, domain_base=domain_base)
+    t0 = time.monotonic()
+    load_start = os.getloadavg()[0]
+    for site in spec.sites:
+        runner.ensure_scenario(site.scenario_file, site.generate)
+    infos = existing_map_infos(spec, map_info_fn)
+    maps, todo, kept = plan(spec, infos)
+    n_workers = n_workers or spec.workers
+    log(f"[experiment] {spec.name}: {len(spec.sites)} sites x {len(spec.methods)} methods x {len(spec.seeds)} seeds "
+        f"x maps per site; {len(maps)} maps to build, {len(todo)} runs to do, {len(kept)} finished runs kept; "
+        f"{'LocalCluster of ' + str(n_workers) + ' workers' if scheduler is None else 'scheduler ' + scheduler}")
+    if on_plan is not None:
+        on_plan(maps, todo, kept)
+    for job in todo:
+        (job.run_dir / "attempts").unlink(missing_ok=True)
+    summaries: dict[str, dict] = {}
+    map_results: dict[str, dict] = dict(infos)
+    map_builds: list[dict] = []
+    failures = 0
+    slots = 0
+    interrupted = False
+    t_sweep = time.monotonic()
+    if maps or todo:
+        with engine.open_client(scheduler, n_workers) as client:
+            slots = engine.slots(client)
+
+            def on_result(res: engine.TaskResult) -> None:
+                nonlocal failures
+                if res.kind == "map":
+                    if res.ok:
+                        map_results[res.key] = res.value
+                        map_builds.append({"map": res.key, "built": res.value.get("built"),
+                                           "build_s": res.value.get("build_s"), "map_hash": res.value["map_hash"],
+                                           "host": res.value.get("host")})
+                    else:
+                        failures += 1
+                        log(f"[experiment] map {res.key} FAILED: {res.error}")
+                else:
+                    job = res.job
+                    if res.ok:
+                        summary = res.value
+                    else:
+                        outcome = "failed" if res.killed else "error"
+                        summary = failed_summary(job, outcome, res.error, map_results.get(job.map_key))
+                        summary["attempts"] = engine.ALLOWED_FAILURES + 1 if res.killed else None
+                        _write_if_not_terminal(job.run_dir / "summary.json", summary)
+                    summaries[job.name] = summary
+                    if summary.get("outcome") not in TERMINAL:
+                        failures += 1
+                        log(f"[experiment] {job.name}: {summary.get('outcome')}: "
+                            f"{(summary.get('message') or '')[:300]} (see {job.run_dir / 'launch.log'})")
+                if progress is not None:
+                    progress(res, summaries.get(res.key))
+
+            try:
+                engine.run_sweep(client, maps, map_fn, todo, run_fn, map_of=lambda j: j.map_key, ready_maps=infos,
+                                 on_result=on_result)
+            except KeyboardInterrupt:  # Ctrl-C: the finished runs still make runs.csv and the tables
+                interrupted = True
+                log(f"[experiment] interrupted: {len(summaries)} of {len(todo)} runs finished, the rest not run")
+    sweep_s = time.monotonic() - t_sweep
+    for job in kept:
+        summaries[job.name] = json.loads((job.run_dir / "summary.json").read_text())
+    rows = [job_row(job, summaries[job.name]) for job in spec.runs() if job.name in summaries]
+    write_outputs(spec, rows)
+    done = [summaries[j.name] for j in todo if summaries.get(j.name, {}).get("outcome") in TERMINAL]
+    timing = throughput(done, sweep_s, slots)
+    timing.update(spec=spec.name, spec_file=str(spec.source) if spec.source else None,
+                  scheduler=scheduler or f"LocalCluster({n_workers} workers x 1 thread)",
+                  maps_built=map_builds, maps_s=round(sum(b["build_s"] or 0 for b in map_builds if b["built"]), 1),
+                  runs_planned=len(spec.runs()), runs_kept=len(kept), runs_failed=failures,
+                  runs_s=round(sweep_s, 1), total_driver_s=round(time.monotonic() - t0, 1),
+                  interrupted=interrupted, host_cpus=os.cpu_count(),
+                  load_avg_1min=[round(load_start, 2), round(os.getloadavg()[0], 2)])
+    return timing
+
+
+def throughput(done: list[dict], sweep_s: float, slots: int) -> dict:
+    """Runs per core-hour from the runs' own task times (one slot = one single-threaded
+    worker = one core) and from the sweep's wall time (map builds and idle slots included)."""
+    walls = [float(s["task_wall_s"]) for s in done if s.get("task_wall_s") is not None]
+    per_run = sum(walls) / len(walls) if walls else math.nan
+    return {"runs_done": len(done), "slots": slots, "sweep_s": round(sweep_s, 1),
+            "run_task_s_mean": round(per_run, 2) if walls else None,
+            "runs_per_core_hour": round(3600.0 / per_run, 1) if walls else None,
+            "sweep_runs_per_core_hour": round(len(done) / (sweep_s / 3600.0 * slots), 1)
+            if done and slots and sweep_s > 0 else None}
+
+
+def measured_rate(timing: dict) -> float | None:
+    """Runs per core-hour of a timing.json: this engine's field, or an older file's
+    runs_done / (runs_s x jobs)."""
+    if timing.get("runs_per_core_hour"):
+        return float(timing["runs_per_core_hour"])
+    if timing.get("runs_done") and timing.get("runs_s") and timing.get("jobs"):
+        return timing["runs_done"] / (timing["runs_s"] / 3600.0 * timing["jobs"])
+    return None
+
+
+def write_outputs(spec: Spec, rows: list[dict]) -> None:
+    spec.out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, spec.out / "runs.csv")
+    write_tables(spec, rows)
+
+
+def write_tables(spec: Spec, rows: list[dict]) -> None:
+    """table.json (aggregate + comparisons) and table.md from runs.csv's rows."""
+    out = spec.out
+    table = aggregate(rows)
+    comparisons = compare_table(rows)
+    (out / "table.json").write_text(json.dumps({"spec": spec.name, "table": table, "comparisons": comparisons},
+                                               indent=1, default=_json_default) + "\n")
+    (out / "table.md").write_text(markdown_table(table, comparisons))
+
+
+def _json_default(value):
+    return str(value)
+
+
+def _write_if_not_terminal(path: Path, summary: dict) -> None:
+    """A failed task's summary, unless the run did write a terminal one (kept)."""
+    try:
+        if json.loads(path.read_text()).get("outcome") in TERMINAL:
+            return
+    except (FileNotFoundError, json.JSONDecodeError):
+        pass
+    path.parent.mkdir(parents=True, exist_ok=True)
+    runner._write_json(path, summary)

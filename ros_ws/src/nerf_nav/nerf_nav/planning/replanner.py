@@ -1,0 +1,155 @@
+"""The global planner's policy, without ROS: when to replan, which path to keep, when a
+goal is unreachable (docs/method.md sections 6 and 9).
+
+`Replanner.step(raw_costmap, pose, now_s)` is one global-costmap frame:
+
+* rate limit in sim time: at most `max_rate_hz` replans; between them, and for a
+  costmap of an older instant, the current path is kept;
+* a replan inflates the raw costmap (`planning.inflation`) and runs A*
+  (`planning.astar.plan`) from the rover to the goal;
+* hysteresis: the new path replaces the current one only if it is cheaper by
+  `replace_margin` than what is left of the current path on the new map
+  (`astar.should_replace_path`), so the rover does not flip between near-equal routes;
+* a goal is declared unreachable after `unreachable_after_replans` consecutive
+  replans that prove it: A* did not reach the goal cell (lethal, or walled off) and
+  no passable cell within `goal_tolerance_m` of the goal is connected to the rover's
+  cell (`astar.goal_region_reachable`), since the goal counts as reached within that
+  tolerance. A lethal goal cell next to passable ground, a lethal start (the rover
+  inside a grown obstacle) or a spent search budget proves nothing and does not count;
+  such a frame is answered with no path, as before. One map update can wall the goal
+  region off for a frame or two and open again when the rover sees more, hence several
+  in a row; 0 never declares it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from nerf_nav.config_utils import doc_field
+
+from nerf_nav.errors import (
+    ConfigError, GoalOccupiedError, NerfNavError, NoPathFoundError, SearchBudgetError,
+)
+from nerf_nav.planning import astar
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.inflation import InflationConfig, inflate
+
+
+@dataclass(frozen=True)
+class ReplanOutcome:
+    """What one frame answers.
+
+    Attributes:
+        path: the path to publish (None: no path; the rover heads for the goal directly).
+        replanned: A* ran on this frame (False: rate limit, the current path kept).
+        changed: the published path differs from the previous one (a new plan).
+        failure: why A* found no path on this frame ("" when it found one or did not run).
+        unreachable: set once, on the frame the goal is declared unreachable: the reason.
+    """
+
+    path: astar.PlanResult | None
+    replanned: bool
+    changed: bool = False
+    failure: str = ""
+    unreachable: str = ""
+
+
+@dataclass(frozen=True)
+class ReplannerConfig:
+    max_rate_hz: float = doc_field(1.0, "at most this many replans per second of sim time [Hz]")
+    replace_margin: float = doc_field(0.05, "keep the current path unless the new one is cheaper by this fraction [-]")
+    unreachable_after_replans: int = doc_field(
+        3, "end the run (REJECTED_GOAL) after this many consecutive replans prove no path; 0 = never [count]")
+    goal_tolerance_m: float = doc_field(
+        10.0, "the goal counts as reached within this distance: unreachable means no passable cell this close [m]")
+
+    def __post_init__(self):
+        if not (math.isfinite(self.max_rate_hz) and self.max_rate_hz > 0):
+            raise ConfigError(f"parameter max_rate_hz={self.max_rate_hz!r}: must be a finite number > 0")
+        if not (math.isfinite(self.replace_margin) and 0 <= self.replace_margin < 1):
+            raise ConfigError(f"parameter replace_margin={self.replace_margin!r}: must be a finite number in [0, 1)")
+        if not (math.isfinite(self.goal_tolerance_m) and self.goal_tolerance_m >= 0):
+            raise ConfigError(f"parameter goal_tolerance_m={self.goal_tolerance_m!r}: must be a finite number >= 0")
+        n = self.unreachable_after_replans
+        if isinstance(n, bool) or int(n) != n or n < 0:
+            raise ConfigError(f"parameter unreachable_after_replans={n!r}: must be an integer >= 0")
+
+
+class Replanner:
+    def __init__(self, config: astar.AStarConfig, inflation: InflationConfig, policy: ReplannerConfig | None = None):
+        policy = policy or ReplannerConfig()
+        self.config = config
+        self.inflation = inflation
+        self.max_rate_hz = float(policy.max_rate_hz)
+        self.replace_margin = float(policy.replace_margin)
+        self.unreachable_after_replans = int(policy.unreachable_after_replans)
+        self.goal_tolerance_m = float(policy.goal_tolerance_m)
+        self.goal_xy: tuple[float, float] | None = None
+        self.current: astar.PlanResult | None = None
+        self.costmap: Grid2D | None = None  # the inflated map of the latest replan
+        self.last_plan_time_s = -math.inf
+        self.replans = 0  # how many times the path changed
+        self.proven_failures = 0  # consecutive replans that proved there is no path
+        self.unreachable = ""  # the reason, once declared
+
+    def set_goal(self, goal_xy: tuple[float, float]) -> None:
+        """A new goal: the next frame always replans."""
+        self.goal_xy = (float(goal_xy[0]), float(goal_xy[1]))
+        self.current = None
+        self.last_plan_time_s = -math.inf
+        self.proven_failures, self.unreachable = 0, ""
+
+    def clear_goal(self) -> None:
+        self.goal_xy, self.current = None, None
+        self.proven_failures, self.unreachable = 0, ""
+
+    def step(self, raw_costmap: Grid2D, pose_xy, now_s: float) -> ReplanOutcome:
+        """One frame's answer (a goal must be set)."""
+        if self.goal_xy is None:
+            raise ConfigError("Replanner.step before set_goal")
+        # Rate limit in sim time; a costmap of the same instant as the last plan always replans.
+        if self.current is not None and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:
+            return ReplanOutcome(self.current, replanned=False)
+        self.last_plan_time_s = now_s
+        # inflation (footprint, decay band, cone halo: ~40 ms on 600 x 300) only for a replan
+        self.costmap = inflate(raw_costmap, self.config.lethal_cost, self.inflation)
+        try:
+            new = astar.plan(self.costmap, pose_xy, self.goal_xy, self.config)
+        except NerfNavError as exc:
+            return self._failed(exc, pose_xy)
+        self.proven_failures = 0
+        if self.current is not None:
+            remaining = self.remaining_cells(self.current.cells, pose_xy)
+            old_cost = astar.path_cost(self.costmap, remaining, self.config)
+            if not astar.should_replace_path(old_cost, new.cost, self.replace_margin):
+                return ReplanOutcome(self.current, replanned=True)
+        changed = self.current is None or not np.array_equal(new.cells, self.current.cells)
+        self.replans += int(changed)
+        self.current = new
+        return ReplanOutcome(new, replanned=True, changed=changed)
+
+    def _failed(self, exc: NerfNavError, pose_xy) -> ReplanOutcome:
+        failure = f"{type(exc).__name__}: {exc}"
+        proof = (isinstance(exc, (GoalOccupiedError, NoPathFoundError)) and not isinstance(exc, SearchBudgetError)
+                 and not astar.goal_region_reachable(self.costmap, pose_xy, self.goal_xy, self.goal_tolerance_m,
+                                                     self.config))
+        self.proven_failures = self.proven_failures + 1 if proof else 0
+        declare = (proof and not self.unreachable and self.unreachable_after_replans > 0
+                   and self.proven_failures >= self.unreachable_after_replans)
+        if declare:
+            self.unreachable = (f"goal ({self.goal_xy[0]:.2f}, {self.goal_xy[1]:.2f}) unreachable: no passable cell "
+                                f"within {self.goal_tolerance_m:g} m of it connected to the rover in "
+                                f"{self.proven_failures} consecutive replans ({failure})")
+        # This frame is answered with no path (the rover heads for the goal directly); the current
+        # path is kept for the rate-limited frames and the next replan's hysteresis.
+        return ReplanOutcome(None, replanned=True, failure=failure, unreachable=self.unreachable if declare else "")
+
+    def remaining_cells(self, cells: np.ndarray, pose_xy) -> np.ndarray:
+        """The current path from the cell nearest to the rover on."""
+        i, j, inside = self.costmap.world_to_cell(np.asarray(pose_xy))
+        if not inside:
+            return cells
+        k = int(np.argmin(np.abs(cells[:, 0] - i) + np.abs(cells[:, 1] - j)))
+        return cells[k:]

@@ -1,0 +1,46 @@
+#!/usr/bin/env python3
+"""AUC of each NeRF feature for "inside a rock field" vs the 40 m around it.
+
+  scripts/eval_hazard_features.py SITE=MAP [SITE=MAP ...] [--out docs/results/hazard_features.json]
+
+SITE is a scenario name or YAML path, MAP its .nerfmap. Compares the paper's
+per-ray regressors (mean colour, mean height) with the hazard features that
+'krr_nerf' regresses on (nerf_nav.eval.hazard, nerf_nav.planning.hazard_features).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from nerf_nav.eval.hazard import feature_aucs
+from nerf_nav.nerf.map import NerfMap
+from nerf_nav.paths import REPO_ROOT, scenario_path
+from nerf_nav.sim.scenario import load_scenario
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("pairs", nargs="+", help="SITE=MAP")
+    ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "hazard_features.json")
+    args = ap.parse_args(argv)
+    results = {}
+    for pair in args.pairs:
+        site, _, map_path = pair.partition("=")
+        if not map_path or not Path(map_path).is_file():
+            print(f"{pair}: give SITE=MAP with an existing map file", file=sys.stderr)
+            return 2
+        sc = load_scenario(scenario_path(site))
+        r = feature_aucs(NerfMap.load(map_path), sc)
+        r["map"] = str(Path(map_path).resolve().relative_to(REPO_ROOT)) if Path(map_path).resolve().is_relative_to(REPO_ROOT) else map_path
+        results[sc.name] = r
+        print(f"{sc.name} (map {r['map_hash']}): " + ", ".join(f"{k} {v:.2f}" for k, v in r["auc"].items()), flush=True)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=1) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""NeRF hazard features and the shared 'krr_nerf_hazard' regression."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nerf_nav.errors import InputError
+from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.hazard_features import NAMES, hazard_features, standardise
+
+
+def _rays(h, w, rough_mask, rng, tilt=0.0):
+    """A (h, w, 36) feature raster: 3x3 rays per cell, bumpy depths where rough_mask, a tilted plane elsewhere."""
+    a = np.arange(3) - 1.0
+    yy, xx = np.meshgrid(a, a, indexing="ij")
+    plane = tilt * xx.ravel() / 3.0
+    depth = 50.0 + np.broadcast_to(plane, (h, w, 9)).copy()
+    depth[rough_mask] += rng.normal(0.0, 0.08, (int(rough_mask.sum()), 9))
+    rgb = np.full((h, w, 9, 3), 0.3)
+    rays = np.concatenate([rgb, depth[..., None]], -1)
+    return rays.reshape(h, w, 36).astype(np.float32)
+
+
+def test_rough_patch_stands_out_and_a_plane_is_not_rough():
+    rng = np.random.default_rng(0)
+    mask = np.zeros((40, 60), bool)
+    mask[10:30, 20:40] = True
+    f = hazard_features(_rays(40, 60, mask, rng, tilt=2.0), 1.0, 5.0)
+    assert f.shape == (40, 60, len(NAMES))
+    rough_cell, rough_win = f[..., 0], f[..., 1]
+    assert rough_cell[~mask].max() < 1e-4  # a tilted plane has no roughness
+    assert rough_cell[mask].mean() > 0.05
+    assert rough_win[15:25, 25:35].min() > rough_win[:, :10].max()
+    z = standardise(f)
+    np.testing.assert_allclose(z.reshape(-1, len(NAMES))[:, :3].mean(0), 0.0, atol=1e-4)
+
+
+def test_hazard_features_reject_bad_input():
+    with pytest.raises(InputError):
+        hazard_features(np.zeros((4, 4, 7)), 1.0)
+    bad = np.zeros((4, 4, 36), np.float32)
+    bad[0, 0, 3] = np.nan
+    with pytest.raises(InputError, match="NaN"):
+        hazard_features(bad, 1.0)
+    with pytest.raises(InputError):
+        hazard_features(np.zeros((4, 4, 36)), 0.0)
+
+
+def test_shared_model_raises_the_unseen_part_of_a_rough_field_in_another_cluster():
+    """Seeing the west half of a rough field raises its east half (another cluster), not open ground."""
+    rng = np.random.default_rng(1)
+    h, w = 40, 80
+    field = np.zeros((h, w), bool)
+    field[10:30, 30:50] = True
+    feats = _rays(h, w, field, rng)
+    labels = np.zeros((h, w), np.int64)
+    labels[:, 40:] = 1  # the field's east half and the east open ground: another cluster
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    cfg = GlobalCostmapConfig(method="krr_nerf_hazard", min_samples_shared=20)
+    up = GlobalCostmapUpdater(cfg, prior, labels, feats)
+    seen = np.zeros((h, w), bool)
+    seen[:, 22:40] = True  # open ground west of the field and the field's west half
+    ii, jj = np.nonzero(seen)
+    cost = np.where(field[ii, jj], 6.0, 1.0) + rng.normal(0, 0.2, ii.size)
+    res = up.update(prior.cell_centers_map()[ii, jj], cost)
+    c = res.costmap.data
+    east_field = c[12:28, 43:48].mean()
+    east_open = c[:, 60:].mean()
+    assert east_field > 3.0 > 1.8 > east_open > 0.3, (east_field, east_open)
+    assert min(up.shared_model_["weights"]) >= 0.0
+    np.testing.assert_allclose(c[ii, jj], np.asarray(up.observed)[ii, jj])  # observed cells keep their cost
+
+
+def test_shared_model_waits_for_evidence():
+    rng = np.random.default_rng(2)
+    h, w = 20, 20
+    feats = _rays(h, w, np.zeros((h, w), bool), rng)
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(method="krr_nerf_hazard", min_samples_shared=50), prior,
+                              np.zeros((h, w), np.int64), feats)
+    up.update(prior.cell_centers_map()[0, :10], np.ones(10))
+    assert up.shared_model_ is None  # 10 cells: the calibrated prior holds
+    up.update(prior.cell_centers_map()[1:6].reshape(-1, 2), np.ones(100))
+    assert up.shared_model_ is not None and up.shared_model_["n"] == 110

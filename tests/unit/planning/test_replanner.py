@@ -1,0 +1,138 @@
+"""The global planner's policy core: rate limit, hysteresis, unreachable goals."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nerf_nav.errors import ConfigError
+from nerf_nav.planning.astar import AStarConfig
+from nerf_nav.planning.grid import Grid2D
+from nerf_nav.planning.inflation import InflationConfig
+from nerf_nav.planning.replanner import Replanner, ReplannerConfig
+
+LETHAL = 10.0
+NO_INFLATION = InflationConfig(radius_m=0.0, decay_radius_m=0.0, decay_cost=0.0, halo_slope_per_m=0.0,
+                               halo_radius_m=0.0)
+
+
+def grid(wall_col: int | None = None, gap_row: int | None = None, h: int = 20, w: int = 30) -> Grid2D:
+    data = np.zeros((h, w), np.float32)
+    if wall_col is not None:
+        data[:, wall_col] = LETHAL
+        if gap_row is not None:
+            data[gap_row, wall_col] = 0.0
+    return Grid2D(data, 1.0)
+
+
+def core(**kw) -> Replanner:
+    return Replanner(AStarConfig(lethal_cost=LETHAL), NO_INFLATION, ReplannerConfig(**kw))
+
+
+def test_plans_then_keeps_the_path_within_the_rate_limit():
+    r = core(max_rate_hz=0.5)
+    r.set_goal((25.5, 10.5))
+    first = r.step(grid(), (2.5, 10.5), 1.0)
+    assert first.replanned and first.changed and first.path is not None and r.replans == 1
+    kept = r.step(grid(wall_col=15), (2.5, 10.5), 2.0)  # 1 s later: < 1 / 0.5 Hz
+    assert not kept.replanned and kept.path is first.path
+    again = r.step(grid(), (2.5, 10.5), 3.0)
+    assert again.replanned and again.path is first.path and not again.changed  # same map: same path kept
+
+
+def test_hysteresis_keeps_a_near_equal_path_and_takes_a_much_cheaper_one():
+    r = core(replace_margin=0.05)
+    r.set_goal((25.5, 10.5))
+    detour = grid(wall_col=15, gap_row=2)
+    first = r.step(detour, (2.5, 10.5), 1.0).path
+    open_map = grid()
+    better = r.step(open_map, (2.5, 10.5), 2.0)
+    assert better.changed and better.path.cost < 0.9 * first.cost  # the wall is gone: straight is cheaper
+    r.replace_margin = 0.99
+    same = r.step(detour, (2.5, 10.5), 3.0)  # the old straight path is now blocked: must be replaced
+    assert same.changed and same.path is not better.path
+
+
+def test_a_goal_walled_off_is_declared_unreachable_after_n_consecutive_replans_once():
+    r = core(unreachable_after_replans=3)
+    r.set_goal((25.5, 10.5))
+    walled = grid(wall_col=15)
+    outs = [r.step(walled, (2.5, 10.5), float(t)) for t in range(1, 6)]
+    assert all(o.path is None and "NoPathFoundError" in o.failure for o in outs)
+    assert [bool(o.unreachable) for o in outs] == [False, False, True, False, False]  # declared once
+    assert "unreachable" in outs[2].unreachable and "3 consecutive" in outs[2].unreachable
+
+
+def test_a_path_in_between_resets_the_count_and_a_lethal_start_proves_nothing():
+    r = core(unreachable_after_replans=2)
+    r.set_goal((25.5, 10.5))
+    walled = grid(wall_col=15)
+    assert not r.step(walled, (2.5, 10.5), 1.0).unreachable
+    assert r.step(grid(), (2.5, 10.5), 2.0).path is not None  # a path again: count reset
+    assert not r.step(walled, (2.5, 10.5), 3.0).unreachable
+    start_in_wall = r.step(walled, (15.5, 10.5), 4.0)
+    assert "StartOccupiedError" in start_in_wall.failure and not start_in_wall.unreachable
+    assert not r.step(walled, (2.5, 10.5), 5.0).unreachable  # the lethal start reset the count
+    assert r.step(walled, (2.5, 10.5), 6.0).unreachable
+
+
+def test_a_lethal_goal_next_to_reachable_ground_does_not_count_and_a_spent_budget_does_not():
+    r = core(unreachable_after_replans=1)  # goal_tolerance_m 10: the goal region reaches this side
+    r.set_goal((15.5, 10.5))
+    out = r.step(grid(wall_col=15), (2.5, 10.5), 1.0)
+    assert "GoalOccupiedError" in out.failure and not out.unreachable and out.path is None
+    strict = core(unreachable_after_replans=1, goal_tolerance_m=0.0)  # only the goal cell itself counts
+    strict.set_goal((15.5, 10.5))
+    out = strict.step(grid(wall_col=15), (2.5, 10.5), 1.0)
+    assert "GoalOccupiedError" in out.failure and out.unreachable
+    budget = Replanner(AStarConfig(lethal_cost=LETHAL, max_expansions=3), NO_INFLATION,
+                       ReplannerConfig(unreachable_after_replans=1))
+    budget.set_goal((25.5, 10.5))
+    out = budget.step(grid(), (2.5, 10.5), 1.0)
+    assert "SearchBudgetError" in out.failure and not out.unreachable
+
+
+def test_zero_never_declares_and_a_new_goal_starts_over():
+    r = core(unreachable_after_replans=0)
+    r.set_goal((25.5, 10.5))
+    assert not any(r.step(grid(wall_col=15), (2.5, 10.5), float(t)).unreachable for t in range(1, 8))
+    r = core(unreachable_after_replans=2)
+    r.set_goal((25.5, 10.5))
+    r.step(grid(wall_col=15), (2.5, 10.5), 1.0)
+    r.set_goal((10.5, 10.5))  # reachable on this side of the wall
+    assert r.step(grid(wall_col=15), (2.5, 10.5), 2.0).path is not None
+
+
+@pytest.mark.parametrize("kw, field", [({"max_rate_hz": 0.0}, "max_rate_hz"), ({"max_rate_hz": float("nan")}, "max_rate_hz"),
+                                       ({"replace_margin": -0.1}, "replace_margin"), ({"replace_margin": 1.0}, "replace_margin"),
+                                       ({"unreachable_after_replans": -1}, "unreachable_after_replans"),
+                                       ({"unreachable_after_replans": 1.5}, "unreachable_after_replans"),
+                                       ({"unreachable_after_replans": True}, "unreachable_after_replans"),
+                                       ({"goal_tolerance_m": -1.0}, "goal_tolerance_m")])
+def test_bad_parameters_are_config_errors_naming_the_field(kw, field):
+    with pytest.raises(ConfigError, match=field):
+        core(**kw)
+
+
+def test_goal_region_reachability_is_the_proof():
+    from nerf_nav.planning.astar import goal_region_reachable
+
+    walled = grid(wall_col=15)
+    assert not goal_region_reachable(walled, (2.5, 10.5), (25.5, 10.5), 10.0)  # across the wall
+    assert goal_region_reachable(walled, (2.5, 10.5), (25.5, 10.5), 11.0)  # 11 m reaches this side
+    assert goal_region_reachable(grid(wall_col=15, gap_row=3), (2.5, 10.5), (25.5, 10.5), 0.0)  # a gap
+    assert goal_region_reachable(walled, (15.5, 10.5), (25.5, 10.5), 0.0)  # a lethal start proves nothing
+
+
+def test_a_goal_in_a_pocket_walled_off_from_the_rover_is_unreachable():
+    data = np.zeros((20, 30), np.float32)
+    data[5:16, 18] = data[5:16, 28] = LETHAL  # a closed box around the goal
+    data[5, 18:29] = data[15, 18:29] = LETHAL
+    r = core(unreachable_after_replans=2, goal_tolerance_m=2.0)
+    r.set_goal((23.5, 10.5))
+    outs = [r.step(Grid2D(data, 1.0), (2.5, 10.5), float(t)) for t in (1, 2)]
+    assert "NoPathFoundError" in outs[0].failure and not outs[0].unreachable and outs[1].unreachable
+
+
+def test_step_without_a_goal_is_an_error():
+    with pytest.raises(ConfigError, match="set_goal"):
+        core().step(grid(), (2.5, 10.5), 1.0)
