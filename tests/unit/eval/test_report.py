@@ -75,3 +75,16 @@ def test_experiment_targets_compare_krr_nerf_with_none_and_the_oracle_per_paired
     # mean cost 80 vs 200: -60 %; distance 110 vs 100: +10 %; median collisions 1.5 -> "2", in fields 0.5 -> "0"
     # (round half to even); the oracle's 1 / 0; cost ratio over seed 0, the one both reached: 100 / 40
     assert "| site | 2 | 1 / 2 | -60 % | +10 % | 2 / 0; 1 / 0 | 2.50 (1) |" in text, text
+
+
+def test_throughput_section_lists_each_sweeps_timing(tmp_path):
+    assert "no result file" in render("throughput", tmp_path)
+    d = tmp_path / "docs" / "results" / "experiment_quick"
+    d.mkdir(parents=True)
+    (d / "timing.json").write_text(json.dumps({
+        "runs_done": 12, "slots": 2, "run_task_s_mean": 33.84, "runs_per_core_hour": 106.4,
+        "sweep_runs_per_core_hour": 61.6, "spec": "quick", "maps_s": 212.6, "machine": "cpu, 2 cores",
+        "load_avg_1min": [1.25, 3.5]}))
+    out = render("throughput", tmp_path)
+    assert "| `docs/results/experiment_quick/` | quick | 12 | 2 | 33.84 | 106.4 | 61.6 | 213 | cpu, 2 cores | 1.2 -> 3.5 |" \
+        in out

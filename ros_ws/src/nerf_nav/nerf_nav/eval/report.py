@@ -196,6 +196,32 @@ def experiment_targets(root: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
+TIMING_DIRS = ("experiment_quick", "experiment", "experiment_pilot", "experiment_pilot_medium", "experiment_medium")
+
+
+def throughput(root: Path) -> str:
+    """Runs per core-hour as each sweep measured it (`scripts/run_experiment.py` writes timing.json)."""
+    lines = ["| results | spec | runs done | slots | mean run task [s] | runs per core-hour (tasks) | "
+             "runs per core-hour (sweep wall, map builds included) | map builds [s] | machine | load avg 1 min |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    found = 0
+    for name in TIMING_DIRS:
+        t = _json(root, f"docs/results/{name}/timing.json")
+        if t is None:
+            continue
+        found += 1
+        load = t.get("load_avg_1min")
+        load_txt = " -> ".join(f"{v:.1f}" for v in load) if load else "n/a"
+        lines.append(f"| `docs/results/{name}/` | {t.get('spec', 'n/a')} | {t['runs_done']} | {t['slots']} | "
+                     f"{t.get('run_task_s_mean') or 'n/a'} | {t.get('runs_per_core_hour') or 'n/a'} | "
+                     f"{t.get('sweep_runs_per_core_hour') or 'n/a'} | {t.get('maps_s', 0):.0f} | "
+                     f"{t.get('machine', 'n/a')} | {load_txt} |")
+    if not found:
+        return _missing("docs/results/experiment*/timing.json")
+    return "\n".join(lines) + "\n"
+
+
 def _table(rel: str):
     def render_table(root: Path) -> str:
         p = root / rel
@@ -204,7 +230,7 @@ def _table(rel: str):
 
 
 SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features": hazard_features, "nerf": nerf,
-            "clusters": clusters, "fresh_clone": fresh_clone, "experiment_targets": experiment_targets,
+            "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md")}
