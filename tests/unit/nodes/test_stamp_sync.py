@@ -60,3 +60,17 @@ def test_stamp_from_seconds_carries_rounding_into_seconds():
     stamp = stamp_from_seconds(t)
     assert (stamp.sec, stamp.nanosec) == (3, 0)
     assert abs(seconds_from_stamp(stamp_from_seconds(12.345678901)) - 12.345678901) < 1e-9
+
+
+def test_recent_stamps_tells_a_repeat_from_time_going_back():
+    from nerf_nav.stamps import NEW, REPEAT, RecentStamps
+
+    memory = RecentStamps(keep=3)
+    assert memory.seen((1, 0)) == NEW
+    memory.done((1, 0), "a")
+    memory.done((2, 0), "b")
+    assert memory.seen((2, 0)) == REPEAT and memory.result((2, 0)) == "b"
+    assert memory.seen((1, 0)) == NEW and len(memory) == 0  # older: time went back, forgotten
+    for k in range(5):
+        memory.done((k, 0))
+    assert len(memory) == 3 and (1, 0) not in memory and (4, 0) in memory

@@ -22,6 +22,8 @@ from __future__ import annotations
 from collections import OrderedDict
 from typing import Any, Hashable
 
+from nerf_nav.stamps import REPEAT, RecentStamps
+
 
 class ExactStampSync:
     """Collect one message per stream for a stamp; emit the set when complete."""
@@ -33,7 +35,7 @@ class ExactStampSync:
         self.max_frames = max_frames
         self.remember_completed = max(1, int(remember_completed))
         self._pending: OrderedDict[Hashable, dict[str, Any]] = OrderedDict()
-        self._completed: OrderedDict[Hashable, None] = OrderedDict()  # the latest completed stamps
+        self._completed = RecentStamps(self.remember_completed)  # the latest completed stamps
         self.dropped = 0
         self.duplicates = 0
 
@@ -41,18 +43,14 @@ class ExactStampSync:
         """Add `msg` of `stream` at `stamp`; returns {stream: msg} once all streams have it."""
         if stream not in self.streams:
             raise KeyError(f"unknown stream {stream!r}")
-        if stamp in self._completed:
-            if stamp == next(reversed(self._completed)):  # the newest frame, sent again
-                self.duplicates += 1
-                return None
-            self._completed.clear()  # an older frame again: time went back (a replay restarted)
+        if self._completed.seen(stamp) == REPEAT:  # the newest frame, sent again (nerf_nav.stamps)
+            self.duplicates += 1
+            return None
         frame = self._pending.setdefault(stamp, {})
         frame[stream] = msg
         if len(frame) == len(self.streams):
             del self._pending[stamp]
-            self._completed[stamp] = None
-            while len(self._completed) > self.remember_completed:
-                self._completed.popitem(last=False)
+            self._completed.done(stamp)
             return frame
         while len(self._pending) > self.max_frames:
             self._pending.popitem(last=False)

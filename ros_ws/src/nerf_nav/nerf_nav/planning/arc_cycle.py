@@ -37,6 +37,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.planning.arcs import ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate, inflate_near
+from nerf_nav.stamps import REPEAT, RecentStamps
 
 MAX_PENDING = 5  #: frames waiting for their inputs
 MAX_PLANS = 5  #: recent /plan kept by stamp
@@ -80,7 +81,7 @@ class ArcCycle:
         # frames waiting for their inputs: (payload, time it came); one per frame, so a
         # costmap of another stamp (a replay, a probe) never displaces a frame's
         self.pending: OrderedDict[Hashable, tuple[object, float]] = OrderedDict()
-        self.answered: OrderedDict[Hashable, FrameCommand] = OrderedDict()  # recent answers by frame
+        self.answered = RecentStamps(MAX_ANSWERED)  # recent answers by frame (nerf_nav.stamps)
 
     # --- inputs --------------------------------------------------------------------
     def set_goal(self, xy: tuple[float, float]) -> None:
@@ -145,14 +146,10 @@ class ArcCycle:
     def command(self, key: Hashable, local: Grid2D | Callable[[], Grid2D]) -> FrameCommand:
         """The command answering frame `key` with its local costmap (or a callable making it,
         called only when the arcs are scored). A frame already answered gets its answer again."""
-        if key in self.answered:
-            if key == next(reversed(self.answered)):  # the newest answer, asked again
-                return self.answered[key]
-            self.answered.clear()  # an older frame again: time went back (a replay restarted)
+        if self.answered.seen(key) == REPEAT:  # the newest answer, asked again
+            return self.answered.result(key)
         out = self._command(key, local)
-        self.answered[key] = out
-        while len(self.answered) > MAX_ANSWERED:
-            self.answered.popitem(last=False)
+        self.answered.done(key, out)
         return out
 
     def _command(self, key: Hashable, local: Grid2D | Callable[[], Grid2D]) -> FrameCommand:
