@@ -89,18 +89,22 @@ class Grid2D:
         """(2,) parent-frame centre of cell (i, j) [m]."""
         return self.grid_to_parent(np.array([(j + 0.5) * self.resolution_m, (i + 0.5) * self.resolution_m]))
 
-    def world_to_cell(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Parent-frame points (..., 2) [m] -> (i, j, inside): int64 row/col and a bool mask.
-
-        i, j are floor indices (valid only where inside is True).
-        """
+    def cell_index(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Parent-frame points (..., 2) [m] -> float (row, col) floor indices, not clipped to
+        the grid (a point off the grid has indices outside it; NaN for non-finite points)."""
         xy = np.asarray(xy, dtype=np.float64)
         if xy.shape[-1:] != (2,):
             raise InputError(f"world_to_cell: points must have shape (..., 2), got {xy.shape}")
         g = self.parent_to_grid(xy)
         with np.errstate(invalid="ignore"):
-            j = np.floor(g[..., 0] / self.resolution_m)
-            i = np.floor(g[..., 1] / self.resolution_m)
+            return np.floor(g[..., 1] / self.resolution_m), np.floor(g[..., 0] / self.resolution_m)
+
+    def world_to_cell(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Parent-frame points (..., 2) [m] -> (i, j, inside): int64 row/col and a bool mask.
+
+        i, j are floor indices (valid only where inside is True).
+        """
+        i, j = self.cell_index(xy)
         h, w = self.shape
         inside = np.isfinite(i) & np.isfinite(j) & (i >= 0) & (i < h) & (j >= 0) & (j < w)
         i = np.where(inside, i, 0).astype(np.int64)

@@ -104,10 +104,8 @@ def inflate_near(grid: Grid2D, lethal_cost: float, config: InflationConfig, cent
         return inflate(grid, lethal_cost, config)  # rotated grids: not worth a special case
     reach_cells = int(math.ceil(reach_m / res)) + 1
     margin_cells = int(math.ceil(max(config.radius_m, config.decay_radius_m, config.halo_radius_m) / res)) + 1
-    # the centre's cell, unclipped (Grid2D.world_to_cell clips outside cells; a centre just
-    # off the grid still has cells within reach)
-    g = grid.parent_to_grid(np.array([float(center_xy[0]), float(center_xy[1])]))
-    ci, cj = int(math.floor(g[1] / res)), int(math.floor(g[0] / res))
+    # the centre's cell, unclipped (a centre just off the grid still has cells within reach)
+    ci, cj = (int(v) for v in grid.cell_index(np.array([float(center_xy[0]), float(center_xy[1])])))
     h, w = grid.shape
     inner = [max(0, ci - reach_cells), min(h, ci + reach_cells + 1), max(0, cj - reach_cells), min(w, cj + reach_cells + 1)]
     if inner[0] >= inner[1] or inner[2] >= inner[3]:
