@@ -44,7 +44,7 @@ from nerf_nav.nodes.conversions import (
     goal_xy, occupancy_to_arrays, occupancy_to_grid, odometry_pose2d, path_to_xy, stamp_key,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import InputGuard, require_positive, run_node
+from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, require_positive, run_node
 from nerf_nav.planning.arc_cycle import ArcCycle
 from nerf_nav.planning.arcs import GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelectorConfig
 from nerf_nav.planning.inflation import InflationConfig
@@ -63,8 +63,9 @@ class ArcSelectorNode(Node):
                                               **dataclasses.asdict(LOCAL_LAYER_INFLATION))
         self.core = ArcCycle(self.config, self.local_inflation, self.global_inflation, self.lockstep)
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", qos.RELIABLE)
-        self.stamped_pub = self.create_publisher(TwistStamped, "/cmd_vel_stamped", qos.RELIABLE)
         self.guard = InputGuard(self)
+        # frame 0's command waits until the simulator and the recorder are matched
+        self.stamped_pub = MatchedPublisher(self, self.guard, TwistStamped, "/cmd_vel_stamped", qos.RELIABLE)
         self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP_IN,
                                 on_reject=self.answer_stop)
         self.guard.subscription(Path, "/plan", self.on_plan, qos.LATCHED_IN)

@@ -210,6 +210,69 @@ def diagnostic_counts(msg) -> dict[str, dict[str, int]]:
     return out
 
 
+#: the longest a first message waits for its topic's subscriptions to be matched [s]
+MATCH_WAIT_S = 10.0
+
+
+class MatchedPublisher:
+    """A publisher whose first messages wait until every subscription the node sees on the
+    topic is matched to it (at most max_wait_s; then they go anyway, with one warning).
+
+    Why: a subscription shows in the ROS graph before the middleware has matched it to each
+    publisher, and a volatile message sent in between is lost to that reader. The launcher
+    starts a run once every subscription is visible; in a loaded CI run the updater and the
+    arc selector still missed frame 0's /local_costmap, so frame 0 went unanswered for the
+    simulator's full lockstep timeout. The gate holds only until the topic is first fully
+    matched (or the wait ran out): a subscriber that comes later, or one whose QoS never
+    matches, is not waited for. Messages keep their order. Single-threaded executors only.
+    """
+
+    def __init__(self, node, guard: "InputGuard", msg_type, topic: str, qos_profile,
+                 max_wait_s: float = MATCH_WAIT_S, check_period_s: float = 0.02):
+        self._node = node
+        self.pub = node.create_publisher(msg_type, topic, qos_profile)
+        self.max_wait_s = float(max_wait_s)
+        self._queue: list[Any] = []
+        self._since = 0.0
+        self._gate_open = False
+        self._timer = guard.timer(check_period_s, self._flush, f"{topic}: matching wait")
+        self._timer.cancel()
+
+    @property
+    def topic_name(self) -> str:
+        return self.pub.topic_name
+
+    def matched(self) -> bool:
+        """Every subscription this node sees on the topic is matched to this publisher."""
+        return self.pub.get_subscription_count() >= self._node.count_subscribers(self.pub.topic_name)
+
+    def publish(self, msg) -> None:
+        if self._gate_open or (not self._queue and self.matched()):
+            self._gate_open = True
+            self.pub.publish(msg)
+            return
+        if not self._queue:
+            self._since = time.monotonic()
+            self._timer.reset()
+        self._queue.append(msg)
+
+    def _flush(self) -> None:
+        if not self._queue:
+            self._timer.cancel()
+            return
+        if not self.matched():
+            if time.monotonic() - self._since <= self.max_wait_s:
+                return
+            self._node.get_logger().warning(
+                f"{self.pub.topic_name}: {self._node.count_subscribers(self.pub.topic_name)} subscriptions seen, "
+                f"{self.pub.get_subscription_count()} matched after {self.max_wait_s:.0f} s: publishing anyway")
+        self._gate_open = True
+        self._timer.cancel()
+        queue, self._queue = self._queue, []
+        for msg in queue:
+            self.pub.publish(msg)
+
+
 def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     """Wait (at most timeout_s in all) until every reliable publisher's messages are
     acknowledged by their subscribers: a node that exits right after publishing (the

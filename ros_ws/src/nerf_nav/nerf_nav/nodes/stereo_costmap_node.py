@@ -32,7 +32,7 @@ from nerf_nav.nodes.conversions import (
     grid_to_occupancy, image_to_array, odometry_pose2d, stamp_key, stereo_calibration,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import InputGuard, require_positive, run_node
+from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, require_positive, run_node
 from nerf_nav.nodes.stamp_sync import ExactStampSync
 from nerf_nav.planning.camera_mount import CameraMount
 from nerf_nav.planning.grid import Grid2D
@@ -63,8 +63,9 @@ class StereoCostmapNode(Node):
             self.get_logger().error(f"the stereo core cannot grid an empty frame ({type(exc).__name__}: {exc}); "
                                     "bad frames are answered once a good frame has been gridded")
         self.sync = ExactStampSync(STREAMS, max_frames=queue)
-        self.pub = self.create_publisher(OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP)
         self.guard = InputGuard(self)
+        # frame 0's costmap waits until the updater, arc selector, simulator and recorder are matched
+        self.pub = MatchedPublisher(self, self.guard, OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP)
         self.last_pose = (0.0, 0.0, 0.0)  # where an unknown costmap is posed before any good odometry
         self.unknown_frames = 0
         for stream, msg_type, topic, profile in (

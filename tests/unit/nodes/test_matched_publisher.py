@@ -1,0 +1,105 @@
+"""runtime.MatchedPublisher: the first messages wait until the topic's subscriptions are matched."""
+from __future__ import annotations
+
+import pytest
+
+from nerf_nav.nodes import runtime
+
+
+class FakePub:
+    def __init__(self):
+        self.topic_name = "/local_costmap"
+        self.matched = 0
+        self.sent = []
+
+    def get_subscription_count(self):
+        return self.matched
+
+    def publish(self, msg):
+        self.sent.append(msg)
+
+
+class FakeTimer:
+    def __init__(self, fn):
+        self.fn, self.running = fn, True
+
+    def cancel(self):
+        self.running = False
+
+    def reset(self):
+        self.running = True
+
+
+class FakeLogger:
+    def __init__(self):
+        self.warnings = []
+
+    def warning(self, text):
+        self.warnings.append(text)
+
+
+class FakeNode:
+    def __init__(self):
+        self.pub, self.seen, self.logger = FakePub(), 2, FakeLogger()
+
+    def create_publisher(self, _msg_type, _topic, _qos):
+        return self.pub
+
+    def count_subscribers(self, _topic):
+        return self.seen
+
+    def get_logger(self):
+        return self.logger
+
+
+class FakeGuard:
+    def timer(self, _period, fn, _what):
+        self.made = FakeTimer(fn)
+        return self.made
+
+
+@pytest.fixture
+def clock(monkeypatch):
+    now = [100.0]
+    monkeypatch.setattr(runtime.time, "monotonic", lambda: now[0])
+    return now
+
+
+def test_messages_wait_for_the_match_and_keep_their_order(clock):
+    node, guard = FakeNode(), FakeGuard()
+    pub = runtime.MatchedPublisher(node, guard, object, "/local_costmap", None)
+    assert not guard.made.running  # idle until a message waits
+    pub.publish("frame 0")
+    pub.publish("frame 1")
+    assert node.pub.sent == [] and guard.made.running
+    node.pub.matched = 1
+    guard.made.fn()
+    assert node.pub.sent == []  # one of the two seen subscriptions still unmatched
+    node.pub.matched = 2
+    guard.made.fn()
+    assert node.pub.sent == ["frame 0", "frame 1"] and not guard.made.running
+    node.pub.matched = 0  # a subscription gone or a later one: the gate stays open
+    pub.publish("frame 2")
+    assert node.pub.sent[-1] == "frame 2" and node.logger.warnings == []
+
+
+def test_an_unmatched_subscription_delays_only_up_to_the_wait(clock):
+    node, guard = FakeNode(), FakeGuard()
+    pub = runtime.MatchedPublisher(node, guard, object, "/local_costmap", None, max_wait_s=10.0)
+    pub.publish("frame 0")
+    clock[0] += 9.0
+    guard.made.fn()
+    assert node.pub.sent == []
+    clock[0] += 2.0
+    guard.made.fn()
+    assert node.pub.sent == ["frame 0"] and "publishing anyway" in node.logger.warnings[0]
+    pub.publish("frame 1")  # never waits again
+    assert node.pub.sent == ["frame 0", "frame 1"]
+
+
+def test_a_matched_topic_publishes_at_once(clock):
+    node, guard = FakeNode(), FakeGuard()
+    node.pub.matched = 2
+    pub = runtime.MatchedPublisher(node, guard, object, "/local_costmap", None)
+    pub.publish("frame 0")
+    assert node.pub.sent == ["frame 0"] and not guard.made.running
