@@ -103,3 +103,21 @@ def test_a_matched_topic_publishes_at_once(clock):
     pub = runtime.MatchedPublisher(node, guard, object, "/local_costmap", None)
     pub.publish("frame 0")
     assert node.pub.sent == ["frame 0"] and not guard.made.running
+
+
+def test_expected_subscriptions_come_from_the_contract_and_the_started_nodes():
+    from nerf_nav.contract import expected_subscriptions
+    from nerf_nav.launch.graph import ALL_NODES, PLANNING_NODES, graph_params, mission_nodes
+    from nerf_nav.paths import scenario_path
+
+    assert expected_subscriptions("/odom", ALL_NODES) == 4  # stereo, planner, arc selector + the recorder
+    assert expected_subscriptions("/local_costmap", ALL_NODES) == 4  # updater, arc selector, sim + recorder
+    assert expected_subscriptions("/local_costmap", PLANNING_NODES) == 2  # a re-run: no sim, no recorder
+    assert expected_subscriptions("/cmd_vel_stamped", ALL_NODES) == 2  # the lockstep sim + recorder
+    assert expected_subscriptions("/cmd_vel_stamped", ALL_NODES, lockstep=False) == 1
+    assert expected_subscriptions("/plan", ALL_NODES) == 0  # latched: nothing is lost to a late match
+    assert "recorder" not in mission_nodes(None) and mission_nodes("bag")[0] == "recorder"
+    params = graph_params(scenario_path("tiny.yaml"), scenario_path("tiny.yaml"), "none", True, 0, None)
+    assert params["sim_node"]["graph_nodes"] == ",".join(mission_nodes(None))
+    assert graph_params(scenario_path("tiny.yaml"), scenario_path("tiny.yaml"), "none", True, 0, None,
+                        PLANNING_NODES)["stereo_costmap"]["graph_nodes"] == ",".join(PLANNING_NODES)

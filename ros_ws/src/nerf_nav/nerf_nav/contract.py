@@ -20,6 +20,8 @@ class TopicSpec:
     #: nodes that must be subscribed before the first sensor frame goes out (volatile
     #: topics only: a frame published before a subscription exists is lost to it)
     subscribers: tuple[str, ...] = ()
+    #: nodes that subscribe only in lockstep (the simulator's /cmd_vel_stamped)
+    lockstep_subscribers: tuple[str, ...] = ()
 
 
 TOPICS: tuple[TopicSpec, ...] = (
@@ -40,7 +42,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/plan", "nav_msgs/msg/Path", "latched", "global_planner"),
     TopicSpec("/goal_unreachable", "std_msgs/msg/String", "latched", "global_planner"),
     TopicSpec("/cmd_vel", "geometry_msgs/msg/Twist", "reliable", "arc_selector"),
-    TopicSpec("/cmd_vel_stamped", "geometry_msgs/msg/TwistStamped", "reliable", "arc_selector"),
+    TopicSpec("/cmd_vel_stamped", "geometry_msgs/msg/TwistStamped", "reliable", "arc_selector",
+              lockstep_subscribers=("sim_node",)),
 )
 
 SERVICES: dict[str, str] = {
@@ -52,6 +55,16 @@ SERVICES: dict[str, str] = {
 SENSOR_TOPICS = ("/clock", "/odom", "/stereo/left/image_rect", "/stereo/right/image_rect",
                  "/stereo/left/camera_info", "/stereo/right/camera_info", "/goal_pose", "/rover/status",
                  "/sim/true_costmap")
+
+
+def expected_subscriptions(name: str, graph_nodes, lockstep: bool = True) -> int:
+    """How many of the graph's nodes subscribe topic `name`: its contract subscribers (and
+    lockstep subscribers) among `graph_nodes`, plus the recorder on a volatile topic (it
+    records every topic). What a publisher waits to be matched with before frame 0."""
+    spec = topic(name)
+    nodes = set(graph_nodes)
+    wanted = set(spec.subscribers) | (set(spec.lockstep_subscribers) if lockstep else set())
+    return len(wanted & nodes) + int("recorder" in nodes and spec.qos != "latched")
 
 
 def topic(name: str) -> TopicSpec:

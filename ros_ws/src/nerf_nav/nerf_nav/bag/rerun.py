@@ -172,7 +172,7 @@ def rerun(bag: Path, *, map_arg: Path | None = None, tolerance: float = 1e-3, fr
         return 2
     domain_id = domain_id if domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "43"))
     log_dir = log_dir or REPO_ROOT / "runs" / f"rerun-{bag.name}"
-    params = graph_params(scenario_file, map_path, info["method"], True, info.get("seed"), None)
+    params = graph_params(scenario_file, map_path, info["method"], True, info.get("seed"), None, PLANNING_NODES)
     # The re-run waits for every answer itself (frame_timeout_s, sending lost frames again): the
     # arc selector's wall-clock fallback (plan_wait_s) must not answer a frame that is only slow
     # (a loaded host) with stale inputs first, which would read as a mismatch.

@@ -63,19 +63,26 @@ def scenario_region_m(scenario_file: Path, seed: int | None) -> list[float]:
     return [float(r.x_min), float(r.y_min), float(r.x_max), float(r.y_max)]
 
 
+def mission_nodes(bag_path: Path | None) -> tuple[str, ...]:
+    """The nodes of a mission, in start order (no recorder without a bag)."""
+    return tuple(n for n in ALL_NODES if not (n == "recorder" and bag_path is None))
+
+
 def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: bool, seed: int | None,
-                 bag_path: Path | None) -> dict[str, dict]:
-    """Per-node parameters of one run."""
+                 bag_path: Path | None, nodes: tuple[str, ...] | None = None) -> dict[str, dict]:
+    """Per-node parameters of one run. `nodes`: the nodes started (default the mission's);
+    the publishers of frame 0 wait to be matched with those that subscribe (graph_nodes)."""
     seed_param = {} if seed is None else {"seed": seed}
     sim_time = {"use_sim_time": True}
+    graph_nodes = {"graph_nodes": ",".join(mission_nodes(bag_path) if nodes is None else nodes)}
     return {
         # sim_node is the clock source: it runs on the wall clock.
-        "sim_node": {"scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param},
+        "sim_node": {"scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param, **graph_nodes},
         "nerf_server": {**sim_time, "map_path": str(map_path)},
         # the global region: the site's (a real rover would be given its map's region)
         "costmap_updater": {**sim_time, "method": method, "region_m": scenario_region_m(scenario_file, seed)},
         "global_planner": dict(sim_time),
-        "arc_selector": {**sim_time, "lockstep": lockstep},
-        "stereo_costmap": dict(sim_time),
+        "arc_selector": {**sim_time, "lockstep": lockstep, **graph_nodes},
+        "stereo_costmap": {**sim_time, **graph_nodes},
         "recorder": {"bag_path": str(bag_path)},
     }

@@ -30,7 +30,7 @@ from pathlib import Path
 
 from nerf_nav.errors import NerfNavError
 from nerf_nav.launch import maps
-from nerf_nav.launch.graph import ALL_NODES, graph_params, node_argv, param_files
+from nerf_nav.launch.graph import graph_params, mission_nodes, node_argv, param_files
 from nerf_nav.launch.processes import ProcessGroup, failed_exits
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
@@ -70,7 +70,7 @@ def resolve_domain_id(domain_id: int | None, default: str = "42") -> int:
 
 def launch_nodes(bag_path: Path | None) -> list[str]:
     """The graph's nodes in start order (no recorder without a bag)."""
-    return [n for n in ALL_NODES if not (n == "recorder" and bag_path is None)]
+    return list(mission_nodes(bag_path))
 
 
 def ensure_map(map_arg: Path | None, map_preset: str | None, scenario_file: Path, scenario_name: str) -> Path:

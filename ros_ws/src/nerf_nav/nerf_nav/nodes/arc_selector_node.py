@@ -39,12 +39,13 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.node import Node
 
+from nerf_nav.contract import expected_subscriptions
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import (
     goal_xy, occupancy_to_arrays, occupancy_to_grid, odometry_pose2d, path_to_xy, stamp_key,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, require_positive, run_node
+from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, declare_graph_nodes, require_positive, run_node
 from nerf_nav.planning.arc_cycle import ArcCycle
 from nerf_nav.planning.arcs import GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelectorConfig
 from nerf_nav.planning.inflation import InflationConfig
@@ -65,7 +66,9 @@ class ArcSelectorNode(Node):
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", qos.RELIABLE)
         self.guard = InputGuard(self)
         # frame 0's command waits until the simulator and the recorder are matched
-        self.stamped_pub = MatchedPublisher(self, self.guard, TwistStamped, "/cmd_vel_stamped", qos.RELIABLE)
+        expected = expected_subscriptions("/cmd_vel_stamped", declare_graph_nodes(self), self.lockstep)
+        self.stamped_pub = MatchedPublisher(self, self.guard, TwistStamped, "/cmd_vel_stamped", qos.RELIABLE,
+                                            expected=expected)
         self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP_IN,
                                 on_reject=self.answer_stop)
         self.guard.subscription(Path, "/plan", self.on_plan, qos.LATCHED_IN)

@@ -211,7 +211,15 @@ def diagnostic_counts(msg) -> dict[str, dict[str, int]]:
 
 
 #: the longest a first message waits for its topic's subscriptions to be matched [s]
-MATCH_WAIT_S = 10.0
+MATCH_WAIT_S = 30.0
+
+
+def declare_graph_nodes(node) -> tuple[str, ...]:
+    """The `graph_nodes` parameter: the node names the launcher started, comma separated
+    (empty: unknown, e.g. a node run by hand). A publisher of frame 0 waits to be matched
+    with those of them that subscribe its topic (`contract.expected_subscriptions`)."""
+    text = str(node.declare_parameter("graph_nodes", "").value)
+    return tuple(n.strip() for n in text.split(",") if n.strip())
 
 
 class MatchedPublisher:
@@ -219,7 +227,9 @@ class MatchedPublisher:
     topic is matched to it (at most max_wait_s; then they go anyway, with one warning).
 
     Why: a subscription shows in the ROS graph before the middleware has matched it to each
-    publisher, and a volatile message sent in between is lost to that reader. The launcher
+    publisher, and a volatile message sent in between is lost to that reader. A node's own
+    graph view can lag too (a loaded run's simulator saw no subscriber 2 s after its start):
+    `expected` is the count the launcher's graph says will come. The launcher
     starts a run once every subscription is visible; in a loaded CI run the updater and the
     arc selector still missed frame 0's /local_costmap, so frame 0 went unanswered for the
     simulator's full lockstep timeout. The gate holds only until the topic is first fully
@@ -227,9 +237,10 @@ class MatchedPublisher:
     matches, is not waited for. Messages keep their order. Single-threaded executors only.
     """
 
-    def __init__(self, node, guard: "InputGuard", msg_type, topic: str, qos_profile,
+    def __init__(self, node, guard: "InputGuard", msg_type, topic: str, qos_profile, expected: int = 0,
                  max_wait_s: float = MATCH_WAIT_S, check_period_s: float = 0.02):
         self._node = node
+        self.expected = int(expected)  # subscriptions known to come (the node's own graph view may lag)
         self.pub = node.create_publisher(msg_type, topic, qos_profile)
         self.max_wait_s = float(max_wait_s)
         self._queue: list[Any] = []
@@ -243,8 +254,9 @@ class MatchedPublisher:
         return self.pub.topic_name
 
     def matched(self) -> bool:
-        """Every subscription this node sees on the topic is matched to this publisher."""
-        return self.pub.get_subscription_count() >= self._node.count_subscribers(self.pub.topic_name)
+        """Every subscription this node sees on the topic, and at least `expected`, is matched."""
+        wanted = max(self.expected, self._node.count_subscribers(self.pub.topic_name))
+        return self.pub.get_subscription_count() >= wanted
 
     def publish(self, msg) -> None:
         if self._gate_open or (not self._queue and self.matched()):
@@ -264,7 +276,8 @@ class MatchedPublisher:
             if time.monotonic() - self._since <= self.max_wait_s:
                 return
             self._node.get_logger().warning(
-                f"{self.pub.topic_name}: {self._node.count_subscribers(self.pub.topic_name)} subscriptions seen, "
+                f"{self.pub.topic_name}: {self._node.count_subscribers(self.pub.topic_name)} subscriptions seen "
+                f"({self.expected} expected), "
                 f"{self.pub.get_subscription_count()} matched after {self.max_wait_s:.0f} s: publishing anyway")
         self._gate_open = True
         self._timer.cancel()

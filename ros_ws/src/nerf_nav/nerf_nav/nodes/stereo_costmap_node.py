@@ -26,13 +26,14 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
+from nerf_nav.contract import expected_subscriptions
 from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import (
     grid_to_occupancy, image_to_array, odometry_pose2d, stamp_key, stereo_calibration,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, require_positive, run_node
+from nerf_nav.nodes.runtime import InputGuard, MatchedPublisher, declare_graph_nodes, require_positive, run_node
 from nerf_nav.nodes.stamp_sync import ExactStampSync
 from nerf_nav.planning.camera_mount import CameraMount
 from nerf_nav.planning.grid import Grid2D
@@ -65,7 +66,8 @@ class StereoCostmapNode(Node):
         self.sync = ExactStampSync(STREAMS, max_frames=queue)
         self.guard = InputGuard(self)
         # frame 0's costmap waits until the updater, arc selector, simulator and recorder are matched
-        self.pub = MatchedPublisher(self, self.guard, OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP)
+        self.pub = MatchedPublisher(self, self.guard, OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP,
+                                    expected=expected_subscriptions("/local_costmap", declare_graph_nodes(self)))
         self.last_pose = (0.0, 0.0, 0.0)  # where an unknown costmap is posed before any good odometry
         self.unknown_frames = 0
         for stream, msg_type, topic, profile in (

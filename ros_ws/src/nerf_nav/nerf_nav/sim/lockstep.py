@@ -35,7 +35,7 @@ TERMINAL_STATES = ("goal_reached", "stuck", "timeout", REJECTED_GOAL)
 REPEAT_STATUS_S = 1.0  #: the terminal status is repeated this often (wall) [s]
 MAX_REAL_TIME_STEP_S = 0.5  #: real time: at most this much sim time per tick [s]
 HOLD_FOR_PERCEPTION_S = 2.0  #: a command waits at most this long (wall) for its frame's local costmap [s]
-START_GATE_S = 10.0  #: frame 0 waits at most this long (wall) for its subscribers to be matched [s]
+START_GATE_S = 30.0  #: frame 0 waits at most this long (wall) for its subscribers to be matched [s]
 
 
 @dataclasses.dataclass(frozen=True)
