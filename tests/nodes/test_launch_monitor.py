@@ -8,40 +8,39 @@ from nerf_nav.nodes import qos
 from support.ros_graph import wait_until
 
 
+def _lacking_until_subscribed(test_node, name: str, check_lacking) -> None:
+    """A stand-in node `name` appears; `check_lacking(missing)` holds before it subscribes
+    /odom; once it has, "<name> on /odom" is no longer missing."""
+    monitor = RunMonitor(goal_xy=(1.0, 0.0), context=test_node.context)
+    node = rclpy.create_node(name, context=test_node.context)
+    try:
+        wait_until(lambda: name in monitor.get_node_names(), 30, test_node.spin, "the node")
+        lacking = monitor.missing([name])
+        assert f"{name} on /odom" in lacking
+        check_lacking(lacking)
+        node.create_subscription(Odometry, "/odom", lambda _msg: None, qos.RELIABLE)
+        wait_until(lambda: f"{name} on /odom" not in monitor.missing([name]), 30, test_node.spin,
+                   "the subscription seen")
+    finally:
+        node.destroy_node()
+        monitor.destroy_node()
+
+
 def test_ready_only_once_frame_subscribers_are_subscribed(ros_graph, test_node):
     # A node is visible before its start-up is done (the planner compiles A* first); the goal
     # (and with it frame 0, on volatile topics) must wait for the node's subscriptions.
-    monitor = RunMonitor(goal_xy=(1.0, 0.0), context=test_node.context)
-    late = rclpy.create_node("global_planner", context=test_node.context)
-    try:
-        wait_until(lambda: "global_planner" in monitor.get_node_names(), 30, test_node.spin, "the node")
-        lacking = monitor.missing(["global_planner"])
-        assert "global_planner on /odom" in lacking
+    def check(lacking):
         assert not any(item.startswith("arc_selector") for item in lacking)  # not part of this graph
-        late.create_subscription(Odometry, "/odom", lambda _msg: None, qos.RELIABLE)
-        wait_until(lambda: "global_planner on /odom" not in monitor.missing(["global_planner"]), 30,
-                   test_node.spin, "the subscription seen")
-    finally:
-        late.destroy_node()
-        monitor.destroy_node()
+    _lacking_until_subscribed(test_node, "global_planner", check)
 
 
 def test_ready_only_once_the_recorder_subscribes_every_volatile_topic(ros_graph, test_node):
     # frames published before the recorder's subscriptions exist are not in the bag (a CI run
     # lost frames 0-3 that way): the recorder counts like a subscriber of every volatile topic
-    monitor = RunMonitor(goal_xy=(1.0, 0.0), context=test_node.context)
-    recorder = rclpy.create_node("recorder", context=test_node.context)
-    try:
-        wait_until(lambda: "recorder" in monitor.get_node_names(), 30, test_node.spin, "the node")
-        lacking = monitor.missing(["recorder"])
-        assert "recorder on /odom" in lacking and "recorder on /stereo/left/image_rect" in lacking
+    def check(lacking):
+        assert "recorder on /stereo/left/image_rect" in lacking
         assert "recorder on /plan" not in lacking  # latched: the bag gets it on subscription
-        recorder.create_subscription(Odometry, "/odom", lambda _msg: None, qos.RELIABLE)
-        wait_until(lambda: "recorder on /odom" not in monitor.missing(["recorder"]), 30,
-                   test_node.spin, "the subscription seen")
-    finally:
-        recorder.destroy_node()
-        monitor.destroy_node()
+    _lacking_until_subscribed(test_node, "recorder", check)
 
 
 class _StandInChild:
