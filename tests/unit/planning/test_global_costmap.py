@@ -88,6 +88,19 @@ def test_global_costmap_methods_none_naive_oracle():
     assert np.all(up.costmap.data == 7.0) and np.all(up.update(xy, c).costmap.data == 7.0)
 
 
+def test_observed_lethal_cells_enter_the_map_capped_below_lethal_when_asked():
+    prior, labels, feats = _toy()
+    ii, jj = np.mgrid[5:7, 12:14]
+    xy, c = _xy(prior, ii, jj), np.array([10.0, 10.0, 3.0, 3.0])
+    walls = GlobalCostmapUpdater(_cfg(method="naive", prior_calibration="none"), prior, labels).update(xy, c)
+    assert sorted(walls.costmap.data[ii, jj].ravel()) == [3.0, 3.0, 10.0, 10.0]  # default: lethal stays lethal
+    capped = GlobalCostmapUpdater(_cfg(method="naive", prior_calibration="none", max_observed_cost=9.5), prior,
+                                  labels).update(xy, c)
+    assert sorted(capped.costmap.data[ii, jj].ravel()) == [3.0, 3.0, 9.5, 9.5]
+    with pytest.raises(ConfigError, match="max_observed_cost"):
+        _cfg(max_observed_cost=11.0)
+
+
 def test_global_costmap_krr_position_fits_plane():
     prior, labels, _ = _toy()
     centers = prior.cell_centers_map()

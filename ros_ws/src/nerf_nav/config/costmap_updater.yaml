@@ -17,6 +17,9 @@ costmap_updater:
     lethal_cost: 10.0
     # KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]
     max_predicted_cost: 9.9
+    # observed cells enter the global map clipped to this (<= lethal_cost): below it, stereo's lethal cells are
+    # very costly there, not walls (the arcs still see them lethal); docs/planning.md [cost units]
+    max_observed_cost: 10.0
     # cells with this cluster label never receive predictions [-]
     ignore_label: -1
     # 'krr_nerf' regressors: 'relative' (each ray's depth minus its patch mean, i.e. local shape) or 'absolute' (the paper's raw depth; see module docstring)

@@ -96,6 +96,9 @@ class GlobalCostmapConfig:
     min_samples_to_fit: int = doc_field(5, "a cluster with fewer history cells gets no prediction, only observed cells [count]")
     lethal_cost: float = doc_field(10.0, "cost of a lethal cell [cost units]")
     max_predicted_cost: float = doc_field(9.9, "KRR predictions are clipped to [0, this] (<= lethal_cost) [cost units]")
+    max_observed_cost: float = doc_field(10.0, "observed cells enter the map clipped to this (<= lethal_cost; below it, "
+                                         "stereo's lethal cells are very costly, not walls, in the global map; the arcs "
+                                         "still see them lethal) [cost units]")
     ignore_label: int = doc_field(-1, "cells with this cluster label never receive predictions [-]")
     prior_calibration: str = doc_field("offset", "'offset': cells not yet observed or predicted take prior + "
                                        "quantile(observed) - median(prior there), 'none': the raw prior (the "
@@ -138,6 +141,8 @@ class GlobalCostmapConfig:
         require(math.isfinite(self.lethal_cost) and self.lethal_cost > 0, n, "lethal_cost", self.lethal_cost, "> 0")
         require(math.isfinite(self.max_predicted_cost) and 0 <= self.max_predicted_cost <= self.lethal_cost, n,
                 "max_predicted_cost", self.max_predicted_cost, "must be in [0, lethal_cost]")
+        require(math.isfinite(self.max_observed_cost) and 0 <= self.max_observed_cost <= self.lethal_cost, n,
+                "max_observed_cost", self.max_observed_cost, "must be in [0, lethal_cost]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -300,7 +305,7 @@ class GlobalCostmapUpdater:
         obs = np.isfinite(self._observed)
         if self.config.prior_calibration == "offset":
             self._calibrate_prior(obs)
-        self._current[obs] = self._observed[obs]
+        self._current[obs] = np.minimum(self._observed[obs], self.config.max_observed_cost)
         logger.debug("update: %d samples, %d cells, clusters %s", n_used, cells.size, touched)
         return UpdateResult(self.costmap, tuple(touched), n_used)
 
