@@ -1,0 +1,25 @@
+# The perception experiment: the default spec's sites and seeds with the see-at-range
+# options on (perception_params.yaml), for the baseline, the NeRF method and its
+# position-only control. Schema: nerf_nav/experiment/spec.py; docs/experiment.md.
+name: perception
+description: >
+  The contrast layer, the contrast+step lethal rule, the sensor-limited speed and capped
+  observed cost (perception_params.yaml, chosen on medium_rocks krr_nerf runs: the tune
+  set) on both medium-rock sites and both small-rock sites; generated sites are the
+  report set. One seeded NeRF map each, 8 paired seeds.
+out: docs/results/experiment_perception
+methods: [none, krr_nerf, krr_position]
+seeds: 8
+maps:
+  seeds: [0]
+  preset: default
+  threads: 1
+sites:
+  tune: [medium_rocks, small_rocks]
+  report:
+    - {generate: 102, rocks: medium}
+    - {generate: 101, rocks: small}
+params: ros_ws/src/nerf_nav/config/experiments/perception_params.yaml
+timeout_s: 1800
+record: none
+workers: 2
