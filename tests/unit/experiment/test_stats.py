@@ -125,3 +125,20 @@ def test_every_method_against_both_baselines_once():
     pairs = [(c.method, c.baseline) for c in stats.comparisons(rows)]
     assert sorted(pairs) == sorted([("krr_nerf", "none"), ("krr_position", "none"), ("oracle", "none"),
                                     ("krr_nerf", "krr_position"), ("oracle", "krr_position")])
+
+
+def test_across_specs_pairs_each_method_with_itself_on_the_same_units():
+    from nerf_nav.experiment.compare import across_specs
+
+    def row(method, seed, reached, cost, site="s"):
+        return {"scenario": site, "method": method, "seed": seed, "map_seed": 0, "reached": reached,
+                "outcome": "reached" if reached else "stuck", "true_cost": cost, "distance_m": 100.0 + cost}
+
+    a = [row("krr_nerf", k, 0, 30.0 + k) for k in range(8)] + [row("none", k, 0, 20.0) for k in range(8)]
+    b = [row("krr_nerf", k, 1, 10.0 + k) for k in range(8)] + [row("oracle", k, 1, 5.0) for k in range(8)]
+    out = across_specs(a, b, "(perception)")
+    assert [(c["method"], c["baseline"]) for c in out] == [("krr_nerf (perception)", "krr_nerf")]  # only shared
+    c = out[0]
+    assert c["n_pairs"] == 8 and (c["reached_method"], c["reached_baseline"]) == (8, 0)
+    assert c["mcnemar_b"] == 8 and c["reached_p"] < 0.01
+    assert abs(c["true_cost"]["mean"] + 20.0) < 1e-9 and "true_cost" in c["significant"]

@@ -150,14 +150,19 @@ def fresh_clone(root: Path) -> str:
     return "\n".join(lines[:-1]) + "\n"
 
 
-def experiment_targets(root: Path) -> str:
-    """The method's targets, computed from the default spec's runs.csv (per site: krr_nerf against
+def _targets(rel: str):
+    def render_targets(root: Path) -> str:
+        return experiment_targets(root, rel)
+    return render_targets
+
+
+def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv") -> str:
+    """The method's targets, computed from an experiment's runs.csv (per site: krr_nerf against
     none, krr_position and the oracle; medians over the paired seeds, wall time per run)."""
     import numpy as np
 
     from nerf_nav.experiment.aggregate import read_csv
 
-    rel = "docs/results/experiment/runs.csv"
     if not (root / rel).is_file():
         return _missing(rel)
     rows = read_csv(root / rel)
@@ -196,8 +201,20 @@ def experiment_targets(root: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def perception_vs_default(root: Path) -> str:
+    """The perception spec's runs against the default spec's, per method on the same site, map and seed."""
+    from nerf_nav.experiment.aggregate import comparison_markdown, read_csv
+    from nerf_nav.experiment.compare import across_specs
+
+    rel_a, rel_b = "docs/results/experiment/runs.csv", "docs/results/experiment_perception/runs.csv"
+    for rel in (rel_a, rel_b):
+        if not (root / rel).is_file():
+            return _missing(rel)
+    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), "(perception)"))
+
+
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
-TIMING_DIRS = ("experiment_quick", "experiment", "experiment_pilot", "experiment_pilot_medium", "experiment_medium")
+TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium")
 
 
 def throughput(root: Path) -> str:
@@ -232,6 +249,9 @@ def _table(rel: str):
 SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features": hazard_features, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
+            "experiment_perception": _table("docs/results/experiment_perception/table.md"),
+            "perception_vs_default": perception_vs_default,
+            "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md")}
 

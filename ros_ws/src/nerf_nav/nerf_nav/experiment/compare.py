@@ -1,0 +1,29 @@
+"""Two experiments on the same sites, maps and seeds, compared method by method (no rclpy).
+
+A spec with parameter overrides (e.g. config/experiments/perception.yaml) runs the same
+(site, map seed, run seed) units as the default spec. `across_specs` pairs each method's
+runs in experiment B with the same method's runs in experiment A on those units, and
+compares them with the experiment's own statistics (`stats.compare`: McNemar's exact p
+for reached counts, seeded paired bootstrap intervals for cost and distance).
+"""
+from __future__ import annotations
+
+from nerf_nav.experiment import stats
+from nerf_nav.experiment.aggregate import terminal
+
+
+def across_specs(rows_a: list[dict], rows_b: list[dict], label_b: str) -> list[dict]:
+    """Per site, every method present in both: B's runs (method "<m> <label_b>") against A's."""
+    a, b = terminal(rows_a), terminal(rows_b)
+    out = []
+    for site in sorted({r["scenario"] for r in b}):
+        methods = sorted({r["method"] for r in b if r["scenario"] == site}
+                         & {r["method"] for r in a if r["scenario"] == site})
+        for method in methods:
+            tagged = f"{method} {label_b}"
+            members = [r for r in a if r["scenario"] == site and r["method"] == method]
+            members += [{**r, "method": tagged} for r in b if r["scenario"] == site and r["method"] == method]
+            c = stats.compare(members, tagged, method, group=site)
+            if c is not None:
+                out.append(c.as_dict())
+    return out
