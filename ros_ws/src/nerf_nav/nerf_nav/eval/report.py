@@ -250,6 +250,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
+            "perception_tuning": _table("docs/results/perception_tuning/table.md"),
             "perception_vs_default": perception_vs_default,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
