@@ -13,6 +13,7 @@ generated section is always the committed result file's.
 """
 from __future__ import annotations
 
+import math
 import json
 import re
 from pathlib import Path
@@ -150,15 +151,17 @@ def fresh_clone(root: Path) -> str:
     return "\n".join(lines[:-1]) + "\n"
 
 
-def _targets(rel: str):
+def _targets(rel: str, oracle_rel: str | None = None):
     def render_targets(root: Path) -> str:
-        return experiment_targets(root, rel)
+        return experiment_targets(root, rel, oracle_rel)
     return render_targets
 
 
-def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv") -> str:
+def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv",
+                       oracle_rel: str | None = None) -> str:
     """The method's targets, computed from an experiment's runs.csv (per site: krr_nerf against
-    none, krr_position and the oracle; medians over the paired seeds, wall time per run)."""
+    none, krr_position and the oracle; medians over the paired seeds, wall time per run).
+    oracle_rel: the oracle's runs come from that runs.csv (an experiment without them)."""
     import numpy as np
 
     from nerf_nav.experiment.aggregate import read_csv
@@ -166,6 +169,11 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
     if not (root / rel).is_file():
         return _missing(rel)
     rows = read_csv(root / rel)
+    if oracle_rel is not None and (root / oracle_rel).is_file():
+        sites = {r["scenario"] for r in rows}
+        rows = [r for r in rows if r["method"] != "oracle"]
+        rows += [{**r, "wall_s": math.nan} for r in read_csv(root / oracle_rel)
+                 if r["method"] == "oracle" and r["scenario"] in sites]  # their wall times: another sweep's
     lines = ["| site | seeds | reached: krr_nerf / none | true cost vs none (target <= -70 %) | distance vs none "
              "(target <= +15 %) | median collisions (target 0): all rocks / rock-field rocks; oracle's | "
              "true cost / oracle's, seeds both reached (target <= 1.2) | wall time per run, median / max [s] |",
@@ -189,7 +197,7 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
             ratio = f"{ours_both / mean([by[('oracle', k)] for k in both], 'true_cost'):.2f} ({len(both)})"
         else:
             ratio = "n/a"
-        walls = [r["wall_s"] for r in rows if r["scenario"] == site]
+        walls = [r["wall_s"] for r in rows if r["scenario"] == site and np.isfinite(r["wall_s"])]
 
         def collisions(rs):
             field = [r["field_collisions"] for r in rs]
@@ -252,7 +260,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
             "perception_tuning": _table("docs/results/perception_tuning/table.md"),
             "perception_vs_default": perception_vs_default,
-            "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
+            "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv",
+                                                      oracle_rel="docs/results/experiment/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md")}
 

@@ -26,4 +26,12 @@ def across_specs(rows_a: list[dict], rows_b: list[dict], label_b: str) -> list[d
             c = stats.compare(members, tagged, method, group=site)
             if c is not None:
                 out.append(c.as_dict())
+    sites = sorted({r["scenario"] for r in b})
+    if len(sites) > 1:  # pooled over the sites (pairs stay within a site, map and seed)
+        for method in sorted({r["method"] for r in b} & {r["method"] for r in a}):
+            members = [r for r in a if r["method"] == method and r["scenario"] in sites]
+            members += [{**r, "method": f"{method} {label_b}"} for r in b if r["method"] == method]
+            c = stats.compare(members, f"{method} {label_b}", method, group="all these sites")
+            if c is not None:
+                out.append(c.as_dict())
     return out
