@@ -6,8 +6,6 @@ import signal
 import time
 
 import pytest
-from nav_msgs.msg import OccupancyGrid, Odometry
-from sensor_msgs.msg import CameraInfo, Image
 
 from nerf_nav.launch.graph import node_argv
 from nerf_nav.nodes import qos
@@ -15,6 +13,7 @@ from nerf_nav.nodes.conversions import array_to_image, camera_info_msg, stamp_fr
 from nerf_nav.paths import scenario_path
 from support import bad_inputs as bad
 from support.ros_graph import wait_matched, wait_until
+from support.stereo_feed import stereo_feed
 
 EXIT_WAIT_S = 20  # the node takes the signal within 0.1 s of its current callback's end
 
@@ -43,19 +42,10 @@ def test_idle_nodes_exit_0_on_a_signal(ros_graph, test_node, tmp_path, sig):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_busy_stereo_costmap_exits_0_on_a_signal_mid_frame(ros_graph, test_node, sig):
-    from nerf_nav.sim.scenario import load_scenario
-    from nerf_nav.sim.simulation import Simulation
-
     child = _start(ros_graph, "stereo_costmap", {})
-    grids = []
-    grid_sub = test_node.create_subscription(OccupancyGrid, "/local_costmap", grids.append, qos.LOCAL_COSTMAP)
-    pubs = {s: test_node.create_publisher(Image, f"/stereo/{s}/image_rect", qos.SENSOR) for s in ("left", "right")}
-    infos = {s: test_node.create_publisher(CameraInfo, f"/stereo/{s}/camera_info", qos.SENSOR)
-             for s in ("left", "right")}
-    odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
-    sim = Simulation(load_scenario(scenario_path("tiny.yaml")))
-    frame = sim.sensor_frame()
-    sim.close()
+    feed = stereo_feed(test_node)
+    grids, grid_sub, pubs, infos, odom_pub, frame = (
+        feed.grids, feed.grid_sub, feed.pubs, feed.infos, feed.odom_pub, feed.frame)
     x, y, _, yaw, _, _ = frame.pose
     wait_matched(test_node, [*pubs.values(), *infos.values(), odom_pub], [grid_sub], 90, ros_graph)
 

@@ -19,6 +19,7 @@ from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import cost_to_occupancy
 from support.maps import BUILD_TIMEOUT_S, tiny_map_path
 from support.ros_graph import poll_until, wait_matched, wait_until
+from support.stereo_feed import stereo_feed
 
 
 @pytest.fixture(scope="module")
@@ -178,21 +179,10 @@ def test_arc_selector_turns_away_from_lethal_cells_toward_the_goal(ros_graph, te
 
 
 def test_stereo_costmap_publishes_grid_in_map_and_rejects_bad_frames(ros_graph, test_node):
-    from sensor_msgs.msg import CameraInfo, Image
-
-    from nerf_nav.sim.scenario import load_scenario
-    from nerf_nav.sim.simulation import Simulation
-
     _start(ros_graph, "stereo_costmap", {})
-    grids = []
-    grid_sub = test_node.create_subscription(OccupancyGrid, "/local_costmap", grids.append, qos.LOCAL_COSTMAP)
-    pubs = {t: test_node.create_publisher(Image, f"/stereo/{t}/image_rect", qos.SENSOR) for t in ("left", "right")}
-    infos = {t: test_node.create_publisher(CameraInfo, f"/stereo/{t}/camera_info", qos.SENSOR)
-             for t in ("left", "right")}
-    odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
-    sim = Simulation(load_scenario(scenario_path("tiny.yaml")))
-    frame = sim.sensor_frame()
-    sim.close()
+    feed = stereo_feed(test_node)
+    grids, grid_sub, pubs, infos, odom_pub, frame = (
+        feed.grids, feed.grid_sub, feed.pubs, feed.infos, feed.odom_pub, feed.frame)
     x, y, _, yaw, _, _ = frame.pose
 
     def send(t_s: float, right_rgb: np.ndarray) -> None:
