@@ -5,7 +5,8 @@
 
 Runs the tiny scenario through the whole graph (scripts/launch.py, lockstep,
 krr_nerf, recorded), then copies the recording into --out. By default every
-message is kept (about 15 MB for the tiny mission's 32 frames), so
+message is kept (about 9.5 MB for the tiny mission's 32 frames, with zstd-compressed
+MCAP chunks: `nerf_nav.bag.compress`), so
 `scripts/replay.py bags/sample --rerun` can feed every frame to fresh planning
 nodes and compare their commands with the recorded ones (a thinned bag misses
 frames, and the closed loop diverges from the first one missing). --keep-every N
@@ -24,6 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from nerf_nav.bag.compress import zstd_compress_mcap
 from nerf_nav.bag.map_identity import map_identity
 from nerf_nav.bag.reader import iter_raw, summarize
 from nerf_nav.bag.writer import BagWriter
@@ -31,7 +33,7 @@ from nerf_nav.contract import TOPICS
 from nerf_nav.paths import REPO_ROOT
 
 IMAGE_TOPICS = ("/stereo/left/image_rect", "/stereo/right/image_rect")
-MAX_BYTES = 20 * 1024 * 1024
+MAX_BYTES = 10 * 1000 * 1000  # tracked files stay under 10 MB
 
 
 def thin_copy(src: Path, dst: Path, keep_every: int) -> None:
@@ -68,6 +70,8 @@ def main(argv=None) -> int:
         if args.out.exists():
             shutil.rmtree(args.out)
         thin_copy(full, args.out, args.keep_every)
+        for mcap_file in sorted(args.out.glob("*.mcap")):
+            zstd_compress_mcap(mcap_file)
         info = json.loads((full / "nerf_nav_run.json").read_text())
         info["scenario_file"] = "tiny.yaml"  # portable: resolved in config/scenarios
         info["map"] = "data/maps/tiny.nerfmap"
@@ -81,7 +85,7 @@ def main(argv=None) -> int:
     size = sum(p.stat().st_size for p in args.out.iterdir())
     print(f"wrote {args.out}: {size / 1e6:.2f} MB")
     if size > MAX_BYTES:
-        print(f"make_sample_bag: {size} bytes > {MAX_BYTES / 2**20:.0f} MiB; raise --keep-every", file=sys.stderr)
+        print(f"make_sample_bag: {size} bytes > {MAX_BYTES / 1e6:.0f} MB; raise --keep-every", file=sys.stderr)
         return 1
     return 0
 
