@@ -18,7 +18,10 @@ Every run leases its own ROS domain on its host and uses localhost discovery.
 
 Runs finished in this checkout (a terminal summary.json next to their launch.log,
 on the same map hash) are skipped, so an interrupted experiment resumes; the
-committed summaries have no launch.log, so a fresh clone re-runs them. A run whose
+committed summaries have no launch.log, so a fresh clone re-runs them, unless
+--resume-committed: then a committed summary on the same map hash, parameter file and
+time limit is kept too, so a sweep longer than one sitting resumes from the results
+committed along the way (on any host that rebuilds the same maps). A run whose
 worker dies is re-run once, then reported as failed. Writes <out>/runs.csv (a row per
 planned run, with the map hash, training seed and build config), <out>/table.md and
 table.json (rates with Wilson intervals, mean +- std, paired comparisons with
@@ -63,6 +66,9 @@ def parse_args(argv=None):
     ap.add_argument("--domain-base", type=int, default=domains.DEFAULT_BASE,
                     help="first ROS_DOMAIN_ID of the runs' pool (each worker: a range of "
                          f"{domains.DEFAULT_SPAN} above it)")
+    ap.add_argument("--resume-committed", action="store_true",
+                    help="also keep committed run summaries on the same map hash, parameter file and time "
+                         "limit (a sweep spread over sessions or hosts; default: only runs finished here)")
     ap.add_argument("--dry-run", action="store_true", help="print the plan and exit")
     ap.add_argument("--print-out", action="store_true", help="print the results directory and exit")
     ap.add_argument("--tables-only", action="store_true",
@@ -120,7 +126,7 @@ def main(argv=None) -> int:
         print((spec.out / "table.md").read_text())
         return 0
     if args.dry_run:
-        maps, todo, kept = sweep.plan(spec, sweep.existing_map_infos(spec))
+        maps, todo, kept = sweep.plan(spec, sweep.existing_map_infos(spec), args.resume_committed)
         print(f"[experiment] {spec.name}: {len(spec.sites)} sites, {len(spec.methods)} methods, "
               f"{len(spec.seeds)} seeds; {len(spec.maps())} maps ({len(maps)} to build), "
               f"{len(spec.runs())} runs ({len(todo)} to do, {len(kept)} kept) -> {spec.out}")
@@ -149,7 +155,8 @@ def main(argv=None) -> int:
                        + (f", built in {res.value['build_s']:.0f} s" if res.ok and res.value.get("built") else ""))
 
     timing = sweep.execute(spec, scheduler=args.scheduler, n_workers=spec.workers, domain_base=args.domain_base,
-                           log=tqdm.write, progress=progress, on_plan=on_plan)
+                           log=tqdm.write, progress=progress, on_plan=on_plan,
+                           resume_committed=args.resume_committed)
     if bar is not None:
         bar.close()
     timing["machine"] = machine_description()

@@ -92,5 +92,6 @@ def test_run_refuses_a_missing_or_changed_map(tmp_path):
     assert not (job.run_dir / "bag").exists()  # ... is cleared: the recorder refuses an existing directory
     assert summary["outcome"] == "failed" and "missing or changed" in summary["message"]
     assert json.loads((job.run_dir / "summary.json").read_text())["outcome"] == "failed"
+    assert summary["params_sha256"] is None and summary["timeout_s"] == job.timeout_s  # what a resume compares
     assert not runner.finished_here(job.run_dir)
     assert summary["attempts"] == 1 and runner.run_one(job, info)["attempts"] == 2

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from nerf_nav.experiment import sweep
+from nerf_nav.experiment import runner, sweep
 from nerf_nav.experiment.runner import build_map_command, finished_here, launch_command
 from nerf_nav.experiment.spec import SpecError, generated_path, load_spec, map_path, parse_spec, spec_path
 from nerf_nav.paths import REPO_ROOT
@@ -178,3 +178,29 @@ def test_measured_rate_reads_both_timing_formats():
     assert sweep.measured_rate({"runs_per_core_hour": 106.4}) == 106.4
     assert sweep.measured_rate({"runs_done": 100, "runs_s": 1800.0, "jobs": 2}) == pytest.approx(100.0)
     assert sweep.measured_rate({"runs_done": 0}) is None
+
+
+def test_resume_committed_needs_map_params_and_time_limit(tmp_path):
+    params = tmp_path / "params.yaml"
+    params.write_text("stereo_costmap: {ros__parameters: {w_contrast: 6.0}}\n")
+    spec = parse_spec(_raw(out=str(tmp_path / "out"), methods=["none"], seeds=[0], params=str(params),
+                           sites={"tune": ["tiny"]}, maps={"seeds": [0]}))
+    spec.maps_dir = tmp_path / "maps"
+    [run] = spec.runs()
+    run.run_dir.mkdir(parents=True)
+    summary = {"outcome": "reached", "map_hash": "aaa", "params_sha256": runner.params_sha256(params),
+               "timeout_s": run.timeout_s}
+    (run.run_dir / "summary.json").write_text(json.dumps(summary))  # committed: no launch.log
+    infos = {"tiny_seed0": {"map_hash": "aaa"}}
+    assert sweep.plan(spec, infos)[1] == [run]  # by default a fresh clone re-runs it
+    assert sweep.plan(spec, infos, resume_committed=True)[2] == [run]
+    assert sweep.plan(spec, {"tiny_seed0": {"map_hash": "bbb"}}, resume_committed=True)[1] == [run]
+    for changed in ({"params_sha256": None}, {"timeout_s": run.timeout_s + 1}, {"outcome": "running"}):
+        (run.run_dir / "summary.json").write_text(json.dumps({**summary, **changed}))
+        assert sweep.plan(spec, infos, resume_committed=True)[1] == [run], changed
+    old = {k: v for k, v in summary.items() if k != "params_sha256"}  # written before the field existed
+    (run.run_dir / "summary.json").write_text(json.dumps(old))
+    assert sweep.plan(spec, infos, resume_committed=True)[1] == [run]
+    params.write_text("stereo_costmap: {ros__parameters: {w_contrast: 5.0}}\n")  # the profile changed
+    (run.run_dir / "summary.json").write_text(json.dumps(summary))
+    assert sweep.plan(spec, infos, resume_committed=True)[1] == [run]

@@ -49,6 +49,27 @@ def finished_here(run_dir: Path, map_hash: str | None = None) -> bool:
     return map_hash is None or data.get("map_hash") == map_hash
 
 
+def committed_run_matches(run_dir: Path, map_hash: str, params_sha256: str | None, timeout_s: float) -> bool:
+    """A terminal summary (committed or not; no launch log needed) of this very run: same map
+    hash, same parameter override file (sha256; None: no override) and same time limit. What
+    `--resume-committed` keeps, so a sweep spread over sessions or hosts resumes from the
+    summaries committed along the way. Summaries written before these fields existed match
+    nothing here."""
+    try:
+        data = json.loads((run_dir / "summary.json").read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return False
+    if data.get("outcome") not in TERMINAL or "params_sha256" not in data or "timeout_s" not in data:
+        return False
+    return (data.get("map_hash") == map_hash and data.get("params_sha256") == params_sha256
+            and float(data["timeout_s"]) == float(timeout_s))
+
+
+def params_sha256(path: Path | None) -> str | None:
+    """sha256 of a parameter override file (None without one)."""
+    return None if path is None else file_sha256(path)
+
+
 def file_sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -138,7 +159,7 @@ def run_one(job: RunJob, info: dict, domain_base: int = domains.DEFAULT_BASE,
     extra = {"set": job.set, "map_seed": job.map_seed, "map_hash": info.get("map_hash"),
              "map_train_seed": info.get("map_train_seed"), "map_build": info.get("map_build"),
              "scenario_file": _repo_relative(job.scenario_file), "worker": worker, "attempts": attempts,
-             "host": socket.gethostname()}
+             "host": socket.gethostname(), "params_sha256": params_sha256(job.params), "timeout_s": job.timeout_s}
     if not job.map_path.exists() or file_sha256(job.map_path) != info.get("file_sha256"):
         summary = {"scenario": job.site, "method": job.method, "seed": job.seed, "outcome": "failed",
                    "message": f"map {job.map_path} missing or changed on {socket.gethostname()} "

@@ -2,7 +2,9 @@
 cluster, gather runs.csv, the tables and the timing.
 
 The plan is the spec's (site, map, seed, method) grid. A run finished in this checkout
-on the same map hash is kept (resume); a map missing here is a build task; every other
+on the same map hash is kept (resume); with `resume_committed`, so is a committed summary
+of the same run (map hash, parameter file and time limit), for a sweep spread over
+sessions or hosts; a map missing here is a build task; every other
 run is a task. Every planned run has a row in runs.csv: its summary, or a failed row
 (crashed, map build failed, worker died twice) that says why.
 """
@@ -27,13 +29,17 @@ def existing_map_infos(spec: Spec, map_info_fn=None) -> dict[str, dict]:
     return {m.key: map_info_fn(m.path) for m in spec.maps() if m.path.exists()}
 
 
-def plan(spec: Spec, infos: dict[str, dict]) -> tuple[list[MapJob], list[RunJob], list[RunJob]]:
-    """(maps to build, runs to do, runs kept from an earlier sweep in this checkout)."""
+def plan(spec: Spec, infos: dict[str, dict], resume_committed: bool = False
+         ) -> tuple[list[MapJob], list[RunJob], list[RunJob]]:
+    """(maps to build, runs to do, runs kept from an earlier sweep in this checkout or, with
+    `resume_committed`, from summaries committed on the same map, parameters and time limit)."""
     maps = [m for m in spec.maps() if m.key not in infos]
     todo, kept = [], []
     for job in spec.runs():
         info = infos.get(job.map_key)
-        if info is not None and runner.finished_here(job.run_dir, info["map_hash"]):
+        if info is not None and (runner.finished_here(job.run_dir, info["map_hash"]) or (
+                resume_committed and runner.committed_run_matches(
+                    job.run_dir, info["map_hash"], runner.params_sha256(job.params), job.timeout_s))):
             kept.append(job)
         else:
             todo.append(job)
@@ -55,7 +61,7 @@ def job_row(job: RunJob, summary: dict) -> dict:
 
 def execute(spec: Spec, scheduler: str | None = None, n_workers: int | None = None,
             domain_base: int = runner.domains.DEFAULT_BASE, log=print, progress=None, on_plan=None,
-            map_fn=None, run_fn=None, map_info_fn=None) -> dict:
+            map_fn=None, run_fn=None, map_info_fn=None, resume_committed: bool = False) -> dict:
     """Run the sweep; writes <out>/runs.csv, table.md, table.json. Returns the timing.
 
     map_fn(MapJob) -> map info, run_fn(RunJob, map info) -> summary and map_info_fn(path)
@@ -67,7 +73,7 @@ def execute(spec: Spec, scheduler: str | None = None, n_workers: int | None = No
     for site in spec.sites:
         runner.ensure_scenario(site.scenario_file, site.generate)
     infos = existing_map_infos(spec, map_info_fn)
-    maps, todo, kept = plan(spec, infos)
+    maps, todo, kept = plan(spec, infos, resume_committed)
     n_workers = n_workers or spec.workers
     log(f"[experiment] {spec.name}: {len(spec.sites)} sites x {len(spec.methods)} methods x {len(spec.seeds)} seeds "
         f"x maps per site; {len(maps)} maps to build, {len(todo)} runs to do, {len(kept)} finished runs kept; "
