@@ -69,6 +69,9 @@ def parse_args(argv=None):
     ap.add_argument("--resume-committed", action="store_true",
                     help="also keep committed run summaries on the same map hash, parameter file and time "
                          "limit (a sweep spread over sessions or hosts; default: only runs finished here)")
+    ap.add_argument("--collect", action="store_true",
+                    help="write runs.csv and the tables from the run summaries present for the whole plan "
+                         "(after narrowed or interrupted sweeps) and exit; names the runs still missing")
     ap.add_argument("--dry-run", action="store_true", help="print the plan and exit")
     ap.add_argument("--print-out", action="store_true", help="print the results directory and exit")
     ap.add_argument("--tables-only", action="store_true",
@@ -124,6 +127,13 @@ def main(argv=None) -> int:
         rows = read_csv(spec.out / "runs.csv")
         sweep.write_tables(spec, rows)
         print((spec.out / "table.md").read_text())
+        return 0
+    if args.collect:
+        rows, missing = sweep.collect(spec)
+        sweep.write_outputs(spec, rows)
+        print(f"[experiment] {spec.name}: {len(rows)} of {len(spec.runs())} planned runs collected -> {spec.out}"
+              + (f"; missing: {', '.join(j.name for j in missing[:10])}" + (" ..." if len(missing) > 10 else "")
+                 if missing else ""))
         return 0
     if args.dry_run:
         maps, todo, kept = sweep.plan(spec, sweep.existing_map_infos(spec), args.resume_committed)

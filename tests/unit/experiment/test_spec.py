@@ -204,3 +204,20 @@ def test_resume_committed_needs_map_params_and_time_limit(tmp_path):
     params.write_text("stereo_costmap: {ros__parameters: {w_contrast: 5.0}}\n")  # the profile changed
     (run.run_dir / "summary.json").write_text(json.dumps(summary))
     assert sweep.plan(spec, infos, resume_committed=True)[1] == [run]
+
+
+def test_collect_gathers_the_whole_plan_from_summaries(tmp_path):
+    spec = parse_spec(_raw(out=str(tmp_path / "out"), methods=["none", "krr_nerf"], seeds=[0, 1],
+                           sites={"tune": ["tiny"]}, maps={"seeds": [0]}))
+    spec.maps_dir = tmp_path / "maps"
+    runs = spec.runs()
+    for k, job in enumerate(runs[:3]):
+        job.run_dir.mkdir(parents=True)
+        outcome = "running" if k == 2 else "reached"  # an unfinished summary is missing, not a row
+        job.run_dir.joinpath("summary.json").write_text(json.dumps(
+            {"scenario": job.site, "method": job.method, "seed": job.seed, "outcome": outcome, "reached": True}))
+    rows, missing = sweep.collect(spec)
+    assert [(r["method"], r["seed"]) for r in rows] == [(j.method, j.seed) for j in runs[:2]]
+    assert missing == runs[2:]
+    sweep.write_outputs(spec, rows)
+    assert (spec.out / "runs.csv").read_text().count("\n") == 3 and (spec.out / "table.md").exists()

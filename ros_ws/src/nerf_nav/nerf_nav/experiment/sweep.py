@@ -166,6 +166,23 @@ def measured_rate(timing: dict) -> float | None:
     return None
 
 
+def collect(spec: Spec) -> tuple[list[dict], list[RunJob]]:
+    """(rows of the planned runs whose run directory holds a terminal summary, planned runs
+    without one): the whole spec's table from summaries written by several narrowed or
+    interrupted sweeps, in plan order."""
+    rows, missing = [], []
+    for job in spec.runs():
+        try:
+            summary = json.loads((job.run_dir / "summary.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            summary = None
+        if summary is not None and summary.get("outcome") in TERMINAL:
+            rows.append(row_from_summary(summary))
+        else:
+            missing.append(job)
+    return rows, missing
+
+
 def write_outputs(spec: Spec, rows: list[dict]) -> None:
     spec.out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, spec.out / "runs.csv")
