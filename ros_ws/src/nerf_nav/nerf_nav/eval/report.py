@@ -160,7 +160,7 @@ def _targets(rel: str, oracle_rel: str | None = None):
 def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv",
                        oracle_rel: str | None = None) -> str:
     """The method's targets, computed from an experiment's runs.csv (per site: krr_nerf against
-    none, krr_position and the oracle; medians over the paired seeds, wall time per run).
+    none, krr_position and the oracle; medians over the paired (map, seed) runs, wall time per run).
     oracle_rel: the oracle's runs come from that runs.csv (an experiment without them)."""
     import numpy as np
 
@@ -174,12 +174,13 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         rows = [r for r in rows if r["method"] != "oracle"]
         rows += [{**r, "wall_s": math.nan} for r in read_csv(root / oracle_rel)
                  if r["method"] == "oracle" and r["scenario"] in sites]  # their wall times: another sweep's
-    lines = ["| site | seeds | reached: krr_nerf / none | true cost vs none (target <= -70 %) | distance vs none "
+    lines = ["| site | paired runs | reached: krr_nerf / none | true cost vs none (target <= -70 %) | distance vs none "
              "(target <= +15 %) | median collisions (target 0): all rocks / rock-field rocks; oracle's | "
              "true cost / oracle's, seeds both reached (target <= 1.2) | wall time per run, median / max [s] |",
              "|---|---|---|---|---|---|---|---|"]
     for site in sorted({r["scenario"] for r in rows}):
-        by = {(r["method"], r["seed"]): r for r in rows if r["scenario"] == site}
+        # a paired run is (map, seed): with several maps per site the same seed runs on each
+        by = {(r["method"], (r.get("map_seed"), r["seed"])): r for r in rows if r["scenario"] == site}
         seeds = sorted({seed for (m, seed) in by if m == "krr_nerf" and ("none", seed) in by})
         if not seeds:
             continue
