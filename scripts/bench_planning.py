@@ -6,7 +6,11 @@ rendered rocky scene, KRR update ms (2000 samples, 50k-cell cluster, D = 100), A
 on 550x270 and 1000x1000 grids against the heapq reference and scikit-image's
 MCP_Geometric, and the cluster IoU of the segmentation methods on synthetic rock fields.
 
-Usage: python scripts/bench_planning.py [--quick]
+Usage: python scripts/bench_planning.py [--quick] [--sim] [--out docs/results/bench_planning.json]
+
+--out also writes every table with the machine and its load average to a JSON file; the
+tables of docs/planning.md are generated from docs/results/bench_planning.json
+(scripts/write_results.py). Timings follow the host's load: compare rows of one file.
 """
 from __future__ import annotations
 
@@ -16,7 +20,10 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
+import io  # noqa: E402
+import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -25,6 +32,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import ndimage  # noqa: E402
 
+from nerf_nav.machine import machine_description  # noqa: E402
 from nerf_nav.planning import astar  # noqa: E402
 from nerf_nav.planning.clusters import ClusterConfig, best_cluster_iou, segment_terrain  # noqa: E402
 from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater  # noqa: E402
@@ -32,7 +40,11 @@ from nerf_nav.planning.grid import Grid2D  # noqa: E402
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the synthetic scenes are test support
-from support.planning_synthetic import Terrain, add_rocks, random_texture, render_stereo, rock_field_scene  # noqa: E402
+from support.planning_synthetic import (TEXTURE_LED_CLUSTERS, Terrain, add_rocks, random_texture,  # noqa: E402
+                                        render_stereo, rock_field_scene)
+
+DEFAULT_LABEL = "default (k=4; w albedo/texture/slope/rough 0.1/0.3/0.3/1)"
+TEXTURE_LED_LABEL = "texture-led (k=3; w 0.3/1/0.5/0.3)"
 
 cv2.setNumThreads(1)
 
@@ -164,7 +176,7 @@ def bench_clusters() -> None:
               ("medium rocks seed 1", rock_field_scene(np.random.default_rng(1))),
               ("medium rocks seed 2", rock_field_scene(np.random.default_rng(2))),
               ("small rocks seed 3", rock_field_scene(np.random.default_rng(3), rock_h_m=(0.1, 0.2)))]
-    cfgs = [("kmeans k=3 sigma 3 m w 0.3/0.3 (default)", ClusterConfig()),
+    cfgs = [(DEFAULT_LABEL, ClusterConfig()), (TEXTURE_LED_LABEL, TEXTURE_LED_CLUSTERS),
             ("kmeans sigma 5 m, w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0, feature_sigma_m=5.0)),
             ("kmeans k=2", ClusterConfig(n_clusters=2)),
             ("kmeans k=4", ClusterConfig(n_clusters=4)),
@@ -259,7 +271,7 @@ def bench_sim_clusters() -> None:
     from nerf_nav.sim import World, load_scenario
 
     root = __import__("pathlib").Path(__file__).resolve().parents[1]
-    cfgs = [("default (k=3, sigma 3 m, w_albedo 0.3, w_rough 0.3)", ClusterConfig()),
+    cfgs = [(DEFAULT_LABEL, ClusterConfig()), (TEXTURE_LED_LABEL, TEXTURE_LED_CLUSTERS),
             ("k=2", ClusterConfig(n_clusters=2)), ("k=4", ClusterConfig(n_clusters=4)),
             ("w_albedo 1, w_rough 1", ClusterConfig(w_albedo=1.0, w_rough=1.0)),
             ("sigma 5 m", ClusterConfig(feature_sigma_m=5.0)),
@@ -283,25 +295,61 @@ def bench_sim_clusters() -> None:
             print(f"| {name} | {label} | {plain:.3f} | {fine:.3f} |")
 
 
-def main() -> None:
+class _Tee(io.TextIOBase):
+    """stdout that is also kept: the printed tables go to the result file as they are."""
+
+    def __init__(self, *streams):
+        self.streams = streams
+
+    def write(self, text: str) -> int:
+        for stream in self.streams:
+            stream.write(text)
+        return len(text)
+
+    def flush(self) -> None:
+        for stream in self.streams:
+            stream.flush()
+
+
+def _run(tables: dict, name: str, fn, *args) -> None:
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(_Tee(sys.stdout, buf)):
+        fn(*args)
+    tables[name] = buf.getvalue().strip() + "\n"
+
+
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, no heapq reference on 1000x1000")
     ap.add_argument("--skip", nargs="*", default=[], choices=["stereo", "krr", "astar", "clusters"])
     ap.add_argument("--sim", action="store_true", help="also measure the stereo costmap on the simulator (EGL)")
-    args = ap.parse_args()
+    ap.add_argument("--out", type=Path, help="also write the tables, machine and load to this JSON file")
+    args = ap.parse_args(argv)
     repeat = 3 if args.quick else 10
+    load_start = os.getloadavg()[0]
+    tables: dict[str, str] = {}
     if "stereo" not in args.skip:
-        bench_stereo(repeat)
+        _run(tables, "stereo", bench_stereo, repeat)
     if "krr" not in args.skip:
-        bench_krr(repeat)
+        _run(tables, "krr", bench_krr, repeat)
     if "astar" not in args.skip:
-        bench_astar(repeat, reference=not args.quick)
+        _run(tables, "astar", bench_astar, repeat, not args.quick)
     if "clusters" not in args.skip:
-        bench_clusters()
+        _run(tables, "clusters", bench_clusters)
     if args.sim:
-        bench_sim_accuracy()
-        bench_sim_clusters()
+        _run(tables, "sim_accuracy", bench_sim_accuracy)
+        _run(tables, "sim_clusters", bench_sim_clusters)
+    if args.out is not None:
+        flags = " ".join([a for a, on in (("--quick", args.quick), ("--sim", args.sim)) if on]
+                         + (["--skip " + " ".join(args.skip)] if args.skip else []))
+        record = {"command": f"python scripts/bench_planning.py {flags} --out {args.out}".replace("  ", " "),
+                  "repeat": repeat, "machine": machine_description(), "threads": 1,
+                  "load_avg_1min": [round(load_start, 2), round(os.getloadavg()[0], 2)], "tables": tables}
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(record, indent=1) + "\n")
+        print(f"\nwrote {args.out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

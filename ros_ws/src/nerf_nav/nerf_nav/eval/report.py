@@ -248,6 +248,26 @@ def throughput(root: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+BENCH_PLANNING = "docs/results/bench_planning.json"
+
+
+def _bench_planning(name: str):
+    """One table of `scripts/bench_planning.py --out` (its heading dropped), with the command,
+    machine and load it ran under."""
+    def render_bench(root: Path) -> str:
+        data = _json(root, BENCH_PLANNING)
+        if data is None:
+            return _missing(BENCH_PLANNING)
+        table = data["tables"].get(name)
+        if table is None:
+            return f"_(`{BENCH_PLANNING}` has no `{name}` table: run `python scripts/bench_planning.py --sim --out {BENCH_PLANNING}`)_\n"
+        body = "\n".join(line for line in table.splitlines() if not line.startswith("## ")).strip()
+        load = data.get("load_avg_1min") or [math.nan, math.nan]
+        return (f"{body}\n\n_`{data['command']}`: {data['machine']}, one thread, best of {data['repeat']}; "
+                f"load average {load[0]:.1f} -> {load[1]:.1f}._\n")
+    return render_bench
+
+
 def _table(rel: str):
     def render_table(root: Path) -> str:
         p = root / rel
@@ -265,7 +285,9 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv",
                                                       oracle_rel="docs/results/experiment/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
-            "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md")}
+            "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
+            **{f"bench_planning_{name}": _bench_planning(name)
+               for name in ("stereo", "krr", "astar", "clusters", "sim_accuracy", "sim_clusters")}}
 
 
 def render(name: str, root: Path) -> str:
