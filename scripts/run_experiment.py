@@ -31,6 +31,7 @@ core-hour). Exit status 1 when any run or map failed.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -55,7 +56,7 @@ def parse_args(argv=None):
     seeds.add_argument("--seeds", type=int, help="run seeds 0..N-1 (default 10)")
     seeds.add_argument("--seed-list", type=int, nargs="+", help="explicit run seeds")
     ap.add_argument("--map-seeds", type=int, nargs="+",
-                    help="map (training) seeds per site (default: the unseeded map)")
+                    help="map (training) seeds per site (default: the unseeded map; with --spec: narrows its maps)")
     ap.add_argument("--jobs", type=int, help="LocalCluster workers = runs in parallel (default: the spec's, else 2)")
     ap.add_argument("--out", type=Path, help="results directory (default: the spec's, else docs/results/experiment)")
     ap.add_argument("--record", choices=("none", "first_seed", "all"), default=None,
@@ -89,6 +90,13 @@ def make_spec(args) -> Spec:
                 raise SpecError(f"none of {sorted(wanted)} is a site of {spec.name}")
         if args.methods:
             spec.methods = tuple(args.methods)
+        if args.map_seeds:  # narrow each site to these of its map seeds
+            wanted_maps = set(args.map_seeds)
+            spec.sites = [dataclasses.replace(s, map_seeds=tuple(k for k in s.map_seeds if k in wanted_maps))
+                          for s in spec.sites]
+            spec.sites = [s for s in spec.sites if s.map_seeds]
+            if not spec.sites:
+                raise SpecError(f"no site of {spec.name} has map seeds {sorted(wanted_maps)}")
     else:
         map_seeds = tuple(args.map_seeds) if args.map_seeds else (None,)
         scenarios = args.scenarios or ["small_rocks", "medium_rocks"]
@@ -174,6 +182,15 @@ def main(argv=None) -> int:
         (spec.out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
     else:  # a resume with nothing to do keeps the measured timing
         print(f"[experiment] nothing run: {spec.out / 'timing.json'} kept")
+    if args.spec and any(v is not None for v in (args.scenarios, args.methods, args.map_seeds, args.seeds,
+                                                  args.seed_list)):
+        # a narrowed sweep of a spec: the spec's runs.csv and tables cover all of it that has run
+        whole = make_spec(argparse.Namespace(**{**vars(args), "scenarios": None, "methods": None,
+                                                "map_seeds": None, "seeds": None, "seed_list": None}))
+        collected, missing = sweep.collect(whole)
+        sweep.write_outputs(whole, collected)
+        print(f"[experiment] {spec.name}: runs.csv and tables rewritten from {len(collected)} of "
+              f"{len(whole.runs())} planned runs ({len(missing)} not run yet)")
     rows = read_csv(spec.out / "runs.csv")
     print((spec.out / "table.md").read_text() if rows else markdown_table([]))
     print(f"[experiment] {len(rows)} runs in runs.csv, {timing['runs_failed']} failed; {timing['runs_done']} runs done "

@@ -161,6 +161,18 @@ def test_run_experiment_dry_run_prints_the_plan(capsys, tmp_path):
     assert run_experiment.main(["--spec", "no_such_spec", "--dry-run"]) == 2
 
 
+def test_spec_narrowed_by_sites_methods_and_map_seeds():
+    import run_experiment
+
+    spec = run_experiment.make_spec(run_experiment.parse_args(
+        ["--spec", "full", "--scenarios", "medium_rocks", "--methods", "none", "--map-seeds", "2"]))
+    assert [s.name for s in spec.sites] == ["medium_rocks"] and spec.methods == ("none",)
+    assert [m.key for m in spec.maps()] == ["medium_rocks_seed2"]
+    assert {r.map_seed for r in spec.runs()} == {2} and len(spec.runs()) == len(spec.seeds)
+    with pytest.raises(SpecError, match="map seeds"):
+        run_experiment.make_spec(run_experiment.parse_args(["--spec", "full", "--map-seeds", "7"]))
+
+
 def test_generated_scenario_is_made_in_data_scenarios(tmp_path):
     from nerf_nav.experiment.runner import ensure_scenario
     from nerf_nav.sim.scenario import load_scenario
@@ -211,13 +223,14 @@ def test_collect_gathers_the_whole_plan_from_summaries(tmp_path):
                            sites={"tune": ["tiny"]}, maps={"seeds": [0]}))
     spec.maps_dir = tmp_path / "maps"
     runs = spec.runs()
-    for k, job in enumerate(runs[:3]):
+    # reached, failed for good (a row that says why), interrupted (missing), no summary (missing)
+    for job, outcome in zip(runs[:3], ("reached", "failed", "interrupted")):
         job.run_dir.mkdir(parents=True)
-        outcome = "running" if k == 2 else "reached"  # an unfinished summary is missing, not a row
         job.run_dir.joinpath("summary.json").write_text(json.dumps(
             {"scenario": job.site, "method": job.method, "seed": job.seed, "outcome": outcome, "reached": True}))
     rows, missing = sweep.collect(spec)
-    assert [(r["method"], r["seed"]) for r in rows] == [(j.method, j.seed) for j in runs[:2]]
+    assert [(r["method"], r["seed"], r["outcome"]) for r in rows] == [
+        (runs[0].method, runs[0].seed, "reached"), (runs[1].method, runs[1].seed, "failed")]
     assert missing == runs[2:]
     sweep.write_outputs(spec, rows)
     assert (spec.out / "runs.csv").read_text().count("\n") == 3 and (spec.out / "table.md").exists()

@@ -280,10 +280,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
             "perception_tuning": _table("docs/results/perception_tuning/table.md"),
-            "experiment_perception_small": _table("docs/results/experiment_perception_small/table.md"),
             "perception_vs_default": perception_vs_default,
-            "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv",
-                                                      oracle_rel="docs/results/experiment/runs.csv"),
+            "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
             **{f"bench_planning_{name}": _bench_planning(name)

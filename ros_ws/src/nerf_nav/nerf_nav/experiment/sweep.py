@@ -23,6 +23,10 @@ from nerf_nav.experiment.aggregate import (TERMINAL, aggregate, compare_table, m
 from nerf_nav.experiment.spec import MapJob, RunJob, Spec
 
 
+#: outcomes of runs that failed for good (worker died twice, launcher crashed, map failed)
+FAILED = ("failed", "error", "crashed")
+
+
 def existing_map_infos(spec: Spec, map_info_fn=None) -> dict[str, dict]:
     """map_info of every map of the spec that exists in this checkout."""
     map_info_fn = map_info_fn or runner.map_info
@@ -167,16 +171,17 @@ def measured_rate(timing: dict) -> float | None:
 
 
 def collect(spec: Spec) -> tuple[list[dict], list[RunJob]]:
-    """(rows of the planned runs whose run directory holds a terminal summary, planned runs
+    """(rows of the planned runs whose run directory holds a final summary, planned runs
     without one): the whole spec's table from summaries written by several narrowed or
-    interrupted sweeps, in plan order."""
+    interrupted sweeps, in plan order. Final: a terminal outcome, or a failure the sweep
+    recorded (`FAILED`, a row that says why); an interrupted or unfinished run is missing."""
     rows, missing = [], []
     for job in spec.runs():
         try:
             summary = json.loads((job.run_dir / "summary.json").read_text())
         except (FileNotFoundError, json.JSONDecodeError):
             summary = None
-        if summary is not None and summary.get("outcome") in TERMINAL:
+        if summary is not None and summary.get("outcome") in TERMINAL + FAILED:
             rows.append(row_from_summary(summary))
         else:
             missing.append(job)
