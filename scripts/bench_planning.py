@@ -68,7 +68,7 @@ def rocky_terrain(rng: np.random.Generator) -> tuple[Terrain, np.ndarray]:
     return Terrain(hgt, random_texture(rng, (n, n), 1.0), res, -25.0, -25.0), hgt - base
 
 
-def bench_stereo(repeat: int) -> None:
+def bench_stereo(repeat: int) -> dict:
     rng = np.random.default_rng(0)
     terrain, rock_h = rocky_terrain(rng)
     s = render_stereo(terrain, (0.0, 0.0, 0.0), step_m=0.05)
@@ -76,6 +76,7 @@ def bench_stereo(repeat: int) -> None:
     print("| SGBM setting | disparity ms | points ms | grid ms | total ms | valid px | median rel depth err | p95 |")
     print("|---|---|---|---|---|---|---|---|")
     true = s["depth_left"]
+    figures = {}
     for label, kw in [("default (hh, block 5)", {}), ("mode sgbm (5 paths)", dict(sgbm_mode="sgbm")), ("block 3", dict(sgbm_block_size=3)),
                       ("block 9", dict(sgbm_block_size=9)), ("mode 3way", dict(sgbm_mode="3way")),
                       ("no speckle filter", dict(sgbm_speckle_window_size=0)),
@@ -91,9 +92,13 @@ def bench_stereo(repeat: int) -> None:
         frac = ok.sum() / max(1, (np.isfinite(true) & (true < sc.config.max_depth_m))[:, 64:].sum())
         print(f"| {label} | {t_d:.1f} | {t_p:.1f} | {t_g:.1f} | {t_all:.1f} | {frac:.2f} | {np.median(rel):.4f} | "
               f"{np.percentile(rel, 95):.4f} |")
+        if not kw:
+            figures = {"stereo_total_ms": round(t_all, 2), "stereo_median_rel_err": round(float(np.median(rel)), 5),
+                       "stereo_p95_rel_err": round(float(np.percentile(rel, 95)), 5)}
+    return figures
 
 
-def bench_krr(repeat: int) -> None:
+def bench_krr(repeat: int) -> dict:
     rng = np.random.default_rng(1)
     h, w, d = 270, 550, 100
     labels = np.zeros((h, w), np.int32)
@@ -117,6 +122,7 @@ def bench_krr(repeat: int) -> None:
     print("| samples | cluster cells | D | history cells | update ms |")
     print("|---|---|---|---|---|")
     print(f"| 2000 | {n_cells} | {d} | {hist} | {t:.1f} |")
+    return {"krr_update_ms": round(t, 2)}
 
 
 def _astar_case(kind: str, shape: tuple[int, int], rng: np.random.Generator):
@@ -136,7 +142,7 @@ def _astar_case(kind: str, shape: tuple[int, int], rng: np.random.Generator):
     return Grid2D(d.astype(np.float32), 1.0), s, g
 
 
-def bench_astar(repeat: int, reference: bool) -> None:
+def bench_astar(repeat: int, reference: bool) -> dict:
     from skimage.graph import MCP_Geometric
 
     astar.warmup()
@@ -144,6 +150,7 @@ def bench_astar(repeat: int, reference: bool) -> None:
     print("\n## A* (one core)\n")
     print("| grid | scenario | conn | expanded | numba A* ms | heapq A* ms | ratio | MCP_Geometric ms | costs equal |")
     print("|---|---|---|---|---|---|---|---|---|")
+    figures = {}
     for shape in [(270, 550), (1000, 1000)]:
         for kind in ("paper", "worst"):
             grid, s, g = _astar_case(kind, shape, rng)
@@ -168,6 +175,10 @@ def bench_astar(repeat: int, reference: bool) -> None:
                 same = same and abs(c_mcp - r.cost) <= 1e-6 * r.cost
                 print(f"| {shape[1]}x{shape[0]} | {kind} | {conn} | {r.expanded} | {t_fast:.1f} | {ref_s} | {ratio} | "
                       f"{t_mcp:.1f} | {same} |")
+                figures[f"astar_{shape[1]}x{shape[0]}_{kind}_{conn}"] = {
+                    "ms": round(t_fast, 2), "mcp_ms": round(t_mcp, 2), "costs_equal": bool(same),
+                    "heapq_ratio": round(t_ref / t_fast, 1) if reference else None}
+    return figures
 
 
 def bench_clusters() -> None:
@@ -311,10 +322,10 @@ class _Tee(io.TextIOBase):
             stream.flush()
 
 
-def _run(tables: dict, name: str, fn, *args) -> None:
+def _run(tables: dict, figures: dict, name: str, fn, *args) -> None:
     buf = io.StringIO()
     with contextlib.redirect_stdout(_Tee(sys.stdout, buf)):
-        fn(*args)
+        figures.update(fn(*args) or {})
     tables[name] = buf.getvalue().strip() + "\n"
 
 
@@ -328,23 +339,25 @@ def main(argv=None) -> int:
     repeat = 3 if args.quick else 10
     load_start = os.getloadavg()[0]
     tables: dict[str, str] = {}
+    figures: dict = {}
     if "stereo" not in args.skip:
-        _run(tables, "stereo", bench_stereo, repeat)
+        _run(tables, figures, "stereo", bench_stereo, repeat)
     if "krr" not in args.skip:
-        _run(tables, "krr", bench_krr, repeat)
+        _run(tables, figures, "krr", bench_krr, repeat)
     if "astar" not in args.skip:
-        _run(tables, "astar", bench_astar, repeat, not args.quick)
+        _run(tables, figures, "astar", bench_astar, repeat, not args.quick)
     if "clusters" not in args.skip:
-        _run(tables, "clusters", bench_clusters)
+        _run(tables, figures, "clusters", bench_clusters)
     if args.sim:
-        _run(tables, "sim_accuracy", bench_sim_accuracy)
-        _run(tables, "sim_clusters", bench_sim_clusters)
+        _run(tables, figures, "sim_accuracy", bench_sim_accuracy)
+        _run(tables, figures, "sim_clusters", bench_sim_clusters)
     if args.out is not None:
         flags = " ".join([a for a, on in (("--quick", args.quick), ("--sim", args.sim)) if on]
                          + (["--skip " + " ".join(args.skip)] if args.skip else []))
         record = {"command": f"python scripts/bench_planning.py {flags} --out {args.out}".replace("  ", " "),
                   "repeat": repeat, "machine": machine_description(), "threads": 1,
-                  "load_avg_1min": [round(load_start, 2), round(os.getloadavg()[0], 2)], "tables": tables}
+                  "load_avg_1min": [round(load_start, 2), round(os.getloadavg()[0], 2)], "figures": figures,
+                  "tables": tables}
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(record, indent=1) + "\n")
         print(f"\nwrote {args.out}")

@@ -268,6 +268,36 @@ def _bench_planning(name: str):
     return render_bench
 
 
+def bench_planning_summary(root: Path) -> str:
+    """The planning cores against their targets, from `scripts/bench_planning.py --out`'s figures."""
+    data = _json(root, BENCH_PLANNING)
+    if data is None:
+        return _missing(BENCH_PLANNING)
+    f = data.get("figures", {})
+
+    def astar(key: str) -> str:
+        a = f.get(key)
+        if not a:
+            return "n/a"
+        ratio = f", {a['heapq_ratio']:.0f}x faster than plain heapq A*" if a.get("heapq_ratio") else ""
+        return f"{a['ms']:.0f} ms{ratio}"
+
+    def num(key: str, fmt: str) -> str:
+        return f"{format(f[key], fmt)} ms" if key in f else "n/a"
+
+    worst = f.get("astar_1000x1000_worst_4")
+    load = data.get("load_avg_1min") or [math.nan, math.nan]
+    lines = ["| benchmark (`scripts/bench_planning.py`, one core) | measured | target |", "|---|---|---|",
+             f"| stereo costmap, 320x240 frame (SGBM + grid) | {num('stereo_total_ms', '.0f')} | <= 50 ms |",
+             f"| KRR update, 2000 samples, 50k-cell cluster | {num('krr_update_ms', '.1f')} | <= 30 ms |",
+             f"| A* 550x270 (the paper's geometry, 4-connected) | {astar('astar_550x270_paper_4')} | <= 20 ms |",
+             f"| A* 1000x1000 (the paper's geometry, 4-connected) | {astar('astar_1000x1000_paper_4')}"
+             + (f" (worst case, random costs corner to corner: {worst['ms']:.0f} ms)" if worst else "") + " | <= 150 ms |",
+             "", f"_`{data['command']}`: {data['machine']}, one thread, best of {data['repeat']}; "
+                 f"load average {load[0]:.1f} -> {load[1]:.1f}._"]
+    return "\n".join(lines) + "\n"
+
+
 def _table(rel: str):
     def render_table(root: Path) -> str:
         p = root / rel
@@ -284,6 +314,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
+            "bench_planning_summary": bench_planning_summary,
             **{f"bench_planning_{name}": _bench_planning(name)
                for name in ("stereo", "krr", "astar", "clusters", "sim_accuracy", "sim_clusters")}}
 
