@@ -40,6 +40,7 @@ from nerf_nav.planning.grid import Grid2D  # noqa: E402
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the synthetic scenes are test support
+from support.reference_solvers import plan_reference  # noqa: E402
 from support.planning_synthetic import (TEXTURE_LED_CLUSTERS, Terrain, add_rocks, random_texture,  # noqa: E402
                                         render_stereo, rock_field_scene)
 
@@ -158,7 +159,7 @@ def bench_astar(repeat: int, reference: bool) -> dict:
                 cfg = astar.AStarConfig(connectivity=conn)
                 t_fast, r = _best_ms(lambda: astar.plan(grid, s, g, cfg), repeat)
                 if reference:
-                    t_ref, rr = _best_ms(lambda: astar.plan_reference(grid, s, g, cfg), 1)
+                    t_ref, rr = _best_ms(lambda: plan_reference(grid, s, g, cfg), 1)
                     ref_s, ratio = f"{t_ref:.0f}", f"{t_ref / t_fast:.0f}x"
                     same = abs(rr.cost - r.cost) <= 1e-9 * r.cost
                 else:
