@@ -28,6 +28,9 @@ COLUMNS = ("scenario", "method", "seed", "reached", "stuck", "true_cost", "perce
            "set", "map_seed", "map_hash", "map_train_seed", "map_build", "scenario_file", "domain_id",
            "worker", "attempts", "exit_code", "message")
 TERMINAL = ("reached", "stuck", "timeout", "rejected_goal")
+#: outcomes of runs that failed for good (worker died twice, launcher crashed, map failed):
+#: rows that say why, never results
+FAILED = ("failed", "error", "crashed")
 METRICS = ("true_cost", "perceived_cost", "collisions", "field_collisions", "time_s", "distance_m", "replans", "cycle_p95_ms")
 #: Also averaged over the runs that reached the goal only: a run stuck or timed out early
 #: drove less, so its low cost would flatter the all-runs mean.

@@ -34,17 +34,20 @@ from nerf_nav.paths import REPO_ROOT
 RUN_MARGIN_S = 300.0
 
 
+def read_summary(run_dir: Path) -> dict | None:
+    """A run directory's summary.json; None when missing or half-written (a run killed while
+    writing it: do it again)."""
+    try:
+        return json.loads((run_dir / "summary.json").read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+
+
 def finished_here(run_dir: Path, map_hash: str | None = None) -> bool:
     """A run this checkout finished: a terminal summary plus its (uncommitted) launch log,
     on the map `map_hash` when given (a rebuilt map re-runs its runs)."""
-    summary, log = run_dir / "summary.json", run_dir / "launch.log"
-    if not (summary.exists() and log.exists()):
-        return False
-    try:
-        data = json.loads(summary.read_text())
-    except json.JSONDecodeError:
-        return False  # a run killed while writing: do it again
-    if data.get("outcome") not in TERMINAL:
+    data = read_summary(run_dir) if (run_dir / "launch.log").exists() else None
+    if data is None or data.get("outcome") not in TERMINAL:
         return False
     return map_hash is None or data.get("map_hash") == map_hash
 
@@ -55,11 +58,8 @@ def committed_run_matches(run_dir: Path, map_hash: str, params_sha256: str | Non
     `--resume-committed` keeps, so a sweep spread over sessions or hosts resumes from the
     summaries committed along the way. Summaries written before these fields existed match
     nothing here."""
-    try:
-        data = json.loads((run_dir / "summary.json").read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return False
-    if data.get("outcome") not in TERMINAL or "params_sha256" not in data or "timeout_s" not in data:
+    data = read_summary(run_dir)
+    if data is None or data.get("outcome") not in TERMINAL or "params_sha256" not in data or "timeout_s" not in data:
         return False
     return (data.get("map_hash") == map_hash and data.get("params_sha256") == params_sha256
             and float(data["timeout_s"]) == float(timeout_s))

@@ -18,13 +18,9 @@ import time
 from pathlib import Path
 
 from nerf_nav.experiment import engine, runner
-from nerf_nav.experiment.aggregate import (TERMINAL, aggregate, compare_table, markdown_table, row_from_summary,
-                                           write_csv)
+from nerf_nav.experiment.aggregate import (FAILED, TERMINAL, aggregate, compare_table, markdown_table,
+                                           row_from_summary, write_csv)
 from nerf_nav.experiment.spec import MapJob, RunJob, Spec
-
-
-#: outcomes of runs that failed for good (worker died twice, launcher crashed, map failed)
-FAILED = ("failed", "error", "crashed")
 
 
 def existing_map_infos(spec: Spec, map_info_fn=None) -> dict[str, dict]:
@@ -39,11 +35,14 @@ def plan(spec: Spec, infos: dict[str, dict], resume_committed: bool = False
     `resume_committed`, from summaries committed on the same map, parameters and time limit)."""
     maps = [m for m in spec.maps() if m.key not in infos]
     todo, kept = [], []
+    params_hashes: dict = {}  # one hash per parameter file, not per run
     for job in spec.runs():
         info = infos.get(job.map_key)
+        if resume_committed and job.params not in params_hashes:
+            params_hashes[job.params] = runner.params_sha256(job.params)
         if info is not None and (runner.finished_here(job.run_dir, info["map_hash"]) or (
                 resume_committed and runner.committed_run_matches(
-                    job.run_dir, info["map_hash"], runner.params_sha256(job.params), job.timeout_s))):
+                    job.run_dir, info["map_hash"], params_hashes[job.params], job.timeout_s))):
             kept.append(job)
         else:
             todo.append(job)
@@ -177,10 +176,7 @@ def collect(spec: Spec) -> tuple[list[dict], list[RunJob]]:
     recorded (`FAILED`, a row that says why); an interrupted or unfinished run is missing."""
     rows, missing = [], []
     for job in spec.runs():
-        try:
-            summary = json.loads((job.run_dir / "summary.json").read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
-            summary = None
+        summary = runner.read_summary(job.run_dir)
         if summary is not None and summary.get("outcome") in TERMINAL + FAILED:
             rows.append(row_from_summary(summary))
         else:
