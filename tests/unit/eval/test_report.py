@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from nerf_nav.eval.report import render, targets, update_text
 from nerf_nav.paths import REPO_ROOT
@@ -88,3 +89,116 @@ def test_throughput_section_lists_each_sweeps_timing(tmp_path):
     out = render("throughput", tmp_path)
     assert "| `docs/results/experiment_quick/` | quick | 12 | 2 | 33.84 | 106.4 | 61.6 | 213 | cpu, 2 cores | 1.2 -> 3.5 |" \
         in out
+
+
+def _perception_site(set_name, auc_4_7, auc_7_10, rock_cells, fused=(0.0, math.nan)):
+    band = lambda auc: {"n_field": 10, "n_open": 20, "auc_cost": auc, "auc_geometric": 0.5,  # noqa: E731
+                        "auc_contrast": 0.6}
+    return {"set": set_name, "sun_azimuth_deg": 120.0, "sun_elevation_deg": 12.0,
+            "bands": {"4-7": band(auc_4_7), "7-10": band(auc_7_10), "10-15": band(0.99)},
+            "lethal_precision_10m": 0.3, "lethal_recall_10m": 0.1, "n_rock_cells_10m": rock_cells,
+            "fused_lethal_precision_10m": fused[0], "fused_lethal_recall_10m": fused[1]}
+
+
+def test_perception_targets_count_the_sites_per_band_from_unrounded_aucs(tmp_path):
+    assert "no result file" in render("perception_targets", tmp_path)
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    sites = {"a": _perception_site("tune", 0.86, 0.70, 40, (0.7, 0.8)),
+             "b": _perception_site("report", 0.7955, 0.81, 30, (0.3, 0.4)),  # shown as 0.80, still a miss
+             "c": _perception_site("report", 0.52, 0.60, 0)}
+    (tmp_path / "docs" / "results" / "perception.json").write_text(json.dumps({"sites": sites}))
+    out = render("perception_targets", tmp_path)
+    assert "| 4-7 m | 1 of 3: a (tune) 0.860 | b (report) 0.795, c (report) 0.520 |" in out, out
+    assert "| 7-10 m | 1 of 3: b (report) 0.810 | a (tune) 0.700, c (report) 0.600 |" in out, out
+    assert "10-15" not in out  # outside the 4-10 m target band
+    assert "| geometric | 0 of 2 | a (0.30 / 0.10), b (0.30 / 0.10) |" in out, out
+    assert "| contrast + step fusion | 1 of 2: a (0.70 / 0.80) | b (0.30 / 0.40) |" in out, out  # c: no rock cells
+
+
+def test_perception_fusion_section_tabulates_each_band_and_counts_sites(tmp_path):
+    assert "no result file" in render("perception_fusion", tmp_path)
+
+    def approach(cost, contrast):
+        return {"auc_cost": cost, "auc_contrast": contrast, "n_field": 12, "n_open": 34}
+
+    def band(single, mean, ci):
+        return {"single": approach(single, 0.61), "newest": approach(0.5, 0.62), "mean": approach(mean, 0.71),
+                "mean_minus_single": {"cost": {"value": mean - single, "ci95": ci},
+                                      "contrast": {"value": 0.1, "ci95": [0.0, 0.2]}}}
+
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    (tmp_path / "docs" / "results" / "perception_fusion.json").write_text(json.dumps({
+        "sequences_per_site": 6, "max_count": 8,
+        "sites": {"a": {"set": "tune", "sun_azimuth_deg": 120.0, "sun_elevation_deg": 12.0, "n_sequences": 6,
+                        "bands": {"4-7": band(0.70, 0.85, [0.05, 0.25]), "7-10": band(0.70, 0.65, [-0.1, -0.01])}},
+                  "b": {"set": "report", "sun_azimuth_deg": 160.0, "sun_elevation_deg": 9.0, "n_sequences": 5,
+                        "bands": {"4-7": band(0.70, 0.7999, [-0.02, 0.2]), "7-10": band(0.6, 0.7, [0.01, 0.2])}}}}))
+    out = render("perception_fusion", tmp_path)
+    assert "6 approach sequences per site, `max_count` 8" in out
+    assert "| a | tune | 4-7 | 6 | 12 / 34 | 0.70 / 0.50 / 0.85 | 0.61 / 0.71 | +0.150 [+0.050, +0.250] |" in out, out
+    assert "| a | tune | 7-10 | 6 | 12 / 34 | 0.70 / 0.50 / 0.65 | 0.61 / 0.71 | -0.050 [-0.100, -0.010] |" in out, out
+    assert ("* 4-7 m: mean-fused cost AUC >= 0.80 (unrounded) on 1 of 2 sites; the gain's 95 % interval excludes 0 "
+            "on 1 of 2 (1 above 0, 0 below).") in out, out
+    assert ("* 7-10 m: mean-fused cost AUC >= 0.80 (unrounded) on 0 of 2 sites; the gain's 95 % interval excludes 0 "
+            "on 2 of 2 (1 above 0, 1 below).") in out, out
+
+
+def _write_runs_csv(path, rows):
+    import csv
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cols = ["scenario", "method", "seed", "map_seed", "outcome", "reached", "stuck", "true_cost", "distance_m"]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        w.writerows(rows)
+
+
+def test_fusion_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path):
+    assert "no result file" in render("fusion_pilot_vs_perception", tmp_path)
+    results = tmp_path / "docs" / "results"
+    perception = [("site", "krr_nerf", s, m, "reached", 1, 0, 100.0 + s, 500.0) for m in (0, 1) for s in range(3)]
+    perception += [("site", "none", s, 0, "stuck", 0, 1, 50.0, 200.0) for s in range(3)]
+    _write_runs_csv(results / "experiment_perception" / "runs.csv", perception)
+    assert "no result file `docs/results/experiment_fusion_pilot/runs.csv`" in render("fusion_pilot_vs_perception",
+                                                                                     tmp_path)
+    # the pilot: map 1 only, and one seed the perception spec did not run (not paired)
+    pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 90.0 + s, 480.0) for s in range(4)]
+    _write_runs_csv(results / "experiment_fusion_pilot" / "runs.csv", pilot)
+    out = render("fusion_pilot_vs_perception", tmp_path)
+    assert "| site | krr_nerf (fusion) | krr_nerf | 3 | 3 / 3 | 1 | -10.00" in out, out
+    assert "none (fusion)" not in out  # a method the pilot did not run is not compared
+
+
+def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_plan(tmp_path):
+    spec_rel = "ros_ws/src/nerf_nav/config/experiments/perception.yaml"
+    assert "no result file" in render("experiment_perception_progress", tmp_path)
+    (tmp_path / spec_rel).parent.mkdir(parents=True)
+    (tmp_path / spec_rel).write_text(
+        "name: perception\nout: docs/results/experiment_perception\nmethods: [none, krr_nerf]\nseeds: 4\n"
+        "maps: {seeds: [0, 1]}\nsites:\n  tune: [medium_rocks]\n  report:\n    - {generate: 101, rocks: small}\n")
+    runs = tmp_path / "docs" / "results" / "experiment_perception" / "runs"
+
+    def summary(name, **fields):
+        (runs / name).mkdir(parents=True)
+        (runs / name / "summary.json").write_text(json.dumps(fields))
+
+    for seed in (0, 1, 3):
+        summary(f"medium_rocks_m0_krr_nerf_s{seed}", scenario="medium_rocks", map_seed=0, method="krr_nerf",
+                seed=seed, outcome="reached")
+    summary("medium_rocks_m0_none_s0", scenario="medium_rocks", map_seed=0, method="none", seed=0, outcome="stuck")
+    summary("medium_rocks_m0_none_s1", scenario="medium_rocks", map_seed=0, method="none", seed=1, outcome="failed")
+    summary("medium_rocks_m0_none_s9", scenario="medium_rocks", map_seed=0, method="none", seed=9,
+            outcome="reached")  # not in the plan: not counted
+    summary("generated_101_small_m1_none_s2", scenario="generated_101_small", map_seed=1, method="none", seed=2,
+            outcome="timeout")
+    (runs / "medium_rocks_m1_none_s0").mkdir()
+    (runs / "medium_rocks_m1_none_s0" / "summary.json").write_text('{"scenario": "medi')  # half-written
+    out = render("experiment_perception_progress", tmp_path)
+    assert "| site | set | map | none | krr_nerf | runs done / planned |" in out, out
+    assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 |" in out, out
+    assert "| medium_rocks | tune | 1 | - | - | 0 / 8 |" in out, out
+    assert "| generated_101_small | report | 0 | - | - | 0 / 8 |" in out, out
+    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 |" in out, out
+    assert "In all 5 of 32 planned runs are done." in out, out
+    assert render("experiment_perception_progress", tmp_path) == out  # deterministic

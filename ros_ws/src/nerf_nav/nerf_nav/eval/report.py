@@ -222,6 +222,171 @@ def perception_vs_default(root: Path) -> str:
     return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), "(perception)"))
 
 
+def fusion_pilot_vs_perception(root: Path) -> str:
+    """The fusion pilot's runs against the perception spec's, per method on the same site, map and seed."""
+    from nerf_nav.experiment.aggregate import comparison_markdown, read_csv
+    from nerf_nav.experiment.compare import across_specs
+
+    rel_a, rel_b = "docs/results/experiment_perception/runs.csv", "docs/results/experiment_fusion_pilot/runs.csv"
+    for rel in (rel_a, rel_b):
+        if not (root / rel).is_file():
+            return _missing(rel)
+    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), "(fusion)"))
+
+
+#: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
+#: PERCEPTION_AUC_MAX_RANGE_M, and lethal rock cells within 10 m (sites with rock cells there)
+PERCEPTION_AUC_TARGET = 0.80
+PERCEPTION_AUC_MAX_RANGE_M = 10.0
+LETHAL_PRECISION_TARGET = 0.6
+LETHAL_RECALL_TARGET = 0.6
+
+
+def _band_upper_m(band: str) -> float:
+    """"4-7" -> 7.0."""
+    return float(band.split("-")[-1])
+
+
+def _met_missed(items: list[tuple[str, bool, str]]) -> tuple[str, str]:
+    """(met, missed) cells: '<k> of <n>: site value, ...' and 'site value, ...'."""
+    met = [f"{name} {value}" for name, ok, value in items if ok]
+    missed = [f"{name} {value}" for name, ok, value in items if not ok]
+    return (f"{len(met)} of {len(items)}" + (": " + ", ".join(met) if met else ""), ", ".join(missed) or "-")
+
+
+@_section("docs/results/perception.json")
+def perception_targets(r) -> str:
+    """Which see-at-range targets are met on which sites, from perception.json's unrounded figures."""
+    sites = r["sites"]
+    lines = ["| target | band / rule | met on (sites) | missed on |", "|---|---|---|---|"]
+    bands = sorted({b for s in sites.values() for b in s["bands"]
+                    if _band_upper_m(b) <= PERCEPTION_AUC_MAX_RANGE_M}, key=_band_upper_m)
+    for band in bands:
+        items = [(f"{name} ({s['set']})", s["bands"][band]["auc_cost"] >= PERCEPTION_AUC_TARGET,
+                  f"{s['bands'][band]['auc_cost']:.3f}")
+                 for name, s in sites.items() if band in s["bands"]]
+        met, missed = _met_missed(items)
+        lines.append(f"| AUC local cost, field vs open ground, >= {PERCEPTION_AUC_TARGET:.2f} | {band} m | {met} | {missed} |")
+    rock_sites = {name: s for name, s in sites.items() if s.get("n_rock_cells_10m", 0) > 0}
+    for rule, prefix in (("geometric", ""), ("contrast + step fusion", "fused_")):
+        items = []
+        for name, s in rock_sites.items():
+            p, rc = s[f"{prefix}lethal_precision_10m"], s[f"{prefix}lethal_recall_10m"]
+            ok = bool(math.isfinite(p) and math.isfinite(rc) and p >= LETHAL_PRECISION_TARGET
+                      and rc >= LETHAL_RECALL_TARGET)
+            items.append((name, ok, f"({p:.2f} / {rc:.2f})"))
+        met, missed = _met_missed(items)
+        lines.append(f"| lethal rock cells within 10 m: recall >= {LETHAL_RECALL_TARGET:.1f} at precision >= "
+                     f"{LETHAL_PRECISION_TARGET:.1f} (precision / recall) | {rule} | {met} | {missed} |")
+    lines.append("")
+    lines.append(f"_AUC compared unrounded (shown to three decimals): a site shown as 0.80 in the table above can miss it. "
+                 f"The lethal-rock target applies to the sites with rock cells within 10 m "
+                 f"({', '.join(rock_sites) or 'none'})._")
+    return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/perception_fusion.json")
+def perception_fusion(r) -> str:
+    """Cost and contrast AUC of one frame's local costmap against fusing the frames of an approach
+    (newest observation, mean), per site and band, with the mean's gain over a single frame."""
+    lines = [f"`docs/results/perception_fusion.json`: {r['sequences_per_site']} approach sequences per site, "
+             f"`max_count` {r['max_count']}.", "",
+             "| site | set | band [m] | approaches | field / open cells (of mean) | AUC cost: single / newest / mean | "
+             "AUC contrast: single / mean | cost AUC gain, mean - single [95 % CI] |", "|---|---|---|---|---|---|---|---|"]
+    per_band: dict[str, list[tuple[bool, int]]] = {}
+    for name, s in r["sites"].items():
+        for band, b in s["bands"].items():
+            single, newest, mean = b["single"], b["newest"], b["mean"]
+            gain = b["mean_minus_single"]["cost"]
+            lo, hi = gain["ci95"]
+            lines.append(f"| {name} | {s['set']} | {band} | {s['n_sequences']} | {mean['n_field']} / {mean['n_open']} | "
+                         f"{single['auc_cost']:.2f} / {newest['auc_cost']:.2f} / {mean['auc_cost']:.2f} | "
+                         f"{single['auc_contrast']:.2f} / {mean['auc_contrast']:.2f} | "
+                         f"{gain['value']:+.3f} [{lo:+.3f}, {hi:+.3f}] |")
+            side = 1 if lo > 0 else (-1 if hi < 0 else 0)
+            per_band.setdefault(band, []).append((mean["auc_cost"] >= PERCEPTION_AUC_TARGET, side))
+    lines.append("")
+    for band, items in per_band.items():
+        n = len(items)
+        above = sum(1 for _, side in items if side > 0)
+        below = sum(1 for _, side in items if side < 0)
+        lines.append(f"* {band} m: mean-fused cost AUC >= {PERCEPTION_AUC_TARGET:.2f} (unrounded) on "
+                     f"{sum(ok for ok, _ in items)} of {n} sites; the gain's 95 % interval excludes 0 on "
+                     f"{above + below} of {n} ({above} above 0, {below} below).")
+    return "\n".join(lines) + "\n"
+
+
+PERCEPTION_SPEC = "ros_ws/src/nerf_nav/config/experiments/perception.yaml"
+
+
+def _seed_ranges(seeds) -> str:
+    """[0, 1, 2, 5, 7, 8] -> "0-2, 5, 7-8"; none -> "-"."""
+    seeds = sorted(set(seeds))
+    if not seeds:
+        return "-"
+    parts, start, prev = [], seeds[0], seeds[0]
+    for s in seeds[1:] + [None]:
+        if s is not None and s == prev + 1:
+            prev = s
+            continue
+        parts.append(str(start) if start == prev else f"{start}-{prev}")
+        if s is not None:
+            start = prev = s
+    return ", ".join(parts)
+
+
+def _map_seed_key(value):
+    return None if value in (None, "") else int(value)
+
+
+def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
+    """How far the perception spec has run: per site and map, per method the run seeds whose run
+    directory holds a terminal summary, against the spec's plan (read from the spec; no map is
+    loaded or hashed: a run is identified by its summary's scenario, map seed, method and seed)."""
+    from nerf_nav.experiment.aggregate import TERMINAL, read_csv
+    from nerf_nav.experiment.runner import read_summary
+    from nerf_nav.experiment.spec import load_spec
+    from nerf_nav.paths import REPO_ROOT
+
+    if not (root / spec_rel).is_file():
+        return _missing(spec_rel)
+    spec = load_spec(root / spec_rel)
+    out = Path(spec.out)
+    out_rel = out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out
+    out_dir = root / out_rel
+    planned = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
+    done: set[tuple] = set()
+    runs_dir = out_dir / "runs"
+    if runs_dir.is_dir():
+        for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()):
+            s = read_summary(run_dir)
+            if s is None or s.get("outcome") not in TERMINAL:
+                continue
+            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("method"), int(s.get("seed", -1)))
+            if key in planned:
+                done.add(key)
+    methods = list(spec.methods)
+    lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
+             f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method).", "",
+             "| site | set | map | " + " | ".join(methods) + " | runs done / planned |",
+             "|---|---|---|" + "---|" * len(methods) + "---|"]
+    for site in spec.sites:
+        for k in site.map_seeds:
+            cells = [_seed_ranges(seed for (st, m, meth, seed) in done if st == site.name and m == k and meth == method)
+                     for method in methods]
+            n_done = sum(1 for key in done if key[0] == site.name and key[1] == k)
+            n_plan = sum(1 for key in planned if key[0] == site.name and key[1] == k)
+            lines.append(f"| {site.name} | {site.set} | {'-' if k is None else k} | " + " | ".join(cells)
+                         + f" | {n_done} / {n_plan} |")
+    csv_note = ""
+    if (out_dir / "runs.csv").is_file():
+        rows = read_csv(out_dir / "runs.csv")
+        n_csv = sum(1 for row in rows if row.get("outcome") in TERMINAL)
+        csv_note = f"; `{out_rel}/runs.csv` (the tables below, written by `--collect`) holds {n_csv} terminal runs"
+    lines += ["", f"In all {len(done)} of {len(planned)} planned runs are done{csv_note}."]
+    return "\n".join(lines) + "\n"
+
+
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium")
 
@@ -311,6 +476,9 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
             "perception_tuning": _table("docs/results/perception_tuning/table.md"),
             "perception_vs_default": perception_vs_default,
+            "perception_targets": perception_targets, "perception_fusion": perception_fusion,
+            "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
+            "experiment_perception_progress": experiment_perception_progress,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
