@@ -38,6 +38,9 @@ costmap_updater:
     max_samples_shared: 40000
     # 'offset' lifts the prior to this quantile of the observed non-lethal costs [fraction] (higher = warier of unseen terrain)
     prior_calibration_quantile: 0.95
+    # repeated views of a cell: 'newest' wins, or 'mean' of its non-lethal views (a newest lethal view stays lethal)
+    observation_fusion: newest
+    observation_fusion_max_count: 4
     clusters:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans

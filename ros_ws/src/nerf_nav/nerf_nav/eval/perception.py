@@ -18,6 +18,8 @@ from collections.abc import Iterable
 import numpy as np
 from scipy.stats import mannwhitneyu
 
+from nerf_nav.planning.cell_fusion import CellFusion
+from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig, grid_to_map
 from nerf_nav.sim.scenario import Scenario
 from nerf_nav.sim.simulation import Simulation
@@ -25,6 +27,8 @@ from nerf_nav.sim.world import World
 
 BANDS_M = ((4.0, 7.0), (7.0, 10.0), (10.0, 15.0))
 RANGES_M = (5.0, 8.0, 11.0, 14.0)
+APPROACH_RANGES_M = (14.0, 11.0, 8.0, 5.0)  # 3 m a frame: 1.5 m/s at the 2 s sensor period
+SHIFTS_M = (90.0, -90.0, 140.0, -140.0, 60.0, -60.0)
 
 
 def auc(pos: np.ndarray, neg: np.ndarray) -> float:
@@ -36,12 +40,8 @@ def auc(pos: np.ndarray, neg: np.ndarray) -> float:
     return float(mannwhitneyu(pos, neg, alternative="two-sided").statistic / (pos.size * neg.size))
 
 
-def edge_poses(scenario: Scenario, world: World, ranges_m: Iterable[float] = RANGES_M,
-               edge_step_m: float = 25.0, shifts_m: Iterable[float] = (90.0, -90.0, 140.0, -140.0, 60.0, -60.0)):
-    """(field_poses, open_poses): lists of (x, y, yaw) facing a field edge, and their open-ground twins."""
-    gt = world.ground_truth(1.0)
-    reg = scenario.region
-    field, open_ = [], []
+def _edge_normals(scenario: Scenario, edge_step_m: float):
+    """(midpoint, outward normal, edge direction) of every edge_step_m piece of every rock-field edge."""
     for fld in scenario.rock_fields:
         pts = np.asarray(fld.outline(), float)
         area2 = np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - np.roll(pts[:, 0], -1) * pts[:, 1])
@@ -53,19 +53,49 @@ def edge_poses(scenario: Scenario, world: World, ranges_m: Iterable[float] = RAN
             t = e / length
             n_out = np.array([t[1], -t[0]]) if area2 > 0 else np.array([-t[1], t[0]])  # outward normal
             for k in range(max(1, int(length // edge_step_m))):
-                mid = a + t * (length * (k + 0.5) / max(1, int(length // edge_step_m)))
-                for r in ranges_m:
-                    p = mid + r * n_out
-                    yaw = math.atan2(-n_out[1], -n_out[0])
-                    if not _clear(gt, p, yaw, 0.0, r - 1.0) or not _inside(reg, p, 20.0):
-                        continue  # the rover itself would stand on another field part
-                    for s in shifts_m:
-                        q = p + s * t
-                        if _inside(reg, q, 25.0) and _clear(gt, q, yaw, 0.0, 20.0):
-                            field.append((float(p[0]), float(p[1]), yaw))
-                            open_.append((float(q[0]), float(q[1]), yaw))
-                            break
+                yield a + t * (length * (k + 0.5) / max(1, int(length // edge_step_m))), n_out, t
+
+
+def edge_poses(scenario: Scenario, world: World, ranges_m: Iterable[float] = RANGES_M,
+               edge_step_m: float = 25.0, shifts_m: Iterable[float] = SHIFTS_M):
+    """(field_poses, open_poses): lists of (x, y, yaw) facing a field edge, and their open-ground twins."""
+    gt = world.ground_truth(1.0)
+    reg = scenario.region
+    field, open_ = [], []
+    for mid, n_out, t in _edge_normals(scenario, edge_step_m):
+        for r in ranges_m:
+            p = mid + r * n_out
+            yaw = math.atan2(-n_out[1], -n_out[0])
+            if not _clear(gt, p, yaw, 0.0, r - 1.0) or not _inside(reg, p, 20.0):
+                continue  # the rover itself would stand on another field part
+            for s in shifts_m:
+                q = p + s * t
+                if _inside(reg, q, 25.0) and _clear(gt, q, yaw, 0.0, 20.0):
+                    field.append((float(p[0]), float(p[1]), yaw))
+                    open_.append((float(q[0]), float(q[1]), yaw))
+                    break
     return field, open_
+
+
+def approach_sequences(scenario: Scenario, world: World, ranges_m: Iterable[float] = APPROACH_RANGES_M,
+                       edge_step_m: float = 25.0, shifts_m: Iterable[float] = SHIFTS_M):
+    """[(field_poses, open_poses)]: per field-edge piece, the poses of a rover driving straight at the edge
+    (farthest first), and the same approach shifted along the edge onto open ground (one shift for all)."""
+    gt = world.ground_truth(1.0)
+    reg = scenario.region
+    ranges_m = sorted(ranges_m, reverse=True)
+    out = []
+    for mid, n_out, t in _edge_normals(scenario, edge_step_m):
+        yaw = math.atan2(-n_out[1], -n_out[0])
+        ps = [mid + r * n_out for r in ranges_m]
+        if not all(_clear(gt, p, yaw, 0.0, r - 1.0) and _inside(reg, p, 20.0) for p, r in zip(ps, ranges_m)):
+            continue
+        for s in shifts_m:
+            qs = [p + s * t for p in ps]
+            if all(_inside(reg, q, 25.0) and _clear(gt, q, yaw, 0.0, 20.0) for q in qs):
+                out.append(([(float(p[0]), float(p[1]), yaw) for p in ps], [(float(q[0]), float(q[1]), yaw) for q in qs]))
+                break
+    return out
 
 
 def _inside(reg, p, margin):
@@ -92,6 +122,8 @@ class FrameCells:
     range_m: np.ndarray
     in_field: np.ndarray
     rock: np.ndarray
+    x: np.ndarray  # cell centre in map [m]
+    y: np.ndarray
 
 
 def frame_cells(f, core: StereoCostmap, gt) -> FrameCells:
@@ -109,7 +141,8 @@ def frame_cells(f, core: StereoCostmap, gt) -> FrameCells:
     rng = np.hypot(c[..., 0] - f.pose[0], c[..., 1] - f.pose[1])
     fld = gt.lookup(gt.rock_field_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
     rock = gt.lookup(gt.rock_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
-    return FrameCells(grid.data[known], geometric[known], contrast[known], rng[known], fld[known], rock[known])
+    return FrameCells(grid.data[known], geometric[known], contrast[known], rng[known], fld[known], rock[known],
+                      c[..., 0][known], c[..., 1][known])
 
 
 def render_frames(scenario: Scenario, world: World | None = None, max_poses: int | None = None) -> dict:
@@ -122,15 +155,28 @@ def render_frames(scenario: Scenario, world: World | None = None, max_poses: int
         open_poses = [open_poses[i] for i in pick]
     out = {"world": world}
     for kind, poses in (("field", field_poses), ("open", open_poses)):
-        out[kind] = []
-        for x, y, yaw in poses:
-            sc = dataclasses.replace(scenario, start=dataclasses.replace(scenario.start, x=x, y=y, yaw_rad=yaw))
-            sim = Simulation(sc, world=world)
-            try:
-                out[kind].append(sim.sensor_frame())
-            finally:
-                sim.close()
+        out[kind] = [_render(scenario, world, pose) for pose in poses]
     return out
+
+
+def _render(scenario: Scenario, world: World, pose) -> object:
+    x, y, yaw = pose
+    sc = dataclasses.replace(scenario, start=dataclasses.replace(scenario.start, x=x, y=y, yaw_rad=yaw))
+    sim = Simulation(sc, world=world)
+    try:
+        return sim.sensor_frame()
+    finally:
+        sim.close()
+
+
+def render_sequences(scenario: Scenario, world: World | None = None, max_sequences: int | None = None) -> dict:
+    """{'field': [[StereoFrame]], 'open': [[StereoFrame]], 'world': World} of the approach protocol."""
+    world = world or World.from_scenario(scenario)
+    seqs = approach_sequences(scenario, world)
+    if max_sequences is not None and len(seqs) > max_sequences:
+        seqs = [seqs[i] for i in np.linspace(0, len(seqs) - 1, max_sequences).round().astype(int)]
+    return {"world": world, "field": [[_render(scenario, world, p) for p in f] for f, _ in seqs],
+            "open": [[_render(scenario, world, p) for p in o] for _, o in seqs]}
 
 
 def measure(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
@@ -158,3 +204,93 @@ def measure(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
     out["lethal_recall_10m"] = float((lethal & fl.rock).sum() / n_rock) if n_rock else float("nan")
     out["n_rock_cells_10m"] = n_rock
     return out
+
+
+FUSION_POLICIES = ("single", "newest", "mean")
+
+
+def measure_fusion(frames: dict, region, config: StereoCostmapConfig | None = None, max_count: int = 4,
+                   n_resamples: int = 2000) -> dict:
+    """Per band AUCs (cost, contrast) of the map a rover builds while approaching, per fusion policy.
+
+    `frames` is render_sequences' output; `region` the site's (x_min, x_max, y_min, y_max) box. After every frame
+    but the first of an approach, the fused map's cells are scored by their range from that frame's pose:
+    'single' holds that frame's cells only (the memoryless local costmap), 'newest' and 'mean' every cell seen so
+    far in the approach, fused as planning/cell_fusion.py does it. `mean_minus_single` is the AUC gain of 'mean'
+    over 'single' with a paired 95 % bootstrap interval over the approaches (n_resamples).
+    """
+    gt = frames["world"].ground_truth(1.0)
+    core = StereoCostmap(config or StereoCostmapConfig())
+    lethal = core.config.lethal_cost
+    x0, x1, y0, y1 = region
+    grid = Grid2D(np.zeros((int(math.ceil(y1 - y0)), int(math.ceil(x1 - x0))), np.float32), 1.0, x0, y0, 0.0)
+    n_cells = grid.data.size
+    centres = grid.cell_centers_map().reshape(-1, 2)
+    in_field = gt.lookup(gt.rock_field_mask.astype(float), centres[:, 0], centres[:, 1], 0.0) > 0.5
+    scored = {p: {k: [] for k in ("field", "open")} for p in FUSION_POLICIES}
+    for kind in ("field", "open"):
+        for seq in frames[kind]:
+            fused = {p: {ch: CellFusion(n_cells, "mean" if p == "mean" else "newest", max_count,
+                                        lethal if ch == "cost" else 1e9) for ch in ("cost", "contrast")}
+                     for p in FUSION_POLICIES}
+            for k, f in enumerate(seq):
+                fc = frame_cells(f, core, gt)
+                i, j, inside = grid.world_to_cell(np.stack([fc.x, fc.y], axis=1))
+                flat = (i * grid.data.shape[1] + j)[inside]
+                for ch, v in (("cost", np.minimum(fc.cost[inside], lethal)), ("contrast", fc.contrast[inside])):
+                    ok = np.isfinite(v)
+                    cells, inv = np.unique(flat[ok], return_inverse=True)
+                    vals = np.bincount(inv, v[ok]) / np.bincount(inv)
+                    for p in FUSION_POLICIES:
+                        if p == "single":
+                            fused[p][ch] = CellFusion(n_cells, "newest", max_count, lethal)
+                        fused[p][ch].add(cells, vals)
+                if k == 0:
+                    continue
+                rng = np.hypot(centres[:, 0] - f.pose[0], centres[:, 1] - f.pose[1])
+                near = np.flatnonzero(rng < BANDS_M[-1][1])
+                for p in FUSION_POLICIES:
+                    scored[p][kind].append((fused[p]["cost"].value[near], fused[p]["contrast"].value[near], rng[near],
+                                            in_field[near]))
+    n_seq = len(frames["field"])
+    per_frame = len(frames["field"][0]) - 1 if n_seq else 0  # scored frames per approach
+    out = {"n_sequences": n_seq, "max_count": max_count, "bands": {}}
+    for lo, hi in BANDS_M:
+        band = out["bands"][f"{lo:g}-{hi:g}"] = {}
+        # per approach: the scored cells of its frames (field cells of the field run, open cells of its twin)
+        cells = {p: {ch: ([np.concatenate([v[ci][(v[2] >= lo) & (v[2] < hi) & v[3] & np.isfinite(v[ci])]
+                                           for v in scored[p]["field"][a * per_frame:(a + 1) * per_frame]])
+                           for a in range(n_seq)],
+                          [np.concatenate([v[ci][(v[2] >= lo) & (v[2] < hi) & ~v[3] & np.isfinite(v[ci])]
+                                           for v in scored[p]["open"][a * per_frame:(a + 1) * per_frame]])
+                           for a in range(n_seq)])
+                     for ci, ch in enumerate(("cost", "contrast"))} for p in FUSION_POLICIES}
+
+        def auc_of(p, ch, idx):
+            pos, neg = cells[p][ch]
+            return auc(np.concatenate([pos[a] for a in idx] or [np.zeros(0)]),
+                       np.concatenate([neg[a] for a in idx] or [np.zeros(0)]))
+
+        everything = np.arange(n_seq)
+        for p in FUSION_POLICIES:
+            pos, neg = cells[p]["cost"]
+            band[p] = {"auc_cost": auc_of(p, "cost", everything), "auc_contrast": auc_of(p, "contrast", everything),
+                       "n_field": int(sum(x.size for x in pos)), "n_open": int(sum(x.size for x in neg))}
+        band["mean_minus_single"] = {ch: _paired_interval(lambda idx, ch=ch: auc_of("mean", ch, idx)
+                                                          - auc_of("single", ch, idx), n_seq, n_resamples)
+                                     for ch in ("cost", "contrast")}
+    return out
+
+
+def _paired_interval(stat, n: int, n_resamples: int = 2000, seed: int = 0) -> dict:
+    """The statistic and its 95 % percentile bootstrap interval over approaches (a field run and its twin
+    resampled together: scipy.stats.bootstrap, paired)."""
+    from scipy.stats import bootstrap
+
+    value = float(stat(np.arange(n)))
+    if n < 2 or not np.isfinite(value):
+        return {"value": value, "ci95": [float("nan"), float("nan")]}
+    res = bootstrap((np.arange(n),), lambda idx: stat(np.asarray(idx, int)), vectorized=False, paired=True,
+                    n_resamples=n_resamples, confidence_level=0.95, method="percentile",
+                    random_state=np.random.default_rng(seed))
+    return {"value": value, "ci95": [float(res.confidence_interval.low), float(res.confidence_interval.high)]}

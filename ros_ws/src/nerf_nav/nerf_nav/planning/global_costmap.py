@@ -6,7 +6,10 @@ computed once per map), each ``update(samples_xy, costs)``:
 
 1. maps the samples (map metres) to global cells (samples outside the grid or with a
    non-finite cost are ignored); several samples in one cell in one batch are averaged;
-2. records them as observed: the observed raster keeps the newest value per cell;
+2. records them as observed: the observed raster keeps the newest value per cell
+   (``observation_fusion`` 'newest', default) or the running mean of the cell's
+   non-lethal views ('mean', planning/cell_fusion.py: less noise from afar; a newest
+   lethal view stays lethal); the fused value is what the steps below see;
 3. for every touched cluster k (a cluster holding a new sample): appends the samples
    to that cluster's history (newest value per cell wins; at most
    max_samples_per_cluster cells, the oldest dropped), fits ``LinearKRR(lambda_)`` on
@@ -71,6 +74,7 @@ import numpy as np
 
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
+from nerf_nav.planning.cell_fusion import POLICIES as FUSION_POLICIES, CellFusion
 from nerf_nav.planning.clusters import feature_rays
 from scipy.optimize import lsq_linear
 
@@ -115,6 +119,11 @@ class GlobalCostmapConfig:
                                         "strided, deterministic) [count]")
     prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
                                                   "non-lethal costs [fraction] (higher = warier of unseen terrain)")
+    observation_fusion: str = doc_field("newest", "repeated views of a cell: 'newest' (the newest view wins) or 'mean' "
+                                        "(running mean of its non-lethal views; a newest lethal view stays lethal; "
+                                        "planning/cell_fusion.py)")
+    observation_fusion_max_count: int = doc_field(4, "'mean': a new view weighs 1 / min(views, this), so the mean "
+                                                  "follows the nearest views [count]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -124,6 +133,10 @@ class GlobalCostmapConfig:
         require(self.depth_features in ("relative", "absolute"), n, "depth_features", self.depth_features,
                 "'relative' or 'absolute'")
         require(self.merge_policy in ("replace", "max"), n, "merge_policy", self.merge_policy, "'replace' or 'max'")
+        require(self.observation_fusion in FUSION_POLICIES, n, "observation_fusion", self.observation_fusion,
+                f"one of {FUSION_POLICIES}")
+        require(isinstance(self.observation_fusion_max_count, int) and self.observation_fusion_max_count >= 1, n,
+                "observation_fusion_max_count", self.observation_fusion_max_count, "int >= 1")
         require(self.prior_calibration in ("offset", "none"), n, "prior_calibration", self.prior_calibration,
                 "'offset' or 'none'")
         require(isinstance(self.prior_calibration_quantile, (int, float))
@@ -251,6 +264,8 @@ class GlobalCostmapUpdater:
         base = self._oracle if self.config.method == "oracle" else self.prior.data
         self._current = np.array(base, dtype=np.float32).ravel()
         self._observed = np.full(h * w, np.nan, np.float32)
+        self._fusion = CellFusion(h * w, self.config.observation_fusion, self.config.observation_fusion_max_count,
+                                  self.config.lethal_cost)
         self._history: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._batch = 0
         self._predicted = np.zeros(h * w, bool)  # cells written by a cluster prediction
@@ -288,6 +303,7 @@ class GlobalCostmapUpdater:
             return UpdateResult(self.costmap, (), n_used)
         cells, inv = np.unique(cells_all, return_inverse=True)
         vals = np.bincount(inv, c[keep]) / np.bincount(inv)
+        vals = self._fusion.add(cells, vals)
         self._observed[cells] = vals
         self._batch += 1
         touched: list[int] = []
