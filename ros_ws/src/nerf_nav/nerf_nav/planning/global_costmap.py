@@ -8,7 +8,7 @@ computed once per map), each ``update(samples_xy, costs)``:
    non-finite cost are ignored); several samples in one cell in one batch are averaged;
 2. records them as observed: the observed raster keeps the newest value per cell
    (``observation_fusion`` 'newest', default) or the running mean of the cell's
-   non-lethal views ('mean', planning/cell_fusion.py: less noise from afar; a newest
+   non-lethal views ('mean', planning/cell_fusion.py: averages the views' noise; a newest
    lethal view stays lethal); the fused value is what the steps below see;
 3. for every touched cluster k (a cluster holding a new sample): appends the samples
    to that cluster's history (newest value per cell wins; at most
@@ -278,7 +278,8 @@ class GlobalCostmapUpdater:
 
     @property
     def observed(self) -> np.ndarray:
-        """(H, W) float32 newest observed cost per cell, NaN where never observed."""
+        """(H, W) float32 observed cost per cell (its newest view, or the fused mean: `observation_fusion`),
+        NaN where never observed."""
         return self._observed.reshape(self.prior.shape).copy()
 
     def update(self, samples_xy: np.ndarray, costs: np.ndarray) -> UpdateResult:
