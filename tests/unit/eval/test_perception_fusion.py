@@ -54,7 +54,8 @@ def test_fused_scores_use_memory_and_mean_beats_a_single_noisy_frame(site, monke
 
     monkeypatch.setattr(perception, "frame_cells", fake_cells)
     frames = {"world": world,
-              "field": [[SimpleNamespace(pose=p) for p in field]] * 3, "open": [[SimpleNamespace(pose=p) for p in open_]] * 3}
+              "field": [[SimpleNamespace(pose=p) for p in field]] * 3,
+              "open": [[SimpleNamespace(pose=p) for p in open_]] * 3}
     reg = sc.region
     out = perception.measure_fusion(frames, (reg.x_min, reg.x_max, reg.y_min, reg.y_max), n_resamples=100)
     b = out["bands"]["4-7"]

@@ -93,7 +93,8 @@ def approach_sequences(scenario: Scenario, world: World, ranges_m: Iterable[floa
         for s in shifts_m:
             qs = [p + s * t for p in ps]
             if all(_inside(reg, q, 25.0) and _clear(gt, q, yaw, 0.0, 20.0) for q in qs):
-                out.append(([(float(p[0]), float(p[1]), yaw) for p in ps], [(float(q[0]), float(q[1]), yaw) for q in qs]))
+                out.append(([(float(p[0]), float(p[1]), yaw) for p in ps],
+                            [(float(q[0]), float(q[1]), yaw) for q in qs]))
                 break
     return out
 

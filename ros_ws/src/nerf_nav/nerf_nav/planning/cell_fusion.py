@@ -41,7 +41,9 @@ class CellFusion:
         self._count = np.zeros(int(n_cells), np.int32)
 
     def add(self, cells: np.ndarray, vals: np.ndarray) -> np.ndarray:
-        """Fold one frame's observations (unique flat cells, costs; +inf = lethal) in; return the cells' fused values (float64).
+        """Fold one frame's observations in (unique flat cells, costs; +inf = lethal).
+
+        Returns the cells' fused values (float64).
 
         Raises:
             InputError: shapes differ, a cell repeats or is out of range, or a cost is NaN.
