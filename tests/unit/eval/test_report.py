@@ -75,7 +75,7 @@ def test_experiment_targets_compare_krr_nerf_with_none_and_the_oracle_per_paired
     text = render("experiment_targets", tmp_path)
     # mean cost 80 vs 200: -60 %; distance 110 vs 100: +10 %; median collisions 1.5 -> "2", in fields 0.5 -> "0"
     # (round half to even); the oracle's 1 / 0; cost ratio over seed 0, the one both reached: 100 / 40
-    assert "| site | 2 | 1 / 2 | -60 % | +10 % | 2 / 0; 1 / 0 | 2.50 (1) |" in text, text
+    assert "| site | 2 | 1 / 2 | -60 % | +10 % | 2 / 0; 1 / 0 | 2.500 (1) |" in text, text
 
 
 def test_throughput_section_lists_each_sweeps_timing(tmp_path):

@@ -195,7 +195,7 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
                 if ("oracle", k) in by and by[("krr_nerf", k)]["reached"] and by[("oracle", k)]["reached"]]
         if both:
             ours_both = mean([by[("krr_nerf", k)] for k in both], "true_cost")
-            ratio = f"{ours_both / mean([by[('oracle', k)] for k in both], 'true_cost'):.2f} ({len(both)})"
+            ratio = f"{ours_both / mean([by[('oracle', k)] for k in both], 'true_cost'):.3f} ({len(both)})"
         else:
             ratio = "n/a"
         walls = [r["wall_s"] for r in rows if r["scenario"] == site and np.isfinite(r["wall_s"])]
