@@ -16,7 +16,6 @@ gain of 'mean' over 'single' with a paired bootstrap interval over the approache
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -27,7 +26,7 @@ from nerf_nav.planning.stereo_costmap import StereoCostmapConfig
 from nerf_nav.sim.scenario import load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_perception import REPORT, TUNE, generated  # noqa: E402  (the same sites as the single-frame bench)
+from bench_perception import REPORT, TUNE, generated, write_result  # noqa: E402  (the same sites as the single-frame bench)
 
 
 def main(argv=None) -> int:
@@ -61,9 +60,7 @@ def main(argv=None) -> int:
                   + " | ".join(f"{b[p]['auc_cost']:.2f}" for p in FUSION_POLICIES) + " | "
                   + " | ".join(f"{b[p]['auc_contrast']:.2f}" for p in FUSION_POLICIES)
                   + f" | {g['value']:+.3f} [{g['ci95'][0]:+.3f}, {g['ci95'][1]:+.3f}] |", flush=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1, default=float) + "\n")
-    print(f"wrote {args.out}")
+    write_result(args.out, result)
     return 0
 
 

@@ -37,6 +37,13 @@ def generated(seed: int, rocks: str) -> Path:
     return out
 
 
+def write_result(out: Path, result: dict) -> None:
+    """The bench's JSON result file (NaN kept as JSON NaN, numpy scalars as floats)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1, default=float) + "\n")
+    print(f"wrote {out}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--poses", type=int, default=8, help="field-edge poses per site (and as many open-ground twins)")
@@ -69,9 +76,7 @@ def main(argv=None) -> int:
         print(f"|  | lethal within 10 m: precision {r['lethal_precision_10m']:.2f}, recall "
               f"{r['lethal_recall_10m']:.2f}; fused {r['fused_lethal_precision_10m']:.2f} / "
               f"{r['fused_lethal_recall_10m']:.2f} ({r['n_rock_cells_10m']} rock cells) | | | | | | |", flush=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1, default=float) + "\n")
-    print(f"wrote {args.out}")
+    write_result(args.out, result)
     return 0
 
 

@@ -210,28 +210,27 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
     return "\n".join(lines) + "\n"
 
 
-def perception_vs_default(root: Path) -> str:
-    """The perception spec's runs against the default spec's, per method on the same site, map and seed."""
+def _across(root: Path, rel_a: str, rel_b: str, label_b: str) -> str:
+    """Experiment B's runs (runs.csv at rel_b) against A's, per method on the same site, map and seed."""
     from nerf_nav.experiment.aggregate import comparison_markdown, read_csv
     from nerf_nav.experiment.compare import across_specs
 
-    rel_a, rel_b = "docs/results/experiment/runs.csv", "docs/results/experiment_perception/runs.csv"
     for rel in (rel_a, rel_b):
         if not (root / rel).is_file():
             return _missing(rel)
-    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), "(perception)"))
+    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
+
+
+def perception_vs_default(root: Path) -> str:
+    """The perception spec's runs against the default spec's, per method on the same site, map and seed."""
+    return _across(root, "docs/results/experiment/runs.csv", "docs/results/experiment_perception/runs.csv",
+                   "(perception)")
 
 
 def fusion_pilot_vs_perception(root: Path) -> str:
     """The fusion pilot's runs against the perception spec's, per method on the same site, map and seed."""
-    from nerf_nav.experiment.aggregate import comparison_markdown, read_csv
-    from nerf_nav.experiment.compare import across_specs
-
-    rel_a, rel_b = "docs/results/experiment_perception/runs.csv", "docs/results/experiment_fusion_pilot/runs.csv"
-    for rel in (rel_a, rel_b):
-        if not (root / rel).is_file():
-            return _missing(rel)
-    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), "(fusion)"))
+    return _across(root, "docs/results/experiment_perception/runs.csv",
+                   "docs/results/experiment_fusion_pilot/runs.csv", "(fusion)")
 
 
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
