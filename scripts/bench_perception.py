@@ -5,11 +5,13 @@ For each site, the rover faces every rock-field edge from 5-14 m, and the same p
 are repeated over open ground (nerf_nav.eval.perception says how). Printed per range
 band: the AUC of the full local cost, of its geometric part alone and of the
 image-contrast layer alone (field cells vs open-ground cells; 0.5 = chance), and the
-lethal-cell precision/recall against the true rock mask within 10 m. The `tune`
+lethal-cell precision/recall against the true rock mask within 10 m. Every AUC comes
+with a 95 % bootstrap interval over the poses (a field pose and its open-ground twin
+resampled together), which says how much the figure depends on the poses drawn. The `tune`
 sites are the shipped ones the stereo parameters were chosen on; the `report` sites
 are generated (scripts/make_scenario.py) with other terrain, field shapes and sun.
 
-    python scripts/bench_perception.py [--poses 12] [--out docs/results/perception.json]
+    python scripts/bench_perception.py [--poses N] [--out docs/results/perception.json]
 """
 from __future__ import annotations
 
@@ -44,9 +46,16 @@ def write_result(out: Path, result: dict) -> None:
     print(f"wrote {out}")
 
 
+def _ci(band: dict, channel: str) -> str:
+    lo, hi = band.get(f"auc_{channel}_ci95", (float("nan"), float("nan")))
+    return f"[{lo:.2f}, {hi:.2f}]"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--poses", type=int, default=8, help="field-edge poses per site (and as many open-ground twins)")
+    ap.add_argument("--poses", type=int, default=0,
+                    help="field-edge poses per site, spread over all of them (and as many open-ground twins); 0 = all")
+    ap.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples of each AUC interval (0: none)")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "perception.json")
     args = ap.parse_args(argv)
     sites = [("tune", scenario_path(f"{n}.yaml")) for n in TUNE] + [("report", generated(s, r)) for s, r in REPORT]
@@ -56,22 +65,22 @@ def main(argv=None) -> int:
     result = {"stereo_config": {k: getattr(cfg, k) for k in ("w_contrast", "contrast_floor", "contrast_full",
                                                               "contrast_max_depth_m", "max_depth_m")},
               "fused_config": {k: getattr(fused, k) for k in ("contrast_lethal", "fused_step_ratio")},
-              "poses_per_site": args.poses, "sites": {}}
+              "poses_per_site": args.poses or "all", "bootstrap_resamples": args.resamples, "sites": {}}
     print("| site | set | sun az/el [deg] | band [m] | n field / open | AUC cost | AUC geometric | AUC contrast |")
     print("|---|---|---|---|---|---|---|---|")
     for set_name, path in sites:
         sc = load_scenario(path)
         t0 = time.perf_counter()
-        frames = render_frames(sc, max_poses=args.poses)
-        r = measure(frames, cfg)
-        f = measure(frames, fused)
+        frames = render_frames(sc, max_poses=args.poses or None)
+        r = measure(frames, cfg, n_resamples=args.resamples)
+        f = measure(frames, fused, n_resamples=0)
         r["fused_lethal_precision_10m"], r["fused_lethal_recall_10m"] = f["lethal_precision_10m"], f["lethal_recall_10m"]
         r.update(set=set_name, sun_azimuth_deg=sc.sun.azimuth_deg, sun_elevation_deg=sc.sun.elevation_deg,
                  seconds=time.perf_counter() - t0)
         result["sites"][sc.name] = r
         for band, b in r["bands"].items():
             print(f"| {sc.name} | {set_name} | {sc.sun.azimuth_deg:.0f}/{sc.sun.elevation_deg:.0f} | {band} | "
-                  f"{b['n_field']} / {b['n_open']} | {b['auc_cost']:.2f} | {b['auc_geometric']:.2f} | "
+                  f"{b['n_field']} / {b['n_open']} | {b['auc_cost']:.2f} {_ci(b, 'cost')} | {b['auc_geometric']:.2f} | "
                   f"{b['auc_contrast']:.2f} |")
         print(f"|  | lethal within 10 m: precision {r['lethal_precision_10m']:.2f}, recall "
               f"{r['lethal_recall_10m']:.2f}; fused {r['fused_lethal_precision_10m']:.2f} / "

@@ -66,3 +66,46 @@ def test_fused_scores_use_memory_and_mean_beats_a_single_noisy_frame(site, monke
     assert gain["value"] == pytest.approx(b["mean"]["auc_cost"] - b["single"]["auc_cost"])
     assert 0 < gain["ci95"][0] <= gain["value"] <= gain["ci95"][1]
     assert 0.55 < b["single"]["auc_cost"] < 0.85 and abs(b["newest"]["auc_cost"] - b["single"]["auc_cost"]) < 0.1
+
+
+def _pose_cells(n, sep, rng, ranges=(5.5, 8.5, 12.0), field=True):
+    """FrameCells of one synthetic pose: n cells per range band, field cells `sep` costlier."""
+    r = np.repeat(ranges, n)
+    cost = rng.normal(0.0, 1.0, r.size) + (sep if field else 0.0)
+    fld = np.full(r.size, field)
+    return perception.FrameCells(cost, cost, cost, r, fld, np.zeros(r.size, bool), r, r)
+
+
+def test_equal_range_aucs_carry_a_pose_bootstrap_interval(site, monkeypatch):
+    _, world = site
+    rng = np.random.default_rng(1)
+    # 10 pose pairs: the field separates strongly everywhere but in the 4-7 m band, which only 3 poses see
+    field = [_pose_cells(30, 1.5, rng, (5.5, 8.5, 12.0) if k < 3 else (8.5, 12.0)) for k in range(10)]
+    open_ = [_pose_cells(30, 0.0, rng, field=False) for _ in range(10)]
+    cells = field + open_
+    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(10)],
+              "open": [SimpleNamespace(k=10 + k) for k in range(10)]}
+    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt: cells[f.k])
+    out = perception.measure(frames, n_resamples=300)
+    for band in ("4-7", "7-10", "10-15"):
+        b = out["bands"][band]
+        lo, hi = b["auc_cost_ci95"]
+        assert lo <= b["auc_cost"] <= hi, (band, b)
+        assert lo > 0.7 and hi <= 1.0  # a 1.5 sd separation: AUC ~0.86
+    b = out["bands"]["4-7"]
+    assert b["n_field"] == 90
+    assert 0 < b["auc_cost_ci95_n_defined"] < 300  # resamples without any of the 3 near poses are left out
+    assert "auc_cost_ci95_n_defined" not in out["bands"]["7-10"]
+    no_ci = perception.measure(frames, n_resamples=0)["bands"]["7-10"]
+    assert "auc_cost_ci95" not in no_ci and no_ci["auc_cost"] == out["bands"]["7-10"]["auc_cost"]
+
+
+def test_pose_interval_spans_chance_when_field_and_open_ground_look_alike(site, monkeypatch):
+    _, world = site
+    rng = np.random.default_rng(2)
+    cells = [_pose_cells(20, 0.0, rng) for _ in range(8)] + [_pose_cells(20, 0.0, rng, field=False) for _ in range(8)]
+    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(8)],
+              "open": [SimpleNamespace(k=8 + k) for k in range(8)]}
+    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt: cells[f.k])
+    lo, hi = perception.measure(frames, n_resamples=300)["bands"]["7-10"]["auc_cost_ci95"]
+    assert lo < 0.5 < hi

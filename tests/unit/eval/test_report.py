@@ -115,6 +115,24 @@ def test_perception_targets_count_the_sites_per_band_from_unrounded_aucs(tmp_pat
     assert "| contrast + step fusion | 1 of 2: a (0.70 / 0.80) | b (0.30 / 0.40) |" in out, out  # c: no rock cells
 
 
+def test_perception_sections_show_the_pose_intervals_and_count_the_clear_verdicts(tmp_path):
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    a = _perception_site("tune", 0.86, 0.70, 40, (0.7, 0.8))
+    b = _perception_site("report", 0.7955, 0.81, 30, (0.3, 0.4))
+    a["bands"]["4-7"]["auc_cost_ci95"] = [0.81, 0.9]  # clearly above
+    a["bands"]["7-10"]["auc_cost_ci95"] = [0.6, 0.79]  # clearly below
+    b["bands"]["4-7"]["auc_cost_ci95"] = [0.7, 0.88]  # open
+    (tmp_path / "docs" / "results" / "perception.json").write_text(json.dumps(
+        {"poses_per_site": 16, "bootstrap_resamples": 500, "sites": {"a": a, "b": b}}))
+    table = render("perception", tmp_path)
+    assert "16 field-edge poses per site" in table and "(500 resamples)" in table
+    assert "| a | tune | 120 / 12 | 4-7 | 10 / 20 | 0.86 [0.81, 0.90] | 0.50 | 0.60 |" in table, table
+    out = render("perception_targets", tmp_path)
+    assert "| 4-7 m | 1 of 2: a (tune) 0.860 [0.81, 0.90] | b (report) 0.795 [0.70, 0.88] |" in out, out
+    assert "| 7-10 m | 1 of 2: b (report) 0.810 | a (tune) 0.700 [0.60, 0.79] |" in out, out
+    assert "Of the 3 site-bands" in out and "above 0.80 on 1, wholly below it on 1, and includes it on 1._" in out, out
+
+
 def test_perception_fusion_section_tabulates_each_band_and_counts_sites(tmp_path):
     assert "no result file" in render("perception_fusion", tmp_path)
 

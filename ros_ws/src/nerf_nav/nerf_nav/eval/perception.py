@@ -180,8 +180,16 @@ def render_sequences(scenario: Scenario, world: World | None = None, max_sequenc
             "open": [[_render(scenario, world, p) for p in o] for _, o in seqs]}
 
 
-def measure(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
-    """Per band AUCs of the cost, geometric cost and contrast channels, and lethal precision/recall."""
+AUC_CHANNELS = ("cost", "geometric", "contrast")
+
+
+def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples: int = 2000) -> dict:
+    """Per band AUCs of the cost, geometric cost and contrast channels, and lethal precision/recall.
+
+    Each AUC comes with a 95 % bootstrap interval over the poses (`auc_<channel>_ci95`): a field pose and its
+    open-ground twin are resampled together (n_resamples; 0 skips the intervals), so the interval says how
+    much the figure depends on which edge poses the site happens to offer.
+    """
     gt = frames["world"].ground_truth(1.0)
     core = StereoCostmap(config or StereoCostmapConfig())
     cells = {k: [frame_cells(f, core, gt) for f in frames[k]] for k in ("field", "open")}
@@ -189,15 +197,30 @@ def measure(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
     cat = {k: FrameCells(*(np.concatenate([getattr(fc, f.name) for fc in v]) if v else np.zeros(0)
                            for f in dataclasses.fields(FrameCells))) for k, v in cells.items()}
     fl, op = cat["field"], cat["open"]
+    n_pairs = min(len(cells["field"]), len(cells["open"]))
     for lo, hi in BANDS_M:
         sf = fl.in_field & (fl.range_m >= lo) & (fl.range_m < hi)
         so = ~op.in_field & (op.range_m >= lo) & (op.range_m < hi)
-        out["bands"][f"{lo:g}-{hi:g}"] = {
+        band = out["bands"][f"{lo:g}-{hi:g}"] = {
             "n_field": int(sf.sum()), "n_open": int(so.sum()),
-            **{f"auc_{ch}": auc(getattr(fl, ch)[sf], getattr(op, ch)[so]) for ch in ("cost", "geometric", "contrast")},
+            **{f"auc_{ch}": auc(getattr(fl, ch)[sf], getattr(op, ch)[so]) for ch in AUC_CHANNELS},
             "contrast_q_field": np.nanquantile(fl.contrast[sf], [0.1, 0.5, 0.9]).round(3).tolist() if sf.any() else [],
             "contrast_q_open": np.nanquantile(op.contrast[so], [0.1, 0.5, 0.9]).round(3).tolist() if so.any() else [],
         }
+        if n_resamples <= 0:
+            continue
+        pos = [[getattr(fc, ch)[fc.in_field & (fc.range_m >= lo) & (fc.range_m < hi)] for fc in cells["field"]]
+               for ch in AUC_CHANNELS]
+        neg = [[getattr(fc, ch)[~fc.in_field & (fc.range_m >= lo) & (fc.range_m < hi)] for fc in cells["open"]]
+               for ch in AUC_CHANNELS]
+        for c, ch in enumerate(AUC_CHANNELS):
+            def stat(idx, c=c):
+                return auc(np.concatenate([pos[c][i] for i in idx] or [np.zeros(0)]),
+                           np.concatenate([neg[c][i] for i in idx] or [np.zeros(0)]))
+            iv = _paired_interval(stat, n_pairs, n_resamples)
+            band[f"auc_{ch}_ci95"] = iv["ci95"]
+            if "n_defined" in iv:
+                band[f"auc_{ch}_ci95_n_defined"] = iv["n_defined"]
     near = fl.range_m < 10.0
     lethal = near & (fl.cost >= core.config.lethal_cost)
     n_rock = int((near & fl.rock).sum())
@@ -284,14 +307,28 @@ def measure_fusion(frames: dict, region, config: StereoCostmapConfig | None = No
 
 
 def _paired_interval(stat, n: int, n_resamples: int = 2000, seed: int = 0) -> dict:
-    """The statistic and its 95 % percentile bootstrap interval over approaches (a field run and its twin
-    resampled together: scipy.stats.bootstrap, paired)."""
-    from scipy.stats import bootstrap
+    """The statistic and its 95 % percentile bootstrap interval over n pairs (a field pose or approach and
+    its open-ground twin resampled together: scipy.stats.bootstrap, paired).
+
+    Where some resamples leave the statistic undefined (e.g. no pose of a resample sees field cells in a
+    band), scipy's interval is NaN; the interval is then taken over the resamples where it is defined, and
+    `n_defined` says how many of the n_resamples those were.
+    """
+    import warnings
+
+    from scipy.stats import DegenerateDataWarning, bootstrap
 
     value = float(stat(np.arange(n)))
     if n < 2 or not np.isfinite(value):
         return {"value": value, "ci95": [float("nan"), float("nan")]}
-    res = bootstrap((np.arange(n),), lambda idx: stat(np.asarray(idx, int)), vectorized=False, paired=True,
-                    n_resamples=n_resamples, confidence_level=0.95, method="percentile",
-                    random_state=np.random.default_rng(seed))
-    return {"value": value, "ci95": [float(res.confidence_interval.low), float(res.confidence_interval.high)]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DegenerateDataWarning)  # handled below
+        res = bootstrap((np.arange(n),), lambda idx: stat(np.asarray(idx, int)), vectorized=False, paired=True,
+                        n_resamples=n_resamples, confidence_level=0.95, method="percentile",
+                        random_state=np.random.default_rng(seed))
+    if np.isfinite(res.confidence_interval.low) and np.isfinite(res.confidence_interval.high):
+        return {"value": value, "ci95": [float(res.confidence_interval.low), float(res.confidence_interval.high)]}
+    draws = np.array([stat(idx) for idx in np.random.default_rng(seed).integers(0, n, (n_resamples, n))])
+    draws = draws[np.isfinite(draws)]
+    ci = np.percentile(draws, [2.5, 97.5]) if draws.size else [float("nan")] * 2
+    return {"value": value, "ci95": [float(ci[0]), float(ci[1])], "n_defined": int(draws.size)}

@@ -43,15 +43,27 @@ def _section(rel: str):
     return wrap
 
 
+def _auc_ci(b: dict, channel: str, digits: int = 2) -> str:
+    """'0.86 [0.78, 0.92]': an AUC with its pose-bootstrap interval where perception.json has one."""
+    value = f"{b[f'auc_{channel}']:.{digits}f}"
+    ci = b.get(f"auc_{channel}_ci95")
+    return value if ci is None else f"{value} [{ci[0]:.2f}, {ci[1]:.2f}]"
+
+
 @_section("docs/results/perception.json")
 def perception(r) -> str:
-    lines = ["| site | set | sun az / el [deg] | band [m] | field / open cells | AUC local cost | AUC geometric only | "
-             "AUC contrast only |", "|---|---|---|---|---|---|---|---|"]
+    lines = []
+    if "poses_per_site" in r:
+        lines += [f"`docs/results/perception.json`: {r['poses_per_site']} field-edge poses per site (and as many "
+                  f"open-ground twins); in brackets the 95 % bootstrap interval over the poses"
+                  f" ({r.get('bootstrap_resamples', 'n/a')} resamples).", ""]
+    lines += ["| site | set | sun az / el [deg] | band [m] | field / open cells | AUC local cost | AUC geometric only | "
+              "AUC contrast only |", "|---|---|---|---|---|---|---|---|"]
     for name, s in r["sites"].items():
         for band, b in s["bands"].items():
             lines.append(f"| {name} | {s['set']} | {s['sun_azimuth_deg']:.0f} / {s['sun_elevation_deg']:.0f} | {band} | "
-                         f"{b['n_field']} / {b['n_open']} | {b['auc_cost']:.2f} | {b['auc_geometric']:.2f} | "
-                         f"{b['auc_contrast']:.2f} |")
+                         f"{b['n_field']} / {b['n_open']} | {_auc_ci(b, 'cost')} | {_auc_ci(b, 'geometric')} | "
+                         f"{_auc_ci(b, 'contrast')} |")
     lines.append("")
     lines.append("| site | lethal precision / recall within 10 m, geometric | with contrast + step fusion | "
                  "rock cells within 10 m |")
@@ -260,10 +272,17 @@ def perception_targets(r) -> str:
     lines = ["| target | band / rule | met on (sites) | missed on |", "|---|---|---|---|"]
     bands = sorted({b for s in sites.values() for b in s["bands"]
                     if _band_upper_m(b) <= PERCEPTION_AUC_MAX_RANGE_M}, key=_band_upper_m)
+    clear = {"above": 0, "below": 0, "with interval": 0}
     for band in bands:
         items = [(f"{name} ({s['set']})", s["bands"][band]["auc_cost"] >= PERCEPTION_AUC_TARGET,
-                  f"{s['bands'][band]['auc_cost']:.3f}")
+                  _auc_ci(s["bands"][band], "cost", 3))
                  for name, s in sites.items() if band in s["bands"]]
+        for s in sites.values():
+            ci = s["bands"].get(band, {}).get("auc_cost_ci95")
+            if ci is not None:
+                clear["with interval"] += 1
+                clear["above"] += ci[0] >= PERCEPTION_AUC_TARGET
+                clear["below"] += ci[1] < PERCEPTION_AUC_TARGET
         met, missed = _met_missed(items)
         lines.append(f"| AUC local cost, field vs open ground, >= {PERCEPTION_AUC_TARGET:.2f} | {band} m | {met} | {missed} |")
     rock_sites = {name: s for name, s in sites.items() if s.get("n_rock_cells_10m", 0) > 0}
@@ -278,6 +297,11 @@ def perception_targets(r) -> str:
         lines.append(f"| lethal rock cells within 10 m: recall >= {LETHAL_RECALL_TARGET:.1f} at precision >= "
                      f"{LETHAL_PRECISION_TARGET:.1f} (precision / recall) | {rule} | {met} | {missed} |")
     lines.append("")
+    if clear["with interval"]:
+        lines.append(f"_Of the {clear['with interval']} site-bands, the AUC's 95 % pose-bootstrap interval lies wholly "
+                     f"above {PERCEPTION_AUC_TARGET:.2f} on {clear['above']}, wholly below it on {clear['below']}, and "
+                     f"includes it on {clear['with interval'] - clear['above'] - clear['below']}._")
+        lines.append("")
     lines.append(f"_AUC compared unrounded (shown to three decimals): a site shown as 0.80 in the table above can miss it. "
                  f"The lethal-rock target applies to the sites with rock cells within 10 m "
                  f"({', '.join(rock_sites) or 'none'})._")
