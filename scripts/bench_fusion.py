@@ -11,7 +11,7 @@ the AUC of the local cost (contrast term on, as the perception profile runs it) 
 of the contrast layer alone, field cells vs open-ground cells (0.5 = chance), and the
 gain of 'mean' over 'single' with a paired bootstrap interval over the approaches.
 
-    python scripts/bench_fusion.py [--sequences 8] [--out docs/results/perception_fusion.json]
+    python scripts/bench_fusion.py [--sequences N] [--out docs/results/perception_fusion.json]
 """
 from __future__ import annotations
 
@@ -31,14 +31,15 @@ from bench_perception import REPORT, TUNE, generated, write_result  # noqa: E402
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sequences", type=int, default=8, help="approaches per site (and as many open-ground twins)")
+    ap.add_argument("--sequences", type=int, default=0,
+                    help="approaches per site, spread over all of them (and as many open-ground twins); 0 = all")
     ap.add_argument("--max-count", type=int, default=4, help="observation_fusion_max_count of the 'mean' policy")
     ap.add_argument("--sites", nargs="+", help="only these site names (default: every tune and report site)")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "perception_fusion.json")
     args = ap.parse_args(argv)
     sites = [("tune", scenario_path(f"{n}.yaml")) for n in TUNE] + [("report", generated(s, r)) for s, r in REPORT]
     cfg = StereoCostmapConfig(w_contrast=6.0)
-    result = {"stereo_config": {"w_contrast": cfg.w_contrast}, "sequences_per_site": args.sequences,
+    result = {"stereo_config": {"w_contrast": cfg.w_contrast}, "sequences_per_site": args.sequences or "all",
               "max_count": args.max_count, "sites": {}}
     print("| site | set | band [m] | " + " | ".join(f"AUC cost {p}" for p in FUSION_POLICIES) + " | "
           + " | ".join(f"AUC contrast {p}" for p in FUSION_POLICIES) + " | cost: mean - single [95 % CI] |")
@@ -48,7 +49,7 @@ def main(argv=None) -> int:
         if args.sites and sc.name not in args.sites:
             continue
         t0 = time.perf_counter()
-        frames = render_sequences(sc, max_sequences=args.sequences)
+        frames = render_sequences(sc, max_sequences=args.sequences or None)
         reg = sc.region
         r = measure_fusion(frames, (reg.x_min, reg.x_max, reg.y_min, reg.y_max), cfg, args.max_count)
         r.update(set=set_name, sun_azimuth_deg=sc.sun.azimuth_deg, sun_elevation_deg=sc.sun.elevation_deg,
