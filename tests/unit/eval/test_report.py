@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 import math
 
+import pytest
+
 from nerf_nav.eval.report import render, targets, update_text
 from nerf_nav.paths import REPO_ROOT
 
@@ -122,15 +124,22 @@ def test_perception_sections_show_the_pose_intervals_and_count_the_clear_verdict
     a["bands"]["4-7"]["auc_cost_ci95"] = [0.81, 0.9]  # clearly above
     a["bands"]["7-10"]["auc_cost_ci95"] = [0.6, 0.79]  # clearly below
     b["bands"]["4-7"]["auc_cost_ci95"] = [0.7, 0.88]  # open
+    for s, value in ((a, 0.93), (b, 0.79)):  # the pooled contrast: 4-7 m only, b without an interval
+        s["bands"]["4-7"].update(auc_cost_pool3=value, auc_cost_pool3_ci95=[0.85, 0.97] if s is a else None)
     (tmp_path / "docs" / "results" / "perception.json").write_text(json.dumps(
-        {"poses_per_site": 16, "bootstrap_resamples": 500, "sites": {"a": a, "b": b}}))
+        {"poses_per_site": 16, "bootstrap_resamples": 500, "pooled_windows": [3], "sites": {"a": a, "b": b}}))
     table = render("perception", tmp_path)
     assert "16 field-edge poses per site" in table and "(500 resamples)" in table
-    assert "| a | tune | 120 / 12 | 4-7 | 10 / 20 | 0.86 [0.81, 0.90] | 0.50 | 0.60 |" in table, table
+    assert "| AUC contrast only | AUC local cost, contrast pooled 3 x 3 |" in table, table
+    assert "| a | tune | 120 / 12 | 4-7 | 10 / 20 | 0.86 [0.81, 0.90] | 0.50 | 0.60 | 0.93 [0.85, 0.97] |" in table, table
     out = render("perception_targets", tmp_path)
-    assert "| 4-7 m | 1 of 2: a (tune) 0.860 [0.81, 0.90] | b (report) 0.795 [0.70, 0.88] |" in out, out
-    assert "| 7-10 m | 1 of 2: b (report) 0.810 | a (tune) 0.700 [0.60, 0.79] |" in out, out
-    assert "Of the 3 site-bands" in out and "above 0.80 on 1, wholly below it on 1, and includes it on 1._" in out, out
+    assert "| AUC local cost, field vs open ground, >= 0.80 | 4-7 m | 1 of 2: a (tune) 0.860 [0.81, 0.90] | b (report) 0.795 [0.70, 0.88] |" in out, out
+    assert "| AUC local cost, field vs open ground, >= 0.80 | 7-10 m | 1 of 2: b (report) 0.810 | a (tune) 0.700 [0.60, 0.79] |" in out, out
+    assert ("| AUC local cost, contrast pooled 3 x 3, field vs open ground, >= 0.80 | 4-7 m | 1 of 2: "
+            "a (tune) 0.930 [0.85, 0.97] | b (report) 0.790 |") in out, out
+    assert "_AUC local cost: of the 3 site-bands" in out, out
+    assert "above 0.80 on 1, wholly below it on 1, and includes it on 1._" in out, out
+    assert "_AUC local cost, contrast pooled 3 x 3: of the 1 site-bands" in out, out
 
 
 def test_perception_fusion_section_tabulates_each_band_and_counts_sites(tmp_path):
@@ -172,20 +181,22 @@ def _write_runs_csv(path, rows):
         w.writerows(rows)
 
 
-def test_fusion_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path):
-    assert "no result file" in render("fusion_pilot_vs_perception", tmp_path)
+@pytest.mark.parametrize("section, pilot_dir, label", [
+    ("fusion_pilot_vs_perception", "experiment_fusion_pilot", "(fusion)"),
+    ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)")])
+def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
+    assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
     perception = [("site", "krr_nerf", s, m, "reached", 1, 0, 100.0 + s, 500.0) for m in (0, 1) for s in range(3)]
     perception += [("site", "none", s, 0, "stuck", 0, 1, 50.0, 200.0) for s in range(3)]
     _write_runs_csv(results / "experiment_perception" / "runs.csv", perception)
-    assert "no result file `docs/results/experiment_fusion_pilot/runs.csv`" in render("fusion_pilot_vs_perception",
-                                                                                     tmp_path)
+    assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(section, tmp_path)
     # the pilot: map 1 only, and one seed the perception spec did not run (not paired)
     pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 90.0 + s, 480.0) for s in range(4)]
-    _write_runs_csv(results / "experiment_fusion_pilot" / "runs.csv", pilot)
-    out = render("fusion_pilot_vs_perception", tmp_path)
-    assert "| site | krr_nerf (fusion) | krr_nerf | 3 | 3 / 3 | 1 | -10.00" in out, out
-    assert "none (fusion)" not in out  # a method the pilot did not run is not compared
+    _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
+    out = render(section, tmp_path)
+    assert f"| site | krr_nerf {label} | krr_nerf | 3 | 3 / 3 | 1 | -10.00" in out, out
+    assert f"none {label}" not in out  # a method the pilot did not run is not compared
 
 
 def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_plan(tmp_path):

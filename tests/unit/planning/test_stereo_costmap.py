@@ -296,3 +296,50 @@ def test_contrast_and_a_low_step_together_are_lethal():
     assert g.data[i[0], j[0]] < cfg.lethal_cost and g.data[i[1], j[1]] == cfg.lethal_cost
     off = StereoCostmap(StereoCostmapConfig(ground_window_cells=1, contrast_lethal=0.0))
     assert off.grid_from_points(np.vstack(pts), np.concatenate(grey)).data[i[1], j[1]] < cfg.lethal_cost
+
+
+def test_window_mean_averages_known_cells_and_keeps_unknown_cells_unknown():
+    from nerf_nav.planning.stereo_costmap import window_mean
+
+    layer = np.full((5, 5), np.nan)
+    layer[1:4, 1:4] = 0.1
+    layer[2, 2] = 1.0  # one bright cell among dim ones
+    layer[0, 0] = 0.4  # an isolated known cell
+    out = window_mean(layer, 3)
+    assert np.array_equal(np.isfinite(out), np.isfinite(layer))
+    assert out[2, 2] == pytest.approx((8 * 0.1 + 1.0) / 9)
+    assert out[1, 1] == pytest.approx((3 * 0.1 + 1.0 + 0.4) / 5)  # its window: 3 dim, the bright one, the isolated one
+    assert out[0, 0] == pytest.approx((0.4 + 0.1) / 2)
+    assert window_mean(layer, 1) is layer
+    with pytest.raises(ConfigError, match="contrast_window_cells"):
+        StereoCostmapConfig(contrast_window_cells=2)
+
+
+def test_pooled_contrast_term_follows_the_field_not_an_isolated_cell():
+    """A 3 x 3 patch of shadowed cells and one isolated shadowed cell on uniform ground: with a 3-cell window the
+    patch keeps a high term and the isolated cell's term drops; the lethal rule still sees each cell's own contrast."""
+    rng = np.random.default_rng(13)
+    spread = {(x, y): 0.01 for x in range(3, 10) for y in range(-3, 4)}
+    for x in range(4, 7):
+        for y in range(-1, 2):
+            spread[(x, y)] = 0.5  # the patch
+    spread[(8, 3)] = 0.5  # the isolated cell
+    pts, grey = [], []
+    for (x, y), s in spread.items():
+        pts.append(np.column_stack([x + 0.5 + rng.uniform(-0.45, 0.45, 60), y + 0.5 + rng.uniform(-0.45, 0.45, 60),
+                                    np.zeros(60)]))
+        grey.append(100.0 * (1.0 + s * rng.choice([-1.0, 1.0], 60)))
+    pts, grey = np.vstack(pts), np.concatenate(grey)
+    cell = StereoCostmap(StereoCostmapConfig(w_contrast=6.0))
+    pooled = StereoCostmap(StereoCostmapConfig(w_contrast=6.0, contrast_window_cells=3))
+    flat = StereoCostmap().grid_from_points(pts)
+    g1, g3 = cell.grid_from_points(pts, grey), pooled.grid_from_points(pts, grey)
+    i, j, _ = flat.world_to_cell(np.array([[5.5, 0.5], [8.5, 3.5], [3.5, -2.5]]))
+    centre, isolated, plain = zip(i, j)
+    assert g1.data[centre] - flat.data[centre] == pytest.approx(6.0, abs=1e-3)
+    assert g3.data[centre] - flat.data[centre] == pytest.approx(6.0, abs=1e-3)  # all 9 window cells shadowed
+    assert g1.data[isolated] - flat.data[isolated] == pytest.approx(6.0, abs=1e-3)
+    assert g3.data[isolated] - flat.data[isolated] < 2.0  # diluted by its uniform neighbours
+    assert g3.data[plain] == pytest.approx(flat.data[plain], abs=1e-3)
+    assert np.array_equal(np.isfinite(g3.data), np.isfinite(g1.data))
+    assert np.allclose(pooled.last_contrast, cell.last_contrast, equal_nan=True)  # the layer is the cell's own

@@ -29,6 +29,8 @@ stereo_costmap:
     fused_step_ratio: 0.3
     # the contrast layer also uses pixels up to this depth (0: max_depth_m); beyond max_depth_m a cell has no plane fit [m]
     contrast_max_depth_m: 16.0
+    # the contrast cost term uses the mean contrast of the known cells in this k x k window, odd (1: the cell alone); the lethal rule and last_contrast keep each cell's own contrast [cells]
+    contrast_window_cells: 1
     # cost of a cell seen only by the contrast layer, before its contrast term (typical benign ground) [cost units]
     far_ground_cost: 1.0
     # range-dependent stereo noise removed from each term (0 = raw terms; measured medians in docs/planning.md)

@@ -45,6 +45,8 @@ def _section(rel: str):
 
 def _auc_ci(b: dict, channel: str, digits: int = 2) -> str:
     """'0.86 [0.78, 0.92]': an AUC with its pose-bootstrap interval where perception.json has one."""
+    if f"auc_{channel}" not in b:
+        return "n/a"
     value = f"{b[f'auc_{channel}']:.{digits}f}"
     ci = b.get(f"auc_{channel}_ci95")
     return value if ci is None else f"{value} [{ci[0]:.2f}, {ci[1]:.2f}]"
@@ -57,13 +59,15 @@ def perception(r) -> str:
         lines += [f"`docs/results/perception.json`: {r['poses_per_site']} field-edge poses per site (and as many "
                   f"open-ground twins); in brackets the 95 % bootstrap interval over the poses"
                   f" ({r.get('bootstrap_resamples', 'n/a')} resamples).", ""]
+    windows = r.get("pooled_windows", [])
     lines += ["| site | set | sun az / el [deg] | band [m] | field / open cells | AUC local cost | AUC geometric only | "
-              "AUC contrast only |", "|---|---|---|---|---|---|---|---|"]
+              "AUC contrast only |" + "".join(f" AUC local cost, contrast pooled {k} x {k} |" for k in windows),
+              "|---|---|---|---|---|---|---|---|" + "---|" * len(windows)]
     for name, s in r["sites"].items():
         for band, b in s["bands"].items():
             lines.append(f"| {name} | {s['set']} | {s['sun_azimuth_deg']:.0f} / {s['sun_elevation_deg']:.0f} | {band} | "
                          f"{b['n_field']} / {b['n_open']} | {_auc_ci(b, 'cost')} | {_auc_ci(b, 'geometric')} | "
-                         f"{_auc_ci(b, 'contrast')} |")
+                         f"{_auc_ci(b, 'contrast')} |" + "".join(f" {_auc_ci(b, f'cost_pool{k}')} |" for k in windows))
     lines.append("")
     lines.append("| site | lethal precision / recall within 10 m, geometric | with contrast + step fusion | "
                  "rock cells within 10 m |")
@@ -245,6 +249,12 @@ def fusion_pilot_vs_perception(root: Path) -> str:
                    "docs/results/experiment_fusion_pilot/runs.csv", "(fusion)")
 
 
+def pooled_pilot_vs_perception(root: Path) -> str:
+    """The pooled-contrast pilot's runs against the perception spec's, on the same site, map and seed."""
+    return _across(root, "docs/results/experiment_perception/runs.csv",
+                   "docs/results/experiment_pooled_pilot/runs.csv", "(pooled contrast)")
+
+
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
 #: PERCEPTION_AUC_MAX_RANGE_M, and lethal rock cells within 10 m (sites with rock cells there)
 PERCEPTION_AUC_TARGET = 0.80
@@ -272,19 +282,23 @@ def perception_targets(r) -> str:
     lines = ["| target | band / rule | met on (sites) | missed on |", "|---|---|---|---|"]
     bands = sorted({b for s in sites.values() for b in s["bands"]
                     if _band_upper_m(b) <= PERCEPTION_AUC_MAX_RANGE_M}, key=_band_upper_m)
-    clear = {"above": 0, "below": 0, "with interval": 0}
-    for band in bands:
-        items = [(f"{name} ({s['set']})", s["bands"][band]["auc_cost"] >= PERCEPTION_AUC_TARGET,
-                  _auc_ci(s["bands"][band], "cost", 3))
-                 for name, s in sites.items() if band in s["bands"]]
-        for s in sites.values():
-            ci = s["bands"].get(band, {}).get("auc_cost_ci95")
-            if ci is not None:
-                clear["with interval"] += 1
-                clear["above"] += ci[0] >= PERCEPTION_AUC_TARGET
-                clear["below"] += ci[1] < PERCEPTION_AUC_TARGET
-        met, missed = _met_missed(items)
-        lines.append(f"| AUC local cost, field vs open ground, >= {PERCEPTION_AUC_TARGET:.2f} | {band} m | {met} | {missed} |")
+    clear: dict[str, dict[str, int]] = {}
+    channels = [("cost", "AUC local cost")] + [(f"cost_pool{k}", f"AUC local cost, contrast pooled {k} x {k}")
+                                               for k in r.get("pooled_windows", [])]
+    for channel, label in channels:
+        counts = clear[label] = {"above": 0, "below": 0, "with interval": 0}
+        for band in bands:
+            have = {name: s for name, s in sites.items() if f"auc_{channel}" in s["bands"].get(band, {})}
+            items = [(f"{name} ({s['set']})", s["bands"][band][f"auc_{channel}"] >= PERCEPTION_AUC_TARGET,
+                      _auc_ci(s["bands"][band], channel, 3)) for name, s in have.items()]
+            for s in have.values():
+                ci = s["bands"][band].get(f"auc_{channel}_ci95")
+                if ci is not None:
+                    counts["with interval"] += 1
+                    counts["above"] += ci[0] >= PERCEPTION_AUC_TARGET
+                    counts["below"] += ci[1] < PERCEPTION_AUC_TARGET
+            met, missed = _met_missed(items)
+            lines.append(f"| {label}, field vs open ground, >= {PERCEPTION_AUC_TARGET:.2f} | {band} m | {met} | {missed} |")
     rock_sites = {name: s for name, s in sites.items() if s.get("n_rock_cells_10m", 0) > 0}
     for rule, prefix in (("geometric", ""), ("contrast + step fusion", "fused_")):
         items = []
@@ -297,11 +311,13 @@ def perception_targets(r) -> str:
         lines.append(f"| lethal rock cells within 10 m: recall >= {LETHAL_RECALL_TARGET:.1f} at precision >= "
                      f"{LETHAL_PRECISION_TARGET:.1f} (precision / recall) | {rule} | {met} | {missed} |")
     lines.append("")
-    if clear["with interval"]:
-        lines.append(f"_Of the {clear['with interval']} site-bands, the AUC's 95 % pose-bootstrap interval lies wholly "
-                     f"above {PERCEPTION_AUC_TARGET:.2f} on {clear['above']}, wholly below it on {clear['below']}, and "
-                     f"includes it on {clear['with interval'] - clear['above'] - clear['below']}._")
-        lines.append("")
+    for label, counts in clear.items():
+        if counts["with interval"]:
+            lines.append(f"_{label}: of the {counts['with interval']} site-bands, the AUC's 95 % pose-bootstrap "
+                         f"interval lies wholly above {PERCEPTION_AUC_TARGET:.2f} on {counts['above']}, wholly below it "
+                         f"on {counts['below']}, and includes it on "
+                         f"{counts['with interval'] - counts['above'] - counts['below']}._")
+            lines.append("")
     lines.append(f"_AUC compared unrounded (shown to three decimals): a site shown as 0.80 in the table above can miss it. "
                  f"The lethal-rock target applies to the sites with rock cells within 10 m "
                  f"({', '.join(rock_sites) or 'none'})._")
@@ -501,6 +517,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_vs_default": perception_vs_default,
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
+            "pooled_pilot_vs_perception": pooled_pilot_vs_perception,
             "experiment_perception_progress": experiment_perception_progress,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),

@@ -46,6 +46,12 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
    Contrast needs no depth precision, only the pixel's cell, so it reaches further
    than the plane fit (contrast_max_depth_m): a cell beyond max_depth_m that only the
    contrast layer sees gets far_ground_cost plus its contrast term.
+   Pooling (contrast_window_cells = k > 1): the term uses the mean contrast of the
+   known cells in the k x k window around the cell instead of the cell's own. A rock
+   field is an area of many shadowed cells while regolith's high-contrast cells are
+   isolated noise, so the window mean tells them apart at range far better
+   (docs/planning.md, "Sensor model"). Unknown cells stay unknown, and the lethal
+   rule below keeps each cell's own contrast: a rock is a cell, a field an area.
    Fusion (off by default, contrast_lethal = 0): a step that alone is too low to be
    lethal (>= fused_step_ratio of the lethal step at the cell's range) is lethal where
    the contrast is >= contrast_lethal. On medium rocks (0.15, 0.3) raises the lethal
@@ -65,6 +71,7 @@ import math
 
 import cv2
 import numpy as np
+from scipy.ndimage import uniform_filter
 
 from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
@@ -119,6 +126,9 @@ class StereoCostmapConfig:
                                         "strong contrast makes lethal [-]")
     contrast_max_depth_m: float = doc_field(16.0, "the contrast layer also uses pixels up to this depth (0: max_depth_m); "
                                             "beyond max_depth_m a cell has no plane fit [m]")
+    contrast_window_cells: int = doc_field(1, "the contrast cost term uses the mean contrast of the known cells in "
+                                           "this k x k window, odd (1: the cell alone); the lethal rule and "
+                                           "last_contrast keep each cell's own contrast [cells]")
     far_ground_cost: float = doc_field(1.0, "cost of a cell seen only by the contrast layer, before its contrast term "
                                        "(typical benign ground) [cost units]")
     sgbm_mode: str = doc_field("hh", "StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'")
@@ -143,6 +153,9 @@ class StereoCostmapConfig:
         require(0.5 < self.step_quantile <= 1.0, n, "step_quantile", self.step_quantile, "must be in (0.5, 1]")
         require(isinstance(self.ground_window_cells, int) and self.ground_window_cells >= 1
                 and self.ground_window_cells % 2 == 1, n, "ground_window_cells", self.ground_window_cells,
+                "must be an odd int >= 1")
+        require(isinstance(self.contrast_window_cells, int) and self.contrast_window_cells >= 1
+                and self.contrast_window_cells % 2 == 1, n, "contrast_window_cells", self.contrast_window_cells,
                 "must be an odd int >= 1")
         require(isinstance(self.sgbm_num_disparities, int) and self.sgbm_num_disparities > 0
                 and self.sgbm_num_disparities % 16 == 0, n, "sgbm_num_disparities", self.sgbm_num_disparities,
@@ -356,7 +369,8 @@ class StereoCostmap:
             if c.contrast_lethal > 0:  # weak geometric step + strong contrast: a rock seen by both
                 data[(contrast >= c.contrast_lethal) & (step_ratio >= c.fused_step_ratio)] = c.lethal_cost
             if c.w_contrast > 0:
-                term = np.clip((contrast - c.contrast_floor) / (c.contrast_full - c.contrast_floor), 0.0, 1.0)
+                pooled = window_mean(contrast.reshape(h, w), c.contrast_window_cells).ravel()
+                term = np.clip((pooled - c.contrast_floor) / (c.contrast_full - c.contrast_floor), 0.0, 1.0)
                 far = np.isnan(data) & np.isfinite(term)
                 data[far] = c.far_ground_cost
                 known = np.isfinite(data) & np.isfinite(term) & (data < c.lethal_cost)
@@ -376,6 +390,19 @@ class StereoCostmap:
         grey = _to_gray_u8(left, "left")[v, u]
         depth = float(np.asarray(K, float)[0, 0]) * baseline_m / disp[v, u]
         return self.grid_from_points(pts, grey, geometric=depth <= self.config.max_depth_m)
+
+
+def window_mean(layer: np.ndarray, k: int) -> np.ndarray:
+    """Mean of the finite cells of `layer` in each k x k window (scipy.ndimage.uniform_filter on the values and
+    on the known mask), NaN where the centre cell itself is NaN: pooling sharpens a cell's value but never
+    makes an unknown cell known."""
+    if k <= 1:
+        return layer
+    known = np.isfinite(layer)
+    total = uniform_filter(np.where(known, layer, 0.0), k, mode="constant")
+    count = uniform_filter(known.astype(np.float64), k, mode="constant")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(known, total / count, np.nan)
 
 
 def contrast_per_cell(grey: np.ndarray, cell: np.ndarray, n_cells: int, min_n: int) -> np.ndarray:
