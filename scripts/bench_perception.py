@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from nerf_nav.eval.perception import measure, render_frames
+from nerf_nav.eval.report import auc_with_interval
 from nerf_nav.paths import REPO_ROOT, scenario_path
 from nerf_nav.planning.stereo_costmap import StereoCostmapConfig
 from nerf_nav.sim.scenario import load_scenario
@@ -47,11 +48,6 @@ def write_result(out: Path, result: dict) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1, default=float) + "\n")
     print(f"wrote {out}")
-
-
-def _ci(band: dict, channel: str) -> str:
-    lo, hi = band.get(f"auc_{channel}_ci95", (float("nan"), float("nan")))
-    return f"[{lo:.2f}, {hi:.2f}]"
 
 
 def main(argv=None) -> int:
@@ -92,7 +88,7 @@ def main(argv=None) -> int:
         result["sites"][sc.name] = r
         for band, b in r["bands"].items():
             print(f"| {sc.name} | {set_name} | {sc.sun.azimuth_deg:.0f}/{sc.sun.elevation_deg:.0f} | {band} | "
-                  f"{b['n_field']} / {b['n_open']} | {b['auc_cost']:.2f} {_ci(b, 'cost')} | {b['auc_geometric']:.2f} | "
+                  f"{b['n_field']} / {b['n_open']} | {auc_with_interval(b, 'cost')} | {b['auc_geometric']:.2f} | "
                   f"{b['auc_contrast']:.2f} |" + "".join(f" {b[f'auc_cost_pool{k}']:.2f} |" for k in args.windows))
         print(f"|  | lethal within 10 m: precision {r['lethal_precision_10m']:.2f}, recall "
               f"{r['lethal_recall_10m']:.2f}; fused {r['fused_lethal_precision_10m']:.2f} / "

@@ -43,7 +43,7 @@ def _section(rel: str):
     return wrap
 
 
-def _auc_ci(b: dict, channel: str, digits: int = 2) -> str:
+def auc_with_interval(b: dict, channel: str, digits: int = 2) -> str:
     """'0.86 [0.78, 0.92]': an AUC with its pose-bootstrap interval where perception.json has one."""
     if f"auc_{channel}" not in b:
         return "n/a"
@@ -66,8 +66,10 @@ def perception(r) -> str:
     for name, s in r["sites"].items():
         for band, b in s["bands"].items():
             lines.append(f"| {name} | {s['set']} | {s['sun_azimuth_deg']:.0f} / {s['sun_elevation_deg']:.0f} | {band} | "
-                         f"{b['n_field']} / {b['n_open']} | {_auc_ci(b, 'cost')} | {_auc_ci(b, 'geometric')} | "
-                         f"{_auc_ci(b, 'contrast')} |" + "".join(f" {_auc_ci(b, f'cost_pool{k}')} |" for k in windows))
+                         f"{b['n_field']} / {b['n_open']} | "
+                         + " | ".join(auc_with_interval(b, ch) for ch in ("cost", "geometric", "contrast",
+                                                                          *(f"cost_pool{k}" for k in windows)))
+                         + " |")
     lines.append("")
     lines.append("| site | lethal precision / recall within 10 m, geometric | with contrast + step fusion | "
                  "rock cells within 10 m |")
@@ -290,7 +292,7 @@ def perception_targets(r) -> str:
         for band in bands:
             have = {name: s for name, s in sites.items() if f"auc_{channel}" in s["bands"].get(band, {})}
             items = [(f"{name} ({s['set']})", s["bands"][band][f"auc_{channel}"] >= PERCEPTION_AUC_TARGET,
-                      _auc_ci(s["bands"][band], channel, 3)) for name, s in have.items()]
+                      auc_with_interval(s["bands"][band], channel, 3)) for name, s in have.items()]
             for s in have.values():
                 ci = s["bands"][band].get(f"auc_{channel}_ci95")
                 if ci is not None:
