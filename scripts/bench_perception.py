@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from nerf_nav.eval.perception import measure, render_frames
+from nerf_nav.eval.perception import measure, render_frames, stereo_disparities
 from nerf_nav.eval.report import auc_with_interval
 from nerf_nav.paths import REPO_ROOT, scenario_path
 from nerf_nav.planning.stereo_costmap import StereoCostmapConfig
@@ -75,11 +75,13 @@ def main(argv=None) -> int:
         sc = load_scenario(path)
         t0 = time.perf_counter()
         frames = render_frames(sc, max_poses=args.poses or None)
-        r = measure(frames, cfg, n_resamples=args.resamples)
-        f = measure(frames, fused, n_resamples=0)
+        disp = stereo_disparities(frames, cfg)  # SGBM once per frame: the configs below differ only after it
+        r = measure(frames, cfg, n_resamples=args.resamples, disparities=disp)
+        f = measure(frames, fused, n_resamples=0, channels=("cost",), disparities=disp)
         r["fused_lethal_precision_10m"], r["fused_lethal_recall_10m"] = f["lethal_precision_10m"], f["lethal_recall_10m"]
         for k in args.windows:
-            pooled = measure(frames, dataclasses.replace(cfg, contrast_window_cells=k), n_resamples=args.resamples)
+            pooled = measure(frames, dataclasses.replace(cfg, contrast_window_cells=k), n_resamples=args.resamples,
+                             channels=("cost",), disparities=disp)
             for band, b in pooled["bands"].items():
                 r["bands"][band][f"auc_cost_pool{k}"] = b["auc_cost"]
                 r["bands"][band][f"auc_cost_pool{k}_ci95"] = b.get("auc_cost_ci95")

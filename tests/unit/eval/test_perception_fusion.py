@@ -43,7 +43,7 @@ def test_fused_scores_use_memory_and_mean_beats_a_single_noisy_frame(site, monke
     (field, open_), *_ = perception.approach_sequences(sc, world)
     rng = np.random.default_rng(0)
 
-    def fake_cells(f, core, gt_):
+    def fake_cells(f, core, gt_, **_):
         x, y, yaw = f.pose
         u, v = np.meshgrid(np.arange(2.5, 15.0, 1.0), np.arange(-6.5, 7.0, 1.0))
         cx, cy = x + u * math.cos(yaw) - v * math.sin(yaw), y + u * math.sin(yaw) + v * math.cos(yaw)
@@ -85,7 +85,7 @@ def test_equal_range_aucs_carry_a_pose_bootstrap_interval(site, monkeypatch):
     cells = field + open_
     frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(10)],
               "open": [SimpleNamespace(k=10 + k) for k in range(10)]}
-    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt: cells[f.k])
+    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt, **_: cells[f.k])
     out = perception.measure(frames, n_resamples=300)
     for band in ("4-7", "7-10", "10-15"):
         b = out["bands"][band]
@@ -106,6 +106,45 @@ def test_pose_interval_spans_chance_when_field_and_open_ground_look_alike(site, 
     cells = [_pose_cells(20, 0.0, rng) for _ in range(8)] + [_pose_cells(20, 0.0, rng, field=False) for _ in range(8)]
     frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(8)],
               "open": [SimpleNamespace(k=8 + k) for k in range(8)]}
-    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt: cells[f.k])
+    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt, **_: cells[f.k])
     lo, hi = perception.measure(frames, n_resamples=300)["bands"]["7-10"]["auc_cost_ci95"]
     assert lo < 0.5 < hi
+
+
+def test_measure_narrows_channels_and_rejects_unknown_ones(site, monkeypatch):
+    _, world = site
+    rng = np.random.default_rng(3)
+    cells = [_pose_cells(20, 1.0, rng) for _ in range(4)] + [_pose_cells(20, 0.0, rng, field=False) for _ in range(4)]
+    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(4)],
+              "open": [SimpleNamespace(k=4 + k) for k in range(4)]}
+    seen = []
+    monkeypatch.setattr(perception, "frame_cells",
+                        lambda f, core, gt, geometric=True, **_: seen.append(geometric) or cells[f.k])
+    full = perception.measure(frames, n_resamples=50)["bands"]["7-10"]
+    cost = perception.measure(frames, n_resamples=50, channels=("cost",))["bands"]["7-10"]
+    assert {"auc_cost", "auc_geometric", "auc_contrast", "auc_contrast_ci95"} <= set(full)
+    assert "auc_geometric" not in cost and "auc_contrast_ci95" not in cost
+    assert cost["auc_cost"] == full["auc_cost"] and cost["auc_cost_ci95"] == full["auc_cost_ci95"]
+    assert seen == [True] * 8 + [False] * 8  # the geometric costmap is skipped when nobody asks for it
+    with pytest.raises(ValueError, match="unknown channels"):
+        perception.measure(frames, channels=("cost", "colour"))
+
+
+def test_one_disparity_per_frame_serves_every_costmap_config(site):
+    import dataclasses
+
+    from nerf_nav.planning.stereo_costmap import StereoCostmapConfig
+
+    sc, world = site
+    frames = perception.render_frames(sc, world, max_poses=2)
+    cfg = StereoCostmapConfig(w_contrast=6.0)
+    disp = perception.stereo_disparities(frames, cfg)
+    assert len(disp["field"]) == len(frames["field"]) == 2
+    for c in (cfg, dataclasses.replace(cfg, contrast_window_cells=3)):
+        np.testing.assert_equal(perception.measure(frames, c, n_resamples=20, disparities=disp),
+                                perception.measure(frames, c, n_resamples=20))  # NaN equals NaN here
+    blind = {**disp, **{k: [np.zeros_like(d) for d in disp[k]] for k in ("field", "open")}}
+    assert perception.measure(frames, cfg, n_resamples=0, disparities=blind)["bands"]["4-7"]["n_field"] == 0
+    with pytest.raises(ValueError, match="SGBM"):
+        perception.measure(frames, dataclasses.replace(cfg, sgbm_block_size=cfg.sgbm_block_size + 2),
+                           disparities=disp)

@@ -127,23 +127,49 @@ class FrameCells:
     y: np.ndarray
 
 
-def frame_cells(f, core: StereoCostmap, gt) -> FrameCells:
-    """Channels of one rendered StereoFrame `f` under `core`, with truth labels."""
+def frame_cells(f, core: StereoCostmap, gt, disparity: np.ndarray | None = None,
+                geometric: bool = True) -> FrameCells:
+    """Channels of one rendered StereoFrame `f` under `core`, with truth labels.
+
+    `disparity` is the frame's SGBM disparity when the caller already has it (`stereo_disparities`); without
+    it SGBM runs here. With geometric=False the geometric channel is not computed (NaN): the cost-only
+    measurements need one costmap per frame, not two.
+    """
     k = np.asarray(f.left_info["K"], float).reshape(3, 3)
     b = float(f.left_info["baseline_m"])
-    d = core.disparity(f.left_rgb, f.right_rgb)  # SGBM once; both channels below reuse it
+    d = core.disparity(f.left_rgb, f.right_rgb) if disparity is None else disparity
     grid = core.compute_from_disparity(d, f.left_rgb, k, b, f.base_to_left)
     contrast = core.last_contrast
-    geo_core = StereoCostmap(dataclasses.replace(core.config, w_contrast=0.0, contrast_lethal=0.0))
-    geometric = geo_core.compute_from_disparity(d, f.left_rgb, k, b, f.base_to_left).data
+    if geometric:
+        geo_core = StereoCostmap(dataclasses.replace(core.config, w_contrast=0.0, contrast_lethal=0.0))
+        geo = geo_core.compute_from_disparity(d, f.left_rgb, k, b, f.base_to_left).data
+    else:
+        geo = np.full(grid.data.shape, np.nan)
     gm = grid_to_map(grid, f.pose[0], f.pose[1], f.pose[3])
     c = gm.cell_centers_map()
     known = np.isfinite(grid.data)
     rng = np.hypot(c[..., 0] - f.pose[0], c[..., 1] - f.pose[1])
     fld = gt.lookup(gt.rock_field_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
     rock = gt.lookup(gt.rock_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
-    return FrameCells(grid.data[known], geometric[known], contrast[known], rng[known], fld[known], rock[known],
+    return FrameCells(grid.data[known], geo[known], contrast[known], rng[known], fld[known], rock[known],
                       c[..., 0][known], c[..., 1][known])
+
+
+def _matcher_key(config: StereoCostmapConfig) -> tuple:
+    """The configuration fields the SGBM disparity depends on."""
+    return tuple((fl.name, getattr(config, fl.name)) for fl in dataclasses.fields(config)
+                 if fl.name.startswith("sgbm_"))
+
+
+def stereo_disparities(frames: dict, config: StereoCostmapConfig | None = None) -> dict:
+    """SGBM disparity of every frame of `render_frames`' output, once, for several `measure` calls.
+
+    The result records the matcher parameters; `measure` refuses it under a config whose matcher differs.
+    """
+    core = StereoCostmap(config or StereoCostmapConfig())
+    out = {k: [core.disparity(f.left_rgb, f.right_rgb) for f in frames[k]] for k in ("field", "open")}
+    out["matcher"] = _matcher_key(core.config)
+    return out
 
 
 def render_frames(scenario: Scenario, world: World | None = None, max_poses: int | None = None) -> dict:
@@ -183,16 +209,31 @@ def render_sequences(scenario: Scenario, world: World | None = None, max_sequenc
 AUC_CHANNELS = ("cost", "geometric", "contrast")
 
 
-def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples: int = 2000) -> dict:
+def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples: int = 2000,
+            channels: tuple = AUC_CHANNELS, disparities: dict | None = None) -> dict:
     """Per band AUCs of the cost, geometric cost and contrast channels, and lethal precision/recall.
 
     Each AUC comes with a 95 % bootstrap interval over the poses (`auc_<channel>_ci95`): a field pose and its
     open-ground twin are resampled together (n_resamples; 0 skips the intervals), so the interval says how
     much the figure depends on which edge poses the site happens to offer.
+
+    `channels` narrows the AUCs (and their intervals) to a subset of AUC_CHANNELS; `disparities`
+    (`stereo_disparities` under the same matcher parameters) spares SGBM when one set of frames is measured
+    under several costmap configs.
+
+    Raises:
+        ValueError: an unknown channel, or disparities computed with other matcher parameters.
     """
+    unknown = set(channels) - set(AUC_CHANNELS)
+    if unknown:
+        raise ValueError(f"unknown channels {sorted(unknown)}; expected a subset of {AUC_CHANNELS}")
     gt = frames["world"].ground_truth(1.0)
     core = StereoCostmap(config or StereoCostmapConfig())
-    cells = {k: [frame_cells(f, core, gt) for f in frames[k]] for k in ("field", "open")}
+    if disparities is not None and disparities.get("matcher") != _matcher_key(core.config):
+        raise ValueError("disparities were computed with other SGBM parameters than this config's")
+    cells = {k: [frame_cells(f, core, gt, disparity=None if disparities is None else disparities[k][i],
+                             geometric="geometric" in channels)
+                 for i, f in enumerate(frames[k])] for k in ("field", "open")}
     out = {"n_field_poses": len(frames["field"]), "bands": {}}
     cat = {k: FrameCells(*(np.concatenate([getattr(fc, f.name) for fc in v]) if v else np.zeros(0)
                            for f in dataclasses.fields(FrameCells))) for k, v in cells.items()}
@@ -203,17 +244,17 @@ def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples
         so = ~op.in_field & (op.range_m >= lo) & (op.range_m < hi)
         band = out["bands"][f"{lo:g}-{hi:g}"] = {
             "n_field": int(sf.sum()), "n_open": int(so.sum()),
-            **{f"auc_{ch}": auc(getattr(fl, ch)[sf], getattr(op, ch)[so]) for ch in AUC_CHANNELS},
+            **{f"auc_{ch}": auc(getattr(fl, ch)[sf], getattr(op, ch)[so]) for ch in channels},
             "contrast_q_field": np.nanquantile(fl.contrast[sf], [0.1, 0.5, 0.9]).round(3).tolist() if sf.any() else [],
             "contrast_q_open": np.nanquantile(op.contrast[so], [0.1, 0.5, 0.9]).round(3).tolist() if so.any() else [],
         }
         if n_resamples <= 0:
             continue
         pos = [[getattr(fc, ch)[fc.in_field & (fc.range_m >= lo) & (fc.range_m < hi)] for fc in cells["field"]]
-               for ch in AUC_CHANNELS]
+               for ch in channels]
         neg = [[getattr(fc, ch)[~fc.in_field & (fc.range_m >= lo) & (fc.range_m < hi)] for fc in cells["open"]]
-               for ch in AUC_CHANNELS]
-        for c, ch in enumerate(AUC_CHANNELS):
+               for ch in channels]
+        for c, ch in enumerate(channels):
             def stat(idx, c=c):
                 return auc(np.concatenate([pos[c][i] for i in idx] or [np.zeros(0)]),
                            np.concatenate([neg[c][i] for i in idx] or [np.zeros(0)]))
@@ -258,7 +299,7 @@ def measure_fusion(frames: dict, region, config: StereoCostmapConfig | None = No
                                         lethal if ch == "cost" else 1e9) for ch in ("cost", "contrast")}
                      for p in FUSION_POLICIES}
             for k, f in enumerate(seq):
-                fc = frame_cells(f, core, gt)
+                fc = frame_cells(f, core, gt, geometric=False)  # fusion scores cost and contrast only
                 i, j, inside = grid.world_to_cell(np.stack([fc.x, fc.y], axis=1))
                 flat = (i * grid.data.shape[1] + j)[inside]
                 for ch, v in (("cost", np.minimum(fc.cost[inside], lethal)), ("contrast", fc.contrast[inside])):
