@@ -150,3 +150,14 @@ def test_a_frame_sent_again_gets_the_same_answer_and_the_selector_runs_once():
     assert len(calls) == 2  # a new frame is answered anew
     c.command(1, local_grid())
     assert len(calls) == 3  # an older frame again: time went back (a replay restarted), answered anew
+
+
+def test_a_blocked_frame_backs_up_with_the_reason_when_the_recovery_is_on():
+    for backup_m, expect in ((0.0, "blocked"), (3.0, "backup")):
+        c = cycle(lockstep=False, backup_distance_m=backup_m, rotate_in_place_rad=0.0)
+        c.set_goal((100.0, 30.0))
+        c.add_pose(1, (32.0, 30.0, 0.0))
+        c.add_plan(1, np.array([[32.0, 30.0], [100.0, 30.0]]))
+        out = c.command(1, local_grid(cost=LETHAL))
+        assert out.log == expect and "no admissible arc" in out.message
+        assert (out.v_m_s < 0.0 and out.omega_rad_s == 0.0) if expect == "backup" else out.v_m_s == 0.0

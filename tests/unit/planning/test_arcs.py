@@ -224,3 +224,43 @@ def test_arc_selector_never_drives_further_per_frame_than_it_has_seen_clear():
     slow = ArcSelector(cfg).select(local.with_data(d), (0.0, 0.0, 0.0), (17.5, 0.0))
     assert slow.v_m_s == pytest.approx(cfg.min_speed_ratio * cfg.v_m_s)
     assert ArcSelectorConfig().sensor_period_s == 0.0  # off by default (docs/planning.md)
+
+
+def test_arc_selector_backs_up_straight_before_it_turns_when_blocked():
+    cfg = ArcSelectorConfig(backup_distance_m=3.0, backup_speed_m_s=1.0, sensor_period_s=2.0, rotate_in_place_rad=0.0)
+    sel = ArcSelector(cfg)
+    wall = _local_map((0, 0), cost=cfg.lethal_cost)
+    poses = [(0.0, 0.0), (-2.0, 0.0), (-3.0, 0.0)]  # where each command left the rover
+    modes = [sel.select(wall, (px, py, 0.0), (10.0, 0.0)) for px, py in poses]
+    assert [m.mode for m in modes] == ["backup", "backup", "blocked"]
+    assert modes[0].v_m_s == pytest.approx(-1.0) and modes[0].omega_rad_s == 0.0
+    assert modes[1].v_m_s == pytest.approx(-0.5)  # 1 m left, one 2 s sensor period: no further than that
+    assert "backing up" in modes[0].reason
+    assert modes[2].v_m_s == 0.0 and modes[2].omega_rad_s != 0.0  # distance reached: the spin takes over
+    # once per episode: still blocked, it keeps turning; an admissible arc ends the episode
+    assert sel.select(wall, (-3.0, 0.0, 0.0), (10.0, 0.0)).mode == "blocked"
+    assert sel.select(_local_map((0, 0)), (-3.0, 0.0, 0.0), (10.0, 0.0)).mode == "arc"
+    assert sel.select(wall, (-3.0, 0.0, 0.0), (10.0, 0.0)).mode == "backup"
+    # off by default: the spin only
+    assert ArcSelector(ArcSelectorConfig(rotate_in_place_rad=0.0)).select(wall, (0.0, 0.0, 0.0), (10.0, 0.0)).mode \
+        == "blocked"
+
+
+def test_arc_selector_back_up_ends_when_the_rover_does_not_move_or_the_global_map_is_lethal_behind():
+    cfg = ArcSelectorConfig(backup_distance_m=3.0, rotate_in_place_rad=0.0)
+    wall = _local_map((0, 0), cost=cfg.lethal_cost)
+    sel = ArcSelector(cfg)
+    assert sel.select(wall, (0.0, 0.0, 0.0), (10.0, 0.0)).mode == "backup"
+    assert sel.select(wall, (-0.01, 0.0, 0.0), (10.0, 0.0)).mode == "blocked"  # did not move back: stuck
+    globe = Grid2D(np.ones((40, 40), np.float32), 1.0, -20.0, -20.0, 0.0)
+    d = globe.data.copy()
+    d[20, 17] = cfg.lethal_cost  # the cell 2-3 m behind the rover
+    behind = ArcSelector(cfg).select(wall, (0.0, 0.0, 0.0), (10.0, 0.0), globe.with_data(d))
+    assert behind.mode == "blocked"
+    ahead_only = globe.data.copy()
+    ahead_only[20, 23] = cfg.lethal_cost
+    assert ArcSelector(cfg).select(wall, (0.0, 0.0, 0.0), (10.0, 0.0), globe.with_data(ahead_only)).mode == "backup"
+    with pytest.raises(ConfigError, match="backup_distance_m"):
+        ArcSelectorConfig(backup_distance_m=-1.0)
+    with pytest.raises(ConfigError, match="backup_speed_m_s"):
+        ArcSelectorConfig(backup_speed_m_s=0.0)

@@ -31,6 +31,10 @@ arc_selector:
     turn_in_place_tol_rad: 0.1
     # after a blocked turn, frames on admissible arcs before the rotate-in-place shim may turn back toward the goal [count]
     recovery_drive_frames: 3
+    # when no arc is admissible, first reverse straight back this far (Nav2 BackUp) before turning; 0: off [m]
+    backup_distance_m: 0.0
+    # reverse speed of the back-up recovery [m/s]
+    backup_speed_m_s: 1.0
     # 'max': sample cost = max(local, global costmap) (Nav2 static layer); 'none': the local costmap alone (the paper)
     global_layer: max
     # halo of the global costmap's lethal cells for arc scoring (planning/inflation.py): no lethal growth,

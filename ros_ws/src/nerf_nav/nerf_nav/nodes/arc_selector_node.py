@@ -156,6 +156,8 @@ class ArcSelectorNode(Node):
             log.warning(out.message, throttle_duration_sec=5.0)
         elif out.log == "blocked":
             log.warning(out.message, throttle_duration_sec=5.0)
+        elif out.log == "backup":
+            log.warning(out.message, throttle_duration_sec=5.0)
         elif out.log == "rotate":
             log.info(out.message, throttle_duration_sec=5.0)
         cmd = Twist()

@@ -52,7 +52,8 @@ class FrameCommand:
 
     log: why the rover does what it does, for the caller's log: '' (driving on the chosen
     arc), 'no_input' (no pose or goal: stop), 'reached' (goal reached: stop), 'failed'
-    (the selection raised: stop), 'blocked' (no admissible arc), 'rotate' (turning in place).
+    (the selection raised: stop), 'blocked' (no admissible arc), 'backup' (no admissible arc:
+    reversing), 'rotate' (turning in place).
     """
 
     v_m_s: float = 0.0
@@ -167,7 +168,7 @@ class ArcCycle:
             choice = self.selector.select(grid, pose, local_goal, self.global_layer(key, pose))
         except NerfNavError as exc:
             return FrameCommand(log="failed", message=f"arc selection failed, stopping: {exc}")
-        log = choice.mode if choice.mode in ("blocked", "rotate") else ""
+        log = choice.mode if choice.mode in ("blocked", "backup", "rotate") else ""
         return FrameCommand(float(choice.v_m_s), float(choice.omega_rad_s), log, choice.reason if log else "")
 
     def global_layer(self, key: Hashable, pose) -> Grid2D | None:

@@ -54,7 +54,16 @@ that direction until an arc is admissible (re-choosing it every frame turned the
 rover back and forth in front of the hazard until the sim-time budget ran out).
 For recovery_drive_frames frames after such a turn the rotate-in-place shim is off,
 so the rover drives clear before it turns back toward the goal. With 'stop' it just
-stops. ``ArcChoice.reason`` says what was done. The selector therefore holds this
+stops. Back-up recovery (Nav2's BackUp behaviour; backup_distance_m > 0, off by default):
+a blocked episode first reverses straight back, at most backup_speed_m_s and never
+further per sensor period than what is left, until the rover is backup_distance_m from
+where the episode began, and only then turns. Behind the rover lies the track it just
+drove (the stereo pair sees only ahead, so the local map does not cover it); the
+straight-back path is checked against the global costmap instead, and a lethal cell
+there, or a frame in which the rover did not move back, ends the back-up. It is done once
+per episode; an admissible arc ends the episode. Why: a rover that has driven a few metres
+into a rock field sees lethal cells on every forward arc, and turning in place there
+never frees one. ``ArcChoice.reason`` says what was done. The selector therefore holds this
 much state between frames; ``reset()`` clears it.
 """
 from __future__ import annotations
@@ -105,6 +114,9 @@ class ArcSelectorConfig:
                                                   "freer side instead of the goal [rad]")
     recovery_drive_frames: int = doc_field(3, "after a blocked turn, frames on admissible arcs before the "
                                               "rotate-in-place shim may turn back toward the goal [count]")
+    backup_distance_m: float = doc_field(0.0, "when no arc is admissible, first reverse straight back this far "
+                                              "(Nav2 BackUp) before turning; 0: off [m]")
+    backup_speed_m_s: float = doc_field(1.0, "reverse speed of the back-up recovery [m/s]")
     global_layer: str = doc_field("max", "'max': sample cost = max(local, global costmap) (Nav2 static layer); "
                                          "'none': the local costmap alone (the paper)")
     rotate_in_place_rad: float = doc_field(1.2, "local goal bearing beyond which the rover turns in place toward it "
@@ -126,11 +138,11 @@ class ArcSelectorConfig:
     def __post_init__(self) -> None:
         n = type(self).__name__
         for f in ("v_m_s", "arc_horizon_s", "dt_s", "lethal_cost", "lookahead_m", "goal_tolerance_m", "slow_cost",
-                  "slow_distance_m"):
+                  "slow_distance_m", "backup_speed_m_s"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
         for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad",
-                  "rotate_in_place_rad", "sensor_period_s", "stop_margin_m", "blind_zone_m"):
+                  "rotate_in_place_rad", "sensor_period_s", "stop_margin_m", "blind_zone_m", "backup_distance_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(isinstance(self.min_speed_ratio, (int, float)) and 0.0 < self.min_speed_ratio <= 1.0, n,
@@ -162,7 +174,7 @@ class ArcChoice:
         arcs_xy: (K, T, 2) arc polylines in the costmap frame (map) [m], t = dt..horizon.
         reason: '' when an arc was chosen at full speed; otherwise why not and what was done.
         mode: 'arc' (an arc was chosen), 'rotate' (turning in place toward a local goal
-            behind), 'blocked' (no admissible arc).
+            behind), 'blocked' (no admissible arc), 'backup' (no admissible arc: reversing).
         speed_scale: the cost-regulated scale of v and omega of the chosen arc [fraction].
     """
 
@@ -250,6 +262,9 @@ class ArcSelector:
         """Forget the recovery state (a new mission)."""
         self._recovery_sign: float | None = None  # turn direction held while blocked
         self._recovery_frames_left = 0  # frames before the rotate-in-place shim may act again
+        self._backup_from: tuple[float, float] | None = None  # where the blocked episode began (map) [m]
+        self._backup_last: tuple[float, float] | None = None  # the pose of the last back-up command
+        self._backup_done = False  # the episode's back-up is over (distance reached, stuck or unsafe)
 
     def select(self, local_costmap: Grid2D, pose, local_goal, global_costmap: Grid2D | None = None) -> ArcChoice:
         """Choose an arc.
@@ -293,6 +308,7 @@ class ArcSelector:
         if np.any(admissible):
             self._recovery_sign = None
             self._recovery_frames_left = max(0, self._recovery_frames_left - 1)
+            self._backup_from, self._backup_last, self._backup_done = None, None, False
         if c.rotate_in_place_rad > 0 and abs(bearing) > c.rotate_in_place_rad and not recovering:
             omega = math.copysign(c.omega_max_rad_s, bearing)
             return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs,
@@ -320,6 +336,13 @@ class ArcSelector:
                              scores, trav, dist, admissible, arcs, why, speed_scale=scale)
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
+        v_back = self._backup_speed(x, y, yaw, global_costmap)
+        if v_back > 0.0:
+            self._recovery_frames_left = c.recovery_drive_frames
+            backed = math.hypot(x - self._backup_from[0], y - self._backup_from[1])
+            return ArcChoice(-v_back, 0.0, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs,
+                             f"{why}; backing up at {v_back:.2f} m/s ({backed:.1f} of {c.backup_distance_m:g} m)",
+                             "backup")
         omega = 0.0
         if c.no_arc_action == "turn":
             if self._recovery_sign is None:
@@ -336,3 +359,28 @@ class ArcSelector:
         else:
             why += "; stopping"
         return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why, "blocked")
+
+    def _backup_speed(self, x: float, y: float, yaw: float, global_costmap: Grid2D | None) -> float:
+        """Reverse speed of this blocked frame's back-up [m/s]; 0 once the episode's back-up is over."""
+        c = self.config
+        if c.backup_distance_m <= 0.0 or self._backup_done:
+            return 0.0
+        if self._backup_from is None:
+            self._backup_from = (x, y)
+        elif self._backup_last is not None and math.hypot(x - self._backup_last[0], y - self._backup_last[1]) < 0.05:
+            self._backup_done = True  # the last command did not move it back: stuck
+            return 0.0
+        left = c.backup_distance_m - math.hypot(x - self._backup_from[0], y - self._backup_from[1])
+        if left <= 0.05:
+            self._backup_done = True
+            return 0.0
+        v = c.backup_speed_m_s if c.sensor_period_s <= 0 else min(c.backup_speed_m_s, left / c.sensor_period_s)
+        if global_costmap is not None and c.global_layer == "max":
+            s = np.append(np.arange(0.25, left, 0.25), left)  # every 0.25 m of the straight-back path
+            g = global_costmap.sample(np.stack([x - s * math.cos(yaw), y - s * math.sin(yaw)], axis=-1))
+            with np.errstate(invalid="ignore"):
+                if np.any(g >= c.lethal_cost):
+                    self._backup_done = True  # the global map knows a hazard behind
+                    return 0.0
+        self._backup_last = (x, y)
+        return v
