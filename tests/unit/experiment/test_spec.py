@@ -234,3 +234,31 @@ def test_collect_gathers_the_whole_plan_from_summaries(tmp_path):
     assert missing == runs[2:]
     sweep.write_outputs(spec, rows)
     assert (spec.out / "runs.csv").read_text().count("\n") == 3 and (spec.out / "table.md").exists()
+
+
+EXPERIMENTS = REPO_ROOT / "ros_ws" / "src" / "nerf_nav" / "config" / "experiments"
+
+
+def _keys(tree: dict, prefix: str = "") -> dict:
+    """{'a.b': value} of a nested YAML mapping."""
+    out = {}
+    for k, v in tree.items():
+        out.update(_keys(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+@pytest.mark.parametrize("path", sorted(p for p in EXPERIMENTS.glob("*.yaml") if not p.stem.endswith("_params")),
+                         ids=lambda p: p.stem)
+def test_every_shipped_spec_loads_and_overrides_only_parameters_the_nodes_declare(path):
+    import yaml
+
+    spec = load_spec(path)
+    assert spec.name == path.stem
+    if spec.params is None:
+        return
+    assert spec.params.is_file(), spec.params
+    for node, section in yaml.safe_load(spec.params.read_text()).items():
+        shipped = _keys(yaml.safe_load((EXPERIMENTS.parent / f"{node}.yaml").read_text())[node]["ros__parameters"])
+        for key, value in _keys(section["ros__parameters"]).items():
+            assert key in shipped, f"{spec.params.name}: {node}.{key} is not a parameter of {node}"
+            assert type(value) is type(shipped[key]), f"{spec.params.name}: {node}.{key} = {value!r}"

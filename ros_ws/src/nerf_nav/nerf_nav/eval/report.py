@@ -257,6 +257,18 @@ def pooled_pilot_vs_perception(root: Path) -> str:
                    "docs/results/experiment_pooled_pilot/runs.csv", "(pooled contrast)")
 
 
+def backup_pilot_vs_pooled(root: Path) -> str:
+    """The back-up pilot's runs against the pooled-contrast pilot's (the same values without the back-up)."""
+    return _across(root, "docs/results/experiment_pooled_pilot/runs.csv",
+                   "docs/results/experiment_pooled_backup_pilot/runs.csv", "(pooled + back-up)")
+
+
+def backup_pilot_vs_perception(root: Path) -> str:
+    """The back-up pilot's runs against the perception spec's, on the same site, map and seed."""
+    return _across(root, "docs/results/experiment_perception/runs.csv",
+                   "docs/results/experiment_pooled_backup_pilot/runs.csv", "(pooled + back-up)")
+
+
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
 #: PERCEPTION_AUC_MAX_RANGE_M, and lethal rock cells within 10 m (sites with rock cells there)
 PERCEPTION_AUC_TARGET = 0.80
@@ -520,6 +532,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
             "pooled_pilot_vs_perception": pooled_pilot_vs_perception,
+            "backup_pilot_vs_pooled": backup_pilot_vs_pooled,
+            "backup_pilot_vs_perception": backup_pilot_vs_perception,
             "experiment_perception_progress": experiment_perception_progress,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
