@@ -82,6 +82,7 @@ def main(argv=None) -> int:
         for k in args.windows:
             pooled = measure(frames, dataclasses.replace(cfg, contrast_window_cells=k), n_resamples=args.resamples,
                              channels=("cost",), disparities=disp)
+            r[f"open_cost_quantiles_pool{k}"] = pooled["open_cost_quantiles"]
             for band, b in pooled["bands"].items():
                 r["bands"][band][f"auc_cost_pool{k}"] = b["auc_cost"]
                 r["bands"][band][f"auc_cost_pool{k}_ci95"] = b.get("auc_cost_ci95")

@@ -98,6 +98,9 @@ def test_equal_range_aucs_carry_a_pose_bootstrap_interval(site, monkeypatch):
     assert "auc_cost_ci95_n_defined" not in out["bands"]["7-10"]
     no_ci = perception.measure(frames, n_resamples=0)["bands"]["7-10"]
     assert "auc_cost_ci95" not in no_ci and no_ci["auc_cost"] == out["bands"]["7-10"]["auc_cost"]
+    open_cost = np.concatenate([c.cost for c in open_])  # N(0, 1): the quantiles of a standard normal
+    assert out["open_cost_quantiles"]["0.95"] == pytest.approx(np.quantile(open_cost, 0.95))
+    assert 1.4 < out["open_cost_quantiles"]["0.95"] < 1.9 and out["open_cost_quantiles"]["0.5"] < 0.3
 
 
 def test_pose_interval_spans_chance_when_field_and_open_ground_look_alike(site, monkeypatch):

@@ -142,6 +142,20 @@ def test_perception_sections_show_the_pose_intervals_and_count_the_clear_verdict
     assert "_AUC local cost, contrast pooled 3 x 3: of the 1 site-bands" in out, out
 
 
+def test_perception_open_cost_section_sets_the_pooled_quantiles_beside_the_own_contrast_ones(tmp_path):
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    a = _perception_site("tune", 0.86, 0.70, 40)
+    path = tmp_path / "docs" / "results" / "perception.json"
+    path.write_text(json.dumps({"pooled_windows": [3], "sites": {"a": a}}))
+    assert "predates" in render("perception_open_cost", tmp_path)
+    a["open_cost_quantiles"] = {"0.5": 1.4, "0.95": 3.771, "0.975": 4.5}
+    a["open_cost_quantiles_pool3"] = {"0.5": 1.5, "0.95": 3.254, "0.975": 3.8}
+    path.write_text(json.dumps({"pooled_windows": [3], "sites": {"a": a}}))
+    out = render("perception_open_cost", tmp_path)
+    assert "| site | set | q0.5, own contrast | q0.95, own contrast | q0.975, own contrast | q0.5, pooled 3 x 3 |" in out
+    assert "| a | tune | 1.40 | 3.77 | 4.50 | 1.50 | 3.25 | 3.80 |" in out, out
+
+
 def test_perception_fusion_section_tabulates_each_band_and_counts_sites(tmp_path):
     assert "no result file" in render("perception_fusion", tmp_path)
 

@@ -207,6 +207,7 @@ def render_sequences(scenario: Scenario, world: World | None = None, max_sequenc
 
 
 AUC_CHANNELS = ("cost", "geometric", "contrast")
+OPEN_COST_QUANTILES = (0.5, 0.95, 0.975)
 
 
 def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples: int = 2000,
@@ -268,6 +269,11 @@ def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples
     out["lethal_precision_10m"] = float((lethal & fl.rock).sum() / lethal.sum()) if lethal.sum() else float("nan")
     out["lethal_recall_10m"] = float((lethal & fl.rock).sum() / n_rock) if n_rock else float("nan")
     out["n_rock_cells_10m"] = n_rock
+    # what the global map's prior calibration sees of open ground: the upper quantiles of its observed
+    # non-lethal cost, at every range (costmap_updater prices unseen terrain at one of them)
+    open_ok = ~op.in_field & (op.cost < core.config.lethal_cost)
+    out["open_cost_quantiles"] = {f"{q:g}": float(np.quantile(op.cost[open_ok], q)) if open_ok.any() else float("nan")
+                                  for q in OPEN_COST_QUANTILES}
     return out
 
 

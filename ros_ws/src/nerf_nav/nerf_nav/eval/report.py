@@ -80,6 +80,23 @@ def perception(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+@_section("docs/results/perception.json")
+def perception_open_cost(r) -> str:
+    """Upper quantiles of the open-ground local cost per site, each cell's own contrast vs pooled."""
+    windows = [k for k in r.get("pooled_windows", []) if all(f"open_cost_quantiles_pool{k}" in s
+                                                              for s in r["sites"].values())]
+    if not all("open_cost_quantiles" in s for s in r["sites"].values()):
+        return "_(perception.json predates the open-ground cost quantiles: run the command named above)_\n"
+    qs = list(next(iter(r["sites"].values()))["open_cost_quantiles"])
+    heads = [f"q{q}, own contrast" for q in qs] + [f"q{q}, pooled {k} x {k}" for k in windows for q in qs]
+    lines = ["| site | set | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(heads)]
+    for name, s in r["sites"].items():
+        vals = [s["open_cost_quantiles"][q] for q in qs]
+        vals += [s[f"open_cost_quantiles_pool{k}"][q] for k in windows for q in qs]
+        lines.append(f"| {name} | {s['set']} | " + " | ".join(f"{v:.2f}" for v in vals) + " |")
+    return "\n".join(lines) + "\n"
+
+
 @_section("docs/results/hazard_features.json")
 def hazard_features(r) -> str:
     names = list(next(iter(r.values()))["auc"])
@@ -532,6 +549,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
             "pooled_pilot_vs_perception": pooled_pilot_vs_perception,
+            "perception_open_cost": perception_open_cost,
             "backup_pilot_vs_pooled": backup_pilot_vs_pooled,
             "backup_pilot_vs_perception": backup_pilot_vs_perception,
             "experiment_perception_progress": experiment_perception_progress,
