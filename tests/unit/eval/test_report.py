@@ -198,7 +198,8 @@ def _write_runs_csv(path, rows):
 @pytest.mark.parametrize("section, pilot_dir, label", [
     ("fusion_pilot_vs_perception", "experiment_fusion_pilot", "(fusion)"),
     ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)"),
-    ("backup_pilot_vs_perception", "experiment_pooled_backup_pilot", "(pooled + back-up)")])
+    ("backup_pilot_vs_perception", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
+    ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
@@ -214,17 +215,19 @@ def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, se
     assert f"none {label}" not in out  # a method the pilot did not run is not compared
 
 
-def test_backup_pilot_pairs_with_the_pooled_pilot_it_extends(tmp_path):
+@pytest.mark.parametrize("section, pilot_dir, label", [
+    ("backup_pilot_vs_pooled", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
+    ("prior_pilot_vs_pooled", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)")])
+def test_pilots_pair_with_the_pooled_pilot_they_extend(tmp_path, section, pilot_dir, label):
     results = tmp_path / "docs" / "results"
     pooled = [("site", "krr_nerf", s, 1, "timeout" if s < 2 else "reached", int(s >= 2), 0, 150.0, 540.0)
               for s in range(5)]
     _write_runs_csv(results / "experiment_pooled_pilot" / "runs.csv", pooled)
-    assert "no result file `docs/results/experiment_pooled_backup_pilot/runs.csv`" in \
-        render("backup_pilot_vs_pooled", tmp_path)
-    backup = [("site", "krr_nerf", s, 1, "reached", 1, 0, 100.0, 520.0) for s in range(5)]
-    _write_runs_csv(results / "experiment_pooled_backup_pilot" / "runs.csv", backup)
-    out = render("backup_pilot_vs_pooled", tmp_path)
-    assert "| site | krr_nerf (pooled + back-up) | krr_nerf | 5 | 5 / 3 |" in out, out
+    assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(section, tmp_path)
+    pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 100.0, 520.0) for s in range(5)]
+    _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
+    out = render(section, tmp_path)
+    assert f"| site | krr_nerf {label} | krr_nerf | 5 | 5 / 3 |" in out, out
 
 
 def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_plan(tmp_path):

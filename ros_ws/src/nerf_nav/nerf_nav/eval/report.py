@@ -274,6 +274,18 @@ def pooled_pilot_vs_perception(root: Path) -> str:
                    "docs/results/experiment_pooled_pilot/runs.csv", "(pooled contrast)")
 
 
+def prior_pilot_vs_pooled(root: Path) -> str:
+    """The pooled-prior pilot's runs against the pooled-contrast pilot's (the same values, the 0.95 prior)."""
+    return _across(root, "docs/results/experiment_pooled_pilot/runs.csv",
+                   "docs/results/experiment_pooled_prior_pilot/runs.csv", "(pooled, prior q0.975)")
+
+
+def prior_pilot_vs_perception(root: Path) -> str:
+    """The pooled-prior pilot's runs against the perception spec's, on the same site, map and seed."""
+    return _across(root, "docs/results/experiment_perception/runs.csv",
+                   "docs/results/experiment_pooled_prior_pilot/runs.csv", "(pooled, prior q0.975)")
+
+
 def backup_pilot_vs_pooled(root: Path) -> str:
     """The back-up pilot's runs against the pooled-contrast pilot's (the same values without the back-up)."""
     return _across(root, "docs/results/experiment_pooled_pilot/runs.csv",
@@ -550,6 +562,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
             "pooled_pilot_vs_perception": pooled_pilot_vs_perception,
             "perception_open_cost": perception_open_cost,
+            "prior_pilot_vs_pooled": prior_pilot_vs_pooled,
+            "prior_pilot_vs_perception": prior_pilot_vs_perception,
             "backup_pilot_vs_pooled": backup_pilot_vs_pooled,
             "backup_pilot_vs_perception": backup_pilot_vs_perception,
             "experiment_perception_progress": experiment_perception_progress,
