@@ -76,16 +76,26 @@ def _pose_cells(n, sep, rng, ranges=(5.5, 8.5, 12.0), field=True):
     return perception.FrameCells(cost, cost, cost, r, fld, np.zeros(r.size, bool), r, r)
 
 
+def _patched_frames(monkeypatch, world, field, open_):
+    """Frames whose cells are the given FrameCells (field poses, then their open-ground twins); calls recorded."""
+    cells, calls = field + open_, []
+
+    def frame_cells(f, core, gt, geometric=True, **_):
+        calls.append(geometric)
+        return cells[f.k]
+
+    monkeypatch.setattr(perception, "frame_cells", frame_cells)
+    return {"world": world, "field": [SimpleNamespace(k=k) for k in range(len(field))],
+            "open": [SimpleNamespace(k=len(field) + k) for k in range(len(open_))]}, calls
+
+
 def test_equal_range_aucs_carry_a_pose_bootstrap_interval(site, monkeypatch):
     _, world = site
     rng = np.random.default_rng(1)
     # 10 pose pairs: the field separates strongly everywhere but in the 4-7 m band, which only 3 poses see
     field = [_pose_cells(30, 1.5, rng, (5.5, 8.5, 12.0) if k < 3 else (8.5, 12.0)) for k in range(10)]
     open_ = [_pose_cells(30, 0.0, rng, field=False) for _ in range(10)]
-    cells = field + open_
-    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(10)],
-              "open": [SimpleNamespace(k=10 + k) for k in range(10)]}
-    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt, **_: cells[f.k])
+    frames, _ = _patched_frames(monkeypatch, world, field, open_)
     out = perception.measure(frames, n_resamples=300)
     for band in ("4-7", "7-10", "10-15"):
         b = out["bands"][band]
@@ -106,10 +116,8 @@ def test_equal_range_aucs_carry_a_pose_bootstrap_interval(site, monkeypatch):
 def test_pose_interval_spans_chance_when_field_and_open_ground_look_alike(site, monkeypatch):
     _, world = site
     rng = np.random.default_rng(2)
-    cells = [_pose_cells(20, 0.0, rng) for _ in range(8)] + [_pose_cells(20, 0.0, rng, field=False) for _ in range(8)]
-    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(8)],
-              "open": [SimpleNamespace(k=8 + k) for k in range(8)]}
-    monkeypatch.setattr(perception, "frame_cells", lambda f, core, gt, **_: cells[f.k])
+    frames, _ = _patched_frames(monkeypatch, world, [_pose_cells(20, 0.0, rng) for _ in range(8)],
+                                [_pose_cells(20, 0.0, rng, field=False) for _ in range(8)])
     lo, hi = perception.measure(frames, n_resamples=300)["bands"]["7-10"]["auc_cost_ci95"]
     assert lo < 0.5 < hi
 
@@ -117,12 +125,8 @@ def test_pose_interval_spans_chance_when_field_and_open_ground_look_alike(site, 
 def test_measure_narrows_channels_and_rejects_unknown_ones(site, monkeypatch):
     _, world = site
     rng = np.random.default_rng(3)
-    cells = [_pose_cells(20, 1.0, rng) for _ in range(4)] + [_pose_cells(20, 0.0, rng, field=False) for _ in range(4)]
-    frames = {"world": world, "field": [SimpleNamespace(k=k) for k in range(4)],
-              "open": [SimpleNamespace(k=4 + k) for k in range(4)]}
-    seen = []
-    monkeypatch.setattr(perception, "frame_cells",
-                        lambda f, core, gt, geometric=True, **_: seen.append(geometric) or cells[f.k])
+    frames, seen = _patched_frames(monkeypatch, world, [_pose_cells(20, 1.0, rng) for _ in range(4)],
+                                   [_pose_cells(20, 0.0, rng, field=False) for _ in range(4)])
     full = perception.measure(frames, n_resamples=50)["bands"]["7-10"]
     cost = perception.measure(frames, n_resamples=50, channels=("cost",))["bands"]["7-10"]
     assert {"auc_cost", "auc_geometric", "auc_contrast", "auc_contrast_ci95"} <= set(full)

@@ -198,7 +198,6 @@ def _write_runs_csv(path, rows):
 @pytest.mark.parametrize("section, pilot_dir, label", [
     ("fusion_pilot_vs_perception", "experiment_fusion_pilot", "(fusion)"),
     ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)"),
-    ("backup_pilot_vs_perception", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
     ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)

@@ -256,46 +256,24 @@ def _across(root: Path, rel_a: str, rel_b: str, label_b: str) -> str:
     return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
 
 
-def perception_vs_default(root: Path) -> str:
-    """The perception spec's runs against the default spec's, per method on the same site, map and seed."""
-    return _across(root, "docs/results/experiment/runs.csv", "docs/results/experiment_perception/runs.csv",
-                   "(perception)")
+#: Cross-spec sections: name -> (A, B, B's label), each B's runs against A's per method on the same site, map
+#: and seed (docs/results/<A>/runs.csv and docs/results/<B>/runs.csv). A pilot is read against the spec or
+#: pilot whose values it changes one step from.
+ACROSS_SECTIONS = {
+    "perception_vs_default": ("experiment", "experiment_perception", "(perception)"),
+    "fusion_pilot_vs_perception": ("experiment_perception", "experiment_fusion_pilot", "(fusion)"),
+    "pooled_pilot_vs_perception": ("experiment_perception", "experiment_pooled_pilot", "(pooled contrast)"),
+    "prior_pilot_vs_pooled": ("experiment_pooled_pilot", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
+    "prior_pilot_vs_perception": ("experiment_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
+    "backup_pilot_vs_pooled": ("experiment_pooled_pilot", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
+}
 
 
-def fusion_pilot_vs_perception(root: Path) -> str:
-    """The fusion pilot's runs against the perception spec's, per method on the same site, map and seed."""
-    return _across(root, "docs/results/experiment_perception/runs.csv",
-                   "docs/results/experiment_fusion_pilot/runs.csv", "(fusion)")
-
-
-def pooled_pilot_vs_perception(root: Path) -> str:
-    """The pooled-contrast pilot's runs against the perception spec's, on the same site, map and seed."""
-    return _across(root, "docs/results/experiment_perception/runs.csv",
-                   "docs/results/experiment_pooled_pilot/runs.csv", "(pooled contrast)")
-
-
-def prior_pilot_vs_pooled(root: Path) -> str:
-    """The pooled-prior pilot's runs against the pooled-contrast pilot's (the same values, the 0.95 prior)."""
-    return _across(root, "docs/results/experiment_pooled_pilot/runs.csv",
-                   "docs/results/experiment_pooled_prior_pilot/runs.csv", "(pooled, prior q0.975)")
-
-
-def prior_pilot_vs_perception(root: Path) -> str:
-    """The pooled-prior pilot's runs against the perception spec's, on the same site, map and seed."""
-    return _across(root, "docs/results/experiment_perception/runs.csv",
-                   "docs/results/experiment_pooled_prior_pilot/runs.csv", "(pooled, prior q0.975)")
-
-
-def backup_pilot_vs_pooled(root: Path) -> str:
-    """The back-up pilot's runs against the pooled-contrast pilot's (the same values without the back-up)."""
-    return _across(root, "docs/results/experiment_pooled_pilot/runs.csv",
-                   "docs/results/experiment_pooled_backup_pilot/runs.csv", "(pooled + back-up)")
-
-
-def backup_pilot_vs_perception(root: Path) -> str:
-    """The back-up pilot's runs against the perception spec's, on the same site, map and seed."""
-    return _across(root, "docs/results/experiment_perception/runs.csv",
-                   "docs/results/experiment_pooled_backup_pilot/runs.csv", "(pooled + back-up)")
+def _across_section(name: str, a: str, b: str, label: str):
+    def render_across(root: Path) -> str:
+        return _across(root, f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv", label)
+    render_across.__name__ = name
+    return render_across
 
 
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
@@ -557,22 +535,16 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
             "perception_tuning": _table("docs/results/perception_tuning/table.md"),
-            "perception_vs_default": perception_vs_default,
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
-            "fusion_pilot_vs_perception": fusion_pilot_vs_perception,
-            "pooled_pilot_vs_perception": pooled_pilot_vs_perception,
             "perception_open_cost": perception_open_cost,
-            "prior_pilot_vs_pooled": prior_pilot_vs_pooled,
-            "prior_pilot_vs_perception": prior_pilot_vs_perception,
-            "backup_pilot_vs_pooled": backup_pilot_vs_pooled,
-            "backup_pilot_vs_perception": backup_pilot_vs_perception,
             "experiment_perception_progress": experiment_perception_progress,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
             "bench_planning_summary": bench_planning_summary,
             **{f"bench_planning_{name}": _bench_planning(name)
-               for name in ("stereo", "krr", "astar", "clusters", "sim_accuracy", "sim_clusters")}}
+               for name in ("stereo", "krr", "astar", "clusters", "sim_accuracy", "sim_clusters")},
+            **{name: _across_section(name, *spec) for name, spec in ACROSS_SECTIONS.items()}}
 
 
 def render(name: str, root: Path) -> str:
