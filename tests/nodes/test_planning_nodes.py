@@ -124,6 +124,36 @@ def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test
     ros_graph.assert_alive()
 
 
+@pytest.mark.timeout(120 + 2 * 60 + 30)
+def test_global_planner_blocks_the_way_ahead_of_a_rover_that_makes_no_progress(ros_graph, test_node):
+    child = _start(ros_graph, "global_planner", {"progress_timeout_s": 6.0, "progress_radius_m": 3.0,
+                                                 "max_rate_hz": 0.01})  # no replan but the block's
+    plans = []
+    plan_sub = test_node.create_subscription(Path, "/plan", plans.append, qos.LATCHED)
+    costmap_pub = test_node.create_publisher(OccupancyGrid, "/global_costmap", qos.LATCHED)
+    odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
+    goal_pub = test_node.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
+    wait_matched(test_node, [costmap_pub, odom_pub, goal_pub], [plan_sub], 120, ros_graph)
+    data = np.zeros((30, 50), np.float32)
+    data[:, 25] = 9.0  # a costly, passable band across the site
+    goal_pub.publish(pose_stamped(45.5, 15.5, 0.0, stamp_from_seconds(1.0)))
+
+    def crossing_y(t_s: float) -> float:
+        """Publish frame t_s with the rover stalled before the band; the y of its plan at the band."""
+        odom_pub.publish(_odom(20.5, 15.5, 0.0, t_s))
+        costmap_pub.publish(_grid_msg(data, t_s))
+        wait_until(lambda: plans and plans[-1].header.stamp == stamp_from_seconds(t_s), 60, test_node.spin,
+                   f"the plan of frame {t_s:g}")
+        xy = np.array([[q.pose.position.x, q.pose.position.y] for q in plans[-1].poses])
+        return float(xy[np.argmin(np.abs(xy[:, 0] - 25.5)), 1])
+
+    before = [crossing_y(t) for t in (1.0, 3.0, 5.0)]
+    after = [crossing_y(t) for t in (7.0, 9.0)]  # 6 s within 3 m: the way ahead is blocked
+    assert all(abs(y - 15.5) < 1.5 for y in before) and all(abs(y - 15.5) > 3.0 for y in after), (before, after)
+    assert poll_until(lambda: "no progress" in child.log_tail(200), 30), child.log_tail()
+    ros_graph.assert_alive()
+
+
 @pytest.mark.parametrize("name, params, field", [
     ("global_planner", {"max_rate_hz": 0.0}, "max_rate_hz"),
     ("arc_selector", {"plan_wait_s": -1.0}, "plan_wait_s"),

@@ -9,6 +9,16 @@ global_planner:
     unreachable_after_replans: 3
     # the goal counts as reached within this distance: unreachable means no passable cell this close [m]
     goal_tolerance_m: 10.0
+    # no progress: the rover stayed within progress_radius_m this long (sim time) -> the way ahead on the path is blocked and the planner replans around it; 0 = off [s]
+    progress_timeout_s: 0.0
+    # no progress means staying within this distance of the mark [m]
+    progress_radius_m: 5.0
+    # the blocked stretch of the path starts this far ahead of the rover, along the path [m]
+    blocked_start_m: 4.0
+    # length of the blocked stretch, along the path [m]
+    blocked_length_m: 8.0
+    # cells within this distance of the blocked stretch are lethal [m]
+    blocked_radius_m: 3.0
     # neighbourhood: 4 (paper) or 8 [count]
     connectivity: 4
     # cost per metre of driving on a zero-cost cell [cost units per m]

@@ -10,7 +10,8 @@ Path (the rover then heads for the goal directly). After unreachable_after_repla
 consecutive replans that prove the goal unreachable (goal cell lethal, or no passable
 connection), the reason is published once on /goal_unreachable (std_msgs/String,
 reliable, transient local); sim_node ends the run with the terminal status
-REJECTED_GOAL.
+REJECTED_GOAL. With progress_timeout_s > 0, a rover that makes no progress has the
+way ahead on its path blocked for the planner (planning/progress.py); the node logs it.
 
 Bad input (runtime.InputGuard, counted on /diagnostics): an odometry with a
 non-finite pose is rejected; a goal that is not finite or lies outside the
@@ -116,6 +117,8 @@ class GlobalPlannerNode(Node):
         out = self.core.step(self.raw_costmap, pose[:2], seconds_from_stamp(msg.header.stamp))
         if out.failure:
             self.get_logger().warning(f"no plan: {out.failure}", throttle_duration_sec=5.0)
+        if out.blocked:
+            self.get_logger().warning(out.blocked)
         if out.changed:
             self.get_logger().info(f"new plan #{self.core.replans}: {out.path.length_m:.0f} m, cost {out.path.cost:.1f}")
         if out.unreachable:

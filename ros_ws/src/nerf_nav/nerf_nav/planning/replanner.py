@@ -19,9 +19,19 @@ goal is unreachable (docs/method.md sections 6 and 9).
   such a frame is answered with no path, as before. One map update can wall the goal
   region off for a frame or two and open again when the rover sees more, hence several
   in a row; 0 never declares it.
+* no progress (off by default, `progress_timeout_s` 0): when the rover stays within
+  `progress_radius_m` for `progress_timeout_s` of sim time (`planning.progress`), the
+  stretch of the current path from `blocked_start_m` to `blocked_start_m +
+  blocked_length_m` ahead of it, grown by `blocked_radius_m`, is lethal for the rest of
+  the goal, and the frame replans at once (no rate limit, no hysteresis: the old path
+  crosses the block). Cells within the footprint inflation plus one cell of the rover
+  stay as the map says. If A* then finds no path, the blocks are dropped (Nav2's clear-
+  costmap recovery) and the frame is planned again without them, so a block never
+  declares a goal unreachable.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -35,6 +45,7 @@ from nerf_nav.errors import (
 from nerf_nav.planning import astar
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate
+from nerf_nav.planning.progress import ProgressChecker, blocked_way, near
 
 
 @dataclass(frozen=True)
@@ -47,6 +58,7 @@ class ReplanOutcome:
         changed: the published path differs from the previous one (a new plan).
         failure: why A* found no path on this frame ("" when it found one or did not run).
         unreachable: set once, on the frame the goal is declared unreachable: the reason.
+        blocked: on a frame whose no-progress check fired, or whose blocks were dropped: what happened.
     """
 
     path: astar.PlanResult | None
@@ -54,6 +66,7 @@ class ReplanOutcome:
     changed: bool = False
     failure: str = ""
     unreachable: str = ""
+    blocked: str = ""
 
 
 @dataclass(frozen=True)
@@ -64,6 +77,14 @@ class ReplannerConfig:
         3, "end the run (REJECTED_GOAL) after this many consecutive replans prove no path; 0 = never [count]")
     goal_tolerance_m: float = doc_field(
         10.0, "the goal counts as reached within this distance: unreachable means no passable cell this close [m]")
+    progress_timeout_s: float = doc_field(
+        0.0, "no progress: the rover stayed within progress_radius_m this long (sim time) -> the way ahead on the "
+        "path is blocked and the planner replans around it; 0 = off [s]")
+    progress_radius_m: float = doc_field(5.0, "no progress means staying within this distance of the mark [m]")
+    blocked_start_m: float = doc_field(
+        4.0, "the blocked stretch of the path starts this far ahead of the rover, along the path [m]")
+    blocked_length_m: float = doc_field(8.0, "length of the blocked stretch, along the path [m]")
+    blocked_radius_m: float = doc_field(3.0, "cells within this distance of the blocked stretch are lethal [m]")
 
     def __post_init__(self):
         if not (math.isfinite(self.max_rate_hz) and self.max_rate_hz > 0):
@@ -75,6 +96,11 @@ class ReplannerConfig:
         n = self.unreachable_after_replans
         if isinstance(n, bool) or int(n) != n or n < 0:
             raise ConfigError(f"parameter unreachable_after_replans={n!r}: must be an integer >= 0")
+        for f in ("progress_timeout_s", "progress_radius_m", "blocked_start_m", "blocked_length_m",
+                  "blocked_radius_m"):
+            v = getattr(self, f)
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
+                raise ConfigError(f"parameter {f}={v!r}: must be a finite number >= 0")
 
 
 class Replanner:
@@ -86,6 +112,10 @@ class Replanner:
         self.replace_margin = float(policy.replace_margin)
         self.unreachable_after_replans = int(policy.unreachable_after_replans)
         self.goal_tolerance_m = float(policy.goal_tolerance_m)
+        self.policy = policy
+        self.progress = ProgressChecker(policy.progress_radius_m, policy.progress_timeout_s)
+        self.blocked: np.ndarray | None = None  # (H, W) cells the no-progress check shut, for this goal
+        self.blocked_events = 0  # how many times it fired (all goals)
         self.goal_xy: tuple[float, float] | None = None
         self.current: astar.PlanResult | None = None
         self.costmap: Grid2D | None = None  # the inflated map of the latest replan
@@ -100,27 +130,39 @@ class Replanner:
         self.current = None
         self.last_plan_time_s = -math.inf
         self.proven_failures, self.unreachable = 0, ""
+        self.progress.reset()
+        self.blocked = None
 
     def clear_goal(self) -> None:
         self.goal_xy, self.current = None, None
         self.proven_failures, self.unreachable = 0, ""
+        self.progress.reset()
+        self.blocked = None
 
     def step(self, raw_costmap: Grid2D, pose_xy, now_s: float) -> ReplanOutcome:
         """One frame's answer (a goal must be set)."""
         if self.goal_xy is None:
             raise ConfigError("Replanner.step before set_goal")
+        note = self._check_progress(raw_costmap, pose_xy, now_s)
         # Rate limit in sim time; a costmap of the same instant as the last plan always replans.
-        if self.current is not None and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz:
+        if (not note and self.current is not None
+                and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz):
             return ReplanOutcome(self.current, replanned=False)
         self.last_plan_time_s = now_s
-        # inflation (footprint, decay band, cone halo: ~40 ms on 600 x 300) only for a replan
-        self.costmap = inflate(raw_costmap, self.config.lethal_cost, self.inflation)
         try:
-            new = astar.plan(self.costmap, pose_xy, self.goal_xy, self.config)
+            new = self._plan(raw_costmap, pose_xy)
         except NerfNavError as exc:
-            return self._failed(exc, pose_xy)
+            if self.blocked is None:
+                return self._failed(exc, pose_xy)
+            # the blocks walled the rover in: drop them and plan this frame without them
+            self.blocked = None
+            note = (note + "; " if note else "") + f"no path with the blocked way ({type(exc).__name__}): blocks dropped"
+            try:
+                new = self._plan(raw_costmap, pose_xy)
+            except NerfNavError as exc2:
+                return dataclasses.replace(self._failed(exc2, pose_xy), blocked=note)
         self.proven_failures = 0
-        if self.current is not None:
+        if self.current is not None and not note:
             remaining = self.remaining_cells(self.current.cells, pose_xy)
             old_cost = astar.path_cost(self.costmap, remaining, self.config)
             if not astar.should_replace_path(old_cost, new.cost, self.replace_margin):
@@ -128,7 +170,34 @@ class Replanner:
         changed = self.current is None or not np.array_equal(new.cells, self.current.cells)
         self.replans += int(changed)
         self.current = new
-        return ReplanOutcome(new, replanned=True, changed=changed)
+        return ReplanOutcome(new, replanned=True, changed=changed, blocked=note)
+
+    def _plan(self, raw_costmap: Grid2D, pose_xy) -> astar.PlanResult:
+        """A* on the inflated map, with the blocked way lethal (not near the rover)."""
+        if self.blocked is not None and self.blocked.shape == raw_costmap.shape:
+            keep = near(raw_costmap, pose_xy, self.inflation.radius_m + raw_costmap.resolution_m)
+            data = raw_costmap.data.copy()
+            data[self.blocked & ~keep] = self.config.lethal_cost
+            raw_costmap = raw_costmap.with_data(data)
+        # inflation (footprint, decay band, cone halo: ~40 ms on 600 x 300) only for a replan
+        self.costmap = inflate(raw_costmap, self.config.lethal_cost, self.inflation)
+        return astar.plan(self.costmap, pose_xy, self.goal_xy, self.config)
+
+    def _check_progress(self, raw_costmap: Grid2D, pose_xy, now_s: float) -> str:
+        """No progress for progress_timeout_s: block the way ahead on the current path; '' otherwise."""
+        p = self.policy
+        if p.progress_timeout_s <= 0 or not self.progress.stalled(pose_xy, now_s) or self.current is None \
+                or self.costmap is None or self.costmap.shape != raw_costmap.shape:
+            return ""
+        way = blocked_way(raw_costmap, self.remaining_cells(self.current.cells, pose_xy), p.blocked_start_m,
+                          p.blocked_length_m, p.blocked_radius_m)
+        if not way.any():
+            return ""
+        self.blocked = way if self.blocked is None or self.blocked.shape != way.shape else self.blocked | way
+        self.blocked_events += 1
+        return (f"no progress: within {p.progress_radius_m:g} m for {p.progress_timeout_s:g} s at "
+                f"({pose_xy[0]:.1f}, {pose_xy[1]:.1f}); {int(way.sum())} cells of the path ahead blocked "
+                f"(block #{self.blocked_events})")
 
     def _failed(self, exc: NerfNavError, pose_xy) -> ReplanOutcome:
         failure = f"{type(exc).__name__}: {exc}"
