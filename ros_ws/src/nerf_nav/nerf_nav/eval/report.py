@@ -447,6 +447,56 @@ def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) 
     return "\n".join(lines) + "\n"
 
 
+#: a stall: the rover stayed within STALL_RADIUS_M of a mark for at least STALL_MIN_S of sim time (the
+#: no-progress check of config/experiments/perception_blocked_params.yaml)
+STALL_RADIUS_M = 5.0
+STALL_MIN_S = 40.0
+
+
+def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
+    """Per site and method of the perception spec: the longest spell each run's rover stayed within
+    STALL_RADIUS_M of one point (`eval/stalls.py`, on its committed trajectory), reached against timed out."""
+    import statistics
+
+    from nerf_nav.eval.stalls import longest_stall_s
+    from nerf_nav.experiment.aggregate import TERMINAL
+    from nerf_nav.experiment.runner import read_summary
+    from nerf_nav.experiment.spec import load_spec
+    from nerf_nav.paths import REPO_ROOT
+
+    if not (root / spec_rel).is_file():
+        return _missing(spec_rel)
+    spec = load_spec(root / spec_rel)
+    out = Path(spec.out)
+    runs_rel = (out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out) / "runs"
+    if not (root / runs_rel).is_dir():
+        return _missing(str(runs_rel))
+    by: dict[tuple[str, str], list[tuple[str, float]]] = {}
+    for run_dir in sorted(p for p in (root / runs_rel).iterdir() if p.is_dir()):
+        s = read_summary(run_dir)
+        if s is None or s.get("outcome") not in TERMINAL:
+            continue
+        by.setdefault((s["scenario"], s["method"]), []).append(
+            (s["outcome"], longest_stall_s(s.get("trajectory") or [], STALL_RADIUS_M)))
+
+    def med(values) -> str:
+        return f"{statistics.median(values):.0f}" if values else "-"
+
+    order = {site.name: i for i, site in enumerate(spec.sites)}
+    lines = [f"Terminal runs of `{spec_rel}`, from each run's `trajectory` in `{runs_rel}/*/summary.json`: "
+             f"the longest spell of sim time the rover stayed within {STALL_RADIUS_M:g} m of one point.", "",
+             "| site | method | runs | reached / timed out / stuck or rejected | longest spell, median: reached / "
+             f"timed out [s] | runs with a spell >= {STALL_MIN_S:g} s: reached / timed out |",
+             "|---|---|---|---|---|---|"]
+    for (site, method), runs in sorted(by.items(), key=lambda kv: (order.get(kv[0][0], 99), kv[0][1])):
+        reached = [st for o, st in runs if o == "reached"]
+        timeouts = [st for o, st in runs if o == "timeout"]
+        lines.append(f"| {site} | {method} | {len(runs)} | {len(reached)} / {len(timeouts)} / "
+                     f"{len(runs) - len(reached) - len(timeouts)} | {med(reached)} / {med(timeouts)} | "
+                     f"{sum(st >= STALL_MIN_S for st in reached)} / {sum(st >= STALL_MIN_S for st in timeouts)} |")
+    return "\n".join(lines) + "\n"
+
+
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium")
 
@@ -538,6 +588,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "perception_open_cost": perception_open_cost,
             "experiment_perception_progress": experiment_perception_progress,
+            "perception_stalls": perception_stalls,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),

@@ -80,6 +80,9 @@ from nerf_nav.planning.inflation import InflationConfig
 
 _UNKNOWN_POLICIES = ("reject", "allow", "cost")
 _GLOBAL_LAYERS = ("max", "none")
+#: back-up: a frame that moved the rover less than this did not move it (stuck), and a back-up
+#: this close to its distance is over [m]
+BACKUP_TOLERANCE_M = 0.05
 
 #: Halo of the global costmap for arc scoring: lethal cells stay as marked (no growth:
 #: a rover that brushed past one is not walled in by its disk), an extra cost falls
@@ -336,10 +339,9 @@ class ArcSelector:
                              scores, trav, dist, admissible, arcs, why, speed_scale=scale)
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
-        v_back = self._backup_speed(x, y, yaw, global_costmap)
+        v_back, backed = self._backup_speed(x, y, yaw, global_costmap)
         if v_back > 0.0:
             self._recovery_frames_left = c.recovery_drive_frames
-            backed = math.hypot(x - self._backup_from[0], y - self._backup_from[1])
             return ArcChoice(-v_back, 0.0, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs,
                              f"{why}; backing up at {v_back:.2f} m/s ({backed:.1f} of {c.backup_distance_m:g} m)",
                              "backup")
@@ -360,20 +362,23 @@ class ArcSelector:
             why += "; stopping"
         return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why, "blocked")
 
-    def _backup_speed(self, x: float, y: float, yaw: float, global_costmap: Grid2D | None) -> float:
-        """Reverse speed of this blocked frame's back-up [m/s]; 0 once the episode's back-up is over."""
+    def _backup_speed(self, x: float, y: float, yaw: float, global_costmap: Grid2D | None) -> tuple[float, float]:
+        """(reverse speed [m/s], distance backed so far [m]) of this blocked frame's back-up; speed 0 once
+        the episode's back-up is over."""
         c = self.config
         if c.backup_distance_m <= 0.0 or self._backup_done:
-            return 0.0
+            return 0.0, 0.0
         if self._backup_from is None:
             self._backup_from = (x, y)
-        elif self._backup_last is not None and math.hypot(x - self._backup_last[0], y - self._backup_last[1]) < 0.05:
+        elif (self._backup_last is not None
+              and math.hypot(x - self._backup_last[0], y - self._backup_last[1]) < BACKUP_TOLERANCE_M):
             self._backup_done = True  # the last command did not move it back: stuck
-            return 0.0
-        left = c.backup_distance_m - math.hypot(x - self._backup_from[0], y - self._backup_from[1])
-        if left <= 0.05:
+            return 0.0, 0.0
+        backed = math.hypot(x - self._backup_from[0], y - self._backup_from[1])
+        left = c.backup_distance_m - backed
+        if left <= BACKUP_TOLERANCE_M:
             self._backup_done = True
-            return 0.0
+            return 0.0, backed
         v = c.backup_speed_m_s if c.sensor_period_s <= 0 else min(c.backup_speed_m_s, left / c.sensor_period_s)
         if global_costmap is not None and c.global_layer == "max":
             s = np.append(np.arange(0.25, left, 0.25), left)  # every 0.25 m of the straight-back path
@@ -381,6 +386,6 @@ class ArcSelector:
             with np.errstate(invalid="ignore"):
                 if np.any(g >= c.lethal_cost):
                     self._backup_done = True  # the global map knows a hazard behind
-                    return 0.0
+                    return 0.0, backed
         self._backup_last = (x, y)
-        return v
+        return v, backed
