@@ -87,14 +87,20 @@ def test_nerf_server_missing_map_exits_with_clear_error(ros_graph, tmp_path):
     assert "nope.nerfmap" in log and "Traceback" not in log
 
 
-def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test_node):
-    _start(ros_graph, "global_planner", {})
+def _planner_io(ros_graph, test_node):
+    """The global planner's topics, matched: (plans received, /global_costmap, /odom and /goal_pose publishers)."""
     plans = []
     plan_sub = test_node.create_subscription(Path, "/plan", plans.append, qos.LATCHED)
     costmap_pub = test_node.create_publisher(OccupancyGrid, "/global_costmap", qos.LATCHED)
     odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
     goal_pub = test_node.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
     wait_matched(test_node, [costmap_pub, odom_pub, goal_pub], [plan_sub], 120, ros_graph)
+    return plans, costmap_pub, odom_pub, goal_pub
+
+
+def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test_node):
+    _start(ros_graph, "global_planner", {})
+    plans, costmap_pub, odom_pub, goal_pub = _planner_io(ros_graph, test_node)
     data = np.zeros((30, 50), np.float32)
     data[:, 25] = 10.0  # a lethal wall across x = 25..26 m ...
     data[24:27, 25] = 0.0  # ... with a gap at y = 24..27 m
@@ -128,12 +134,7 @@ def test_global_planner_routes_through_the_gap_and_fails_cleanly(ros_graph, test
 def test_global_planner_blocks_the_way_ahead_of_a_rover_that_makes_no_progress(ros_graph, test_node):
     child = _start(ros_graph, "global_planner", {"progress_timeout_s": 6.0, "progress_radius_m": 3.0,
                                                  "max_rate_hz": 0.01})  # no replan but the block's
-    plans = []
-    plan_sub = test_node.create_subscription(Path, "/plan", plans.append, qos.LATCHED)
-    costmap_pub = test_node.create_publisher(OccupancyGrid, "/global_costmap", qos.LATCHED)
-    odom_pub = test_node.create_publisher(Odometry, "/odom", qos.RELIABLE)
-    goal_pub = test_node.create_publisher(PoseStamped, "/goal_pose", qos.LATCHED)
-    wait_matched(test_node, [costmap_pub, odom_pub, goal_pub], [plan_sub], 120, ros_graph)
+    plans, costmap_pub, odom_pub, goal_pub = _planner_io(ros_graph, test_node)
     data = np.zeros((30, 50), np.float32)
     data[:, 25] = 9.0  # a costly, passable band across the site
     goal_pub.publish(pose_stamped(45.5, 15.5, 0.0, stamp_from_seconds(1.0)))

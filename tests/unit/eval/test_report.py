@@ -198,7 +198,8 @@ def _write_runs_csv(path, rows):
 @pytest.mark.parametrize("section, pilot_dir, label", [
     ("fusion_pilot_vs_perception", "experiment_fusion_pilot", "(fusion)"),
     ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)"),
-    ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)")])
+    ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
+    ("blocked_pilot_vs_perception", "experiment_blocked_pilot", "(no-progress block)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
@@ -229,14 +230,20 @@ def test_pilots_pair_with_the_pooled_pilot_they_extend(tmp_path, section, pilot_
     assert f"| site | krr_nerf {label} | krr_nerf | 5 | 5 / 3 |" in out, out
 
 
-def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_plan(tmp_path):
+def _perception_spec(tmp_path, section: str, body: str):
+    """A perception spec with `body` (methods, seeds, maps, sites) under tmp_path, after checking that
+    `section` says the spec is missing; returns the spec's runs directory."""
     spec_rel = "ros_ws/src/nerf_nav/config/experiments/perception.yaml"
-    assert "no result file" in render("experiment_perception_progress", tmp_path)
+    assert "no result file" in render(section, tmp_path)
     (tmp_path / spec_rel).parent.mkdir(parents=True)
-    (tmp_path / spec_rel).write_text(
-        "name: perception\nout: docs/results/experiment_perception\nmethods: [none, krr_nerf]\nseeds: 4\n"
-        "maps: {seeds: [0, 1]}\nsites:\n  tune: [medium_rocks]\n  report:\n    - {generate: 101, rocks: small}\n")
-    runs = tmp_path / "docs" / "results" / "experiment_perception" / "runs"
+    (tmp_path / spec_rel).write_text("name: perception\nout: docs/results/experiment_perception\n" + body)
+    return tmp_path / "docs" / "results" / "experiment_perception" / "runs"
+
+
+def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_plan(tmp_path):
+    runs = _perception_spec(tmp_path, "experiment_perception_progress",
+                            "methods: [none, krr_nerf]\nseeds: 4\nmaps: {seeds: [0, 1]}\nsites:\n  tune: [medium_rocks]\n"
+                            "  report:\n    - {generate: 101, rocks: small}\n")
 
     def summary(name, **fields):
         (runs / name).mkdir(parents=True)
@@ -261,3 +268,19 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
     assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 |" in out, out
     assert "In all 5 of 32 planned runs are done." in out, out
     assert render("experiment_perception_progress", tmp_path) == out  # deterministic
+
+
+def test_perception_stalls_sets_the_timed_out_runs_longest_spells_beside_the_reached_runs(tmp_path):
+    runs = _perception_spec(tmp_path, "perception_stalls",
+                            "methods: [krr_nerf]\nseeds: 3\nmaps: {seeds: [0]}\nsites:\n  tune: [medium_rocks]\n"
+                            "  report: []\n")
+    t = [2.0 * k for k in range(100)]
+    driving = [[ti, 1.5 * ti, 0.0] for ti in t]
+    dithering = [[ti, min(ti, 20.0) * 1.5 + (k % 2), 0.0] for k, ti in enumerate(t)]  # put from t = 20 s on
+    for seed, outcome, traj in ((0, "reached", driving), (1, "timeout", dithering), (2, "stuck", driving),
+                                (3, "failed", dithering)):
+        (runs / f"r{seed}").mkdir(parents=True)
+        (runs / f"r{seed}" / "summary.json").write_text(json.dumps(
+            {"scenario": "medium_rocks", "method": "krr_nerf", "seed": seed, "outcome": outcome, "trajectory": traj}))
+    out = render("perception_stalls", tmp_path)
+    assert "| medium_rocks | krr_nerf | 3 | 1 / 1 / 1 | 2 / 178 | 0 / 1 |" in out, out  # the failed run left out

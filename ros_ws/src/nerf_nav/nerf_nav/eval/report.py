@@ -266,6 +266,7 @@ ACROSS_SECTIONS = {
     "prior_pilot_vs_pooled": ("experiment_pooled_pilot", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
     "prior_pilot_vs_perception": ("experiment_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
     "backup_pilot_vs_pooled": ("experiment_pooled_pilot", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
+    "blocked_pilot_vs_perception": ("experiment_perception", "experiment_blocked_pilot", "(no-progress block)"),
 }
 
 
