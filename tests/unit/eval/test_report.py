@@ -284,3 +284,27 @@ def test_perception_stalls_sets_the_timed_out_runs_longest_spells_beside_the_rea
             {"scenario": "medium_rocks", "method": "krr_nerf", "seed": seed, "outcome": outcome, "trajectory": traj}))
     out = render("perception_stalls", tmp_path)
     assert "| medium_rocks | krr_nerf | 3 | 1 / 1 / 1 | 2 / 178 | 0 / 1 |" in out, out  # the failed run left out
+
+
+def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost(tmp_path):
+    assert "no result file" in render("blocked_pilot_outcomes", tmp_path)
+    results = tmp_path / "docs" / "results"
+    t = [2.0 * k for k in range(100)]
+    driving = [[ti, 1.5 * ti, 0.0] for ti in t]
+    dithering = [[ti, 30.0 + ti % 4 / 2, 0.0] for ti in t]  # 100 s within 5 m: the check fires twice
+
+    def summary(spec_dir, seed, reached, traj, outcome=None):
+        d = results / spec_dir / "runs" / f"site_m0_krr_nerf_s{seed}"
+        d.mkdir(parents=True)
+        d.joinpath("summary.json").write_text(json.dumps(
+            {"scenario": "site", "map_seed": 0, "method": "krr_nerf", "seed": seed, "reached": reached,
+             "outcome": outcome or ("reached" if reached else "timeout"), "trajectory": traj}))
+
+    for seed, (base, pilot) in enumerate([(True, True), (False, True), (True, False), (False, False)]):
+        summary("experiment_perception", seed, base, driving if base else dithering)
+        summary("experiment_blocked_pilot", seed, pilot, dithering)
+    summary("experiment_blocked_pilot", 7, True, driving)  # no perception run: not paired
+    summary("experiment_perception", 8, True, driving)
+    summary("experiment_blocked_pilot", 8, False, driving, outcome="failed")  # not terminal: not paired
+    out = render("blocked_pilot_outcomes", tmp_path)
+    assert "| krr_nerf | 4 | 4 | 2 | 1 | 1 | 1 | 1 |" in out, out

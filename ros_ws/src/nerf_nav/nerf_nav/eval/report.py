@@ -498,6 +498,49 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
+    """Terminal run summaries under runs_dir by (site, map seed, method, seed)."""
+    from nerf_nav.experiment.aggregate import TERMINAL
+    from nerf_nav.experiment.runner import read_summary
+
+    out = {}
+    for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir.is_dir() else []:
+        s = read_summary(run_dir)
+        if s is not None and s.get("outcome") in TERMINAL:
+            out[(s["scenario"], _map_seed_key(s.get("map_seed")), s["method"], int(s["seed"]))] = s
+    return out
+
+
+#: the no-progress check of the blocked pilot (config/experiments/perception_blocked_params.yaml)
+BLOCKED_PILOT_CHECK = {"radius_m": 5.0, "timeout_s": 40.0}
+
+
+def blocked_pilot_outcomes(root: Path) -> str:
+    """The blocked pilot's runs against the perception spec's on the same units: how often the no-progress
+    check fired (replayed on each committed trajectory, `eval/stalls.checks_fired`) and how the outcome moved."""
+    from nerf_nav.eval.stalls import checks_fired
+
+    base_rel, pilot_rel = "docs/results/experiment_perception/runs", "docs/results/experiment_blocked_pilot/runs"
+    pilot = _terminal_summaries(root / pilot_rel)
+    if not pilot:
+        return _missing(pilot_rel)
+    base = _terminal_summaries(root / base_rel)
+    lines = [f"Terminal runs of `{pilot_rel}` paired with `{base_rel}` (same site, map, method and seed); the check "
+             f"({BLOCKED_PILOT_CHECK['radius_m']:g} m in {BLOCKED_PILOT_CHECK['timeout_s']:g} s) replayed on each "
+             "run's committed trajectory.", "",
+             "| method | pairs | pilot runs in which the check fired | perception runs in which it would have fired | "
+             "reached in both | rescued (pilot only) | lost (perception only) | in neither |",
+             "|---|---|---|---|---|---|---|---|"]
+    for method in sorted({k[2] for k in pilot}):
+        keys = sorted(k for k in pilot if k[2] == method and k in base)
+        fired = sum(checks_fired(pilot[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
+        would = sum(checks_fired(base[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
+        moves = [(bool(base[k]["reached"]), bool(pilot[k]["reached"])) for k in keys]
+        lines.append(f"| {method} | {len(keys)} | {fired} | {would} | {moves.count((True, True))} | "
+                     f"{moves.count((False, True))} | {moves.count((True, False))} | {moves.count((False, False))} |")
+    return "\n".join(lines) + "\n"
+
+
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium")
 
@@ -589,7 +632,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "perception_open_cost": perception_open_cost,
             "experiment_perception_progress": experiment_perception_progress,
-            "perception_stalls": perception_stalls,
+            "perception_stalls": perception_stalls, "blocked_pilot_outcomes": blocked_pilot_outcomes,
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),

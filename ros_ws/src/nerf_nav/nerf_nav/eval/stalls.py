@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nerf_nav.planning.progress import ProgressChecker
+
 
 def longest_stall_s(trajectory, radius_m: float) -> float:
     """The longest sim time [s] the rover stayed within `radius_m` of a mark.
@@ -23,3 +25,13 @@ def longest_stall_s(trajectory, radius_m: float) -> float:
             mark_t, mark_xy = t, np.array([x, y])
         longest = max(longest, float(t - mark_t))
     return longest
+
+
+def checks_fired(trajectory, radius_m: float, timeout_s: float) -> int:
+    """How often the global planner's no-progress check (planning.progress.ProgressChecker) fires on
+    this trajectory's poses, one check per row (the trajectory holds one row per sensor frame)."""
+    a = np.asarray(trajectory, dtype=np.float64)
+    if a.ndim != 2 or a.shape[0] < 2 or a.shape[1] < 3:
+        return 0
+    checker = ProgressChecker(radius_m, timeout_s)
+    return sum(checker.stalled(row[1:3], row[0]) for row in a)
