@@ -267,6 +267,8 @@ ACROSS_SECTIONS = {
     "prior_pilot_vs_perception": ("experiment_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
     "backup_pilot_vs_pooled": ("experiment_pooled_pilot", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
     "blocked_pilot_vs_perception": ("experiment_perception", "experiment_blocked_pilot", "(no-progress block)"),
+    "blocked_wide_pilot_vs_perception": ("experiment_perception", "experiment_blocked_wide_pilot", "(wide block)"),
+    "blocked_wide_pilot_vs_blocked": ("experiment_blocked_pilot", "experiment_blocked_wide_pilot", "(wide block)"),
 }
 
 
@@ -511,34 +513,38 @@ def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
     return out
 
 
-#: the no-progress check of the blocked pilot (config/experiments/perception_blocked_params.yaml)
+#: the no-progress check of the blocked pilots (config/experiments/perception_blocked*_params.yaml)
 BLOCKED_PILOT_CHECK = {"radius_m": 5.0, "timeout_s": 40.0}
 
 
-def blocked_pilot_outcomes(root: Path) -> str:
-    """The blocked pilot's runs against the perception spec's on the same units: how often the no-progress
-    check fired (replayed on each committed trajectory, `eval/stalls.checks_fired`) and how the outcome moved."""
-    from nerf_nav.eval.stalls import checks_fired
+def _blocked_outcomes(pilot_dir: str):
+    """The section of a no-progress pilot (docs/results/<pilot_dir>) against the perception spec's runs on the
+    same units: how often the check fired (replayed on each committed trajectory, `eval/stalls.checks_fired`)
+    and how the outcome moved."""
+    def render_outcomes(root: Path) -> str:
+        from nerf_nav.eval.stalls import checks_fired
 
-    base_rel, pilot_rel = "docs/results/experiment_perception/runs", "docs/results/experiment_blocked_pilot/runs"
-    pilot = _terminal_summaries(root / pilot_rel)
-    if not pilot:
-        return _missing(pilot_rel)
-    base = _terminal_summaries(root / base_rel)
-    lines = [f"Terminal runs of `{pilot_rel}` paired with `{base_rel}` (same site, map, method and seed); the check "
-             f"({BLOCKED_PILOT_CHECK['radius_m']:g} m in {BLOCKED_PILOT_CHECK['timeout_s']:g} s) replayed on each "
-             "run's committed trajectory.", "",
-             "| method | pairs | pilot runs in which the check fired | perception runs in which it would have fired | "
-             "reached in both | rescued (pilot only) | lost (perception only) | in neither |",
-             "|---|---|---|---|---|---|---|---|"]
-    for method in sorted({k[2] for k in pilot}):
-        keys = sorted(k for k in pilot if k[2] == method and k in base)
-        fired = sum(checks_fired(pilot[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
-        would = sum(checks_fired(base[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
-        moves = [(bool(base[k]["reached"]), bool(pilot[k]["reached"])) for k in keys]
-        lines.append(f"| {method} | {len(keys)} | {fired} | {would} | {moves.count((True, True))} | "
-                     f"{moves.count((False, True))} | {moves.count((True, False))} | {moves.count((False, False))} |")
-    return "\n".join(lines) + "\n"
+        base_rel, pilot_rel = "docs/results/experiment_perception/runs", f"docs/results/{pilot_dir}/runs"
+        pilot = _terminal_summaries(root / pilot_rel)
+        if not pilot:
+            return _missing(pilot_rel)
+        base = _terminal_summaries(root / base_rel)
+        lines = [f"Terminal runs of `{pilot_rel}` paired with `{base_rel}` (same site, map, method and seed); the "
+                 f"check ({BLOCKED_PILOT_CHECK['radius_m']:g} m in {BLOCKED_PILOT_CHECK['timeout_s']:g} s) replayed on "
+                 "each run's committed trajectory.", "",
+                 "| method | pairs | pilot runs in which the check fired | perception runs in which it would have "
+                 "fired | reached in both | rescued (pilot only) | lost (perception only) | in neither |",
+                 "|---|---|---|---|---|---|---|---|"]
+        for method in sorted({k[2] for k in pilot}):
+            keys = sorted(k for k in pilot if k[2] == method and k in base)
+            fired = sum(checks_fired(pilot[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
+            would = sum(checks_fired(base[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
+            moves = [(bool(base[k]["reached"]), bool(pilot[k]["reached"])) for k in keys]
+            lines.append(f"| {method} | {len(keys)} | {fired} | {would} | {moves.count((True, True))} | "
+                         f"{moves.count((False, True))} | {moves.count((True, False))} | {moves.count((False, False))} |")
+        return "\n".join(lines) + "\n"
+    render_outcomes.__name__ = f"{pilot_dir}_outcomes"
+    return render_outcomes
 
 
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
@@ -632,7 +638,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "perception_open_cost": perception_open_cost,
             "experiment_perception_progress": experiment_perception_progress,
-            "perception_stalls": perception_stalls, "blocked_pilot_outcomes": blocked_pilot_outcomes,
+            "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
+            "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
