@@ -402,32 +402,42 @@ def _map_seed_key(value):
     return None if value in (None, "") else int(value)
 
 
+def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
+    """Terminal run summaries under runs_dir by (site, map seed, method, seed); none if it is absent."""
+    from nerf_nav.experiment.aggregate import TERMINAL
+    from nerf_nav.experiment.runner import read_summary
+
+    out = {}
+    for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir.is_dir() else []:
+        s = read_summary(run_dir)
+        if s is not None and s.get("outcome") in TERMINAL:
+            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("method"), int(s.get("seed", -1)))
+            out[key] = s
+    return out
+
+
+def _spec_out_rel(spec) -> Path:
+    """A spec's results directory, relative to the repository where it lies inside it."""
+    from nerf_nav.paths import REPO_ROOT
+
+    out = Path(spec.out)
+    return out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out
+
+
 def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     """How far the perception spec has run: per site and map, per method the run seeds whose run
     directory holds a terminal summary, against the spec's plan (read from the spec; no map is
     loaded or hashed: a run is identified by its summary's scenario, map seed, method and seed)."""
     from nerf_nav.experiment.aggregate import TERMINAL, read_csv
-    from nerf_nav.experiment.runner import read_summary
     from nerf_nav.experiment.spec import load_spec
-    from nerf_nav.paths import REPO_ROOT
 
     if not (root / spec_rel).is_file():
         return _missing(spec_rel)
     spec = load_spec(root / spec_rel)
-    out = Path(spec.out)
-    out_rel = out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out
+    out_rel = _spec_out_rel(spec)
     out_dir = root / out_rel
     planned = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
-    done: set[tuple] = set()
-    runs_dir = out_dir / "runs"
-    if runs_dir.is_dir():
-        for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()):
-            s = read_summary(run_dir)
-            if s is None or s.get("outcome") not in TERMINAL:
-                continue
-            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("method"), int(s.get("seed", -1)))
-            if key in planned:
-                done.add(key)
+    done = set(_terminal_summaries(out_dir / "runs")) & planned
     methods = list(spec.methods)
     lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
              f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method).", "",
@@ -462,24 +472,17 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     import statistics
 
     from nerf_nav.eval.stalls import longest_stall_s
-    from nerf_nav.experiment.aggregate import TERMINAL
-    from nerf_nav.experiment.runner import read_summary
     from nerf_nav.experiment.spec import load_spec
-    from nerf_nav.paths import REPO_ROOT
 
     if not (root / spec_rel).is_file():
         return _missing(spec_rel)
     spec = load_spec(root / spec_rel)
-    out = Path(spec.out)
-    runs_rel = (out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out) / "runs"
+    runs_rel = _spec_out_rel(spec) / "runs"
     if not (root / runs_rel).is_dir():
         return _missing(str(runs_rel))
     by: dict[tuple[str, str], list[tuple[str, float]]] = {}
-    for run_dir in sorted(p for p in (root / runs_rel).iterdir() if p.is_dir()):
-        s = read_summary(run_dir)
-        if s is None or s.get("outcome") not in TERMINAL:
-            continue
-        by.setdefault((s["scenario"], s["method"]), []).append(
+    for (site, _, method, _), s in _terminal_summaries(root / runs_rel).items():
+        by.setdefault((site, method), []).append(
             (s["outcome"], longest_stall_s(s.get("trajectory") or [], STALL_RADIUS_M)))
 
     def med(values) -> str:
@@ -500,21 +503,8 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
-    """Terminal run summaries under runs_dir by (site, map seed, method, seed)."""
-    from nerf_nav.experiment.aggregate import TERMINAL
-    from nerf_nav.experiment.runner import read_summary
-
-    out = {}
-    for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir.is_dir() else []:
-        s = read_summary(run_dir)
-        if s is not None and s.get("outcome") in TERMINAL:
-            out[(s["scenario"], _map_seed_key(s.get("map_seed")), s["method"], int(s["seed"]))] = s
-    return out
-
-
-#: the no-progress check of the blocked pilots (config/experiments/perception_blocked*_params.yaml)
-BLOCKED_PILOT_CHECK = {"radius_m": 5.0, "timeout_s": 40.0}
+#: the no-progress check of the blocked pilots, the values of the stall table
+BLOCKED_PILOT_CHECK = {"radius_m": STALL_RADIUS_M, "timeout_s": STALL_MIN_S}
 
 
 def _blocked_outcomes(pilot_dir: str):
