@@ -92,8 +92,64 @@ def test_off_by_default_a_stalled_rover_keeps_its_path():
     assert all(o.path is first for o in outs)
 
 
+def gapped_edge_map() -> Grid2D:
+    """40 x 30: a field edge of capped cells (9.9, stereo's lethal) at col 15, rows 4-35, with
+    one-cell gaps of unknown-priced ground (0) every 3 rows; the open way around is rows < 4."""
+    data = np.zeros((40, 30), np.float32)
+    data[4:36, 15] = 9.9
+    data[6:36:3, 15] = 0.0
+    return Grid2D(data, 1.0)
+
+
+def stalled_plans(**kw):
+    footprint = InflationConfig(radius_m=1.0, decay_radius_m=1.0, decay_cost=0.0, halo_slope_per_m=0.0,
+                                halo_radius_m=0.0)
+    r = Replanner(AStarConfig(lethal_cost=LETHAL), footprint, ReplannerConfig(
+        progress_timeout_s=10.0, progress_radius_m=3.0, blocked_start_m=1.0, blocked_length_m=3.0,
+        blocked_radius_m=0.5, max_rate_hz=0.01, **kw))
+    r.set_goal((27.5, 20.5))
+    g = gapped_edge_map()
+    r.step(g, (2.5, 20.5), 0.0)
+    outs = [r.step(g, (13.5, 20.5), float(t)) for t in range(1, 12)]
+    fired = [o for o in outs if o.blocked]
+    assert len(fired) == 1 and fired[0].path is not None
+    return r, fired[0]
+
+
+def test_a_stall_makes_the_capped_cells_near_it_lethal_so_the_plan_leaves_the_edge_not_only_the_gap():
+    # the tube shuts the gap ahead; the planner takes the next gap a few cells along the same edge
+    tube, out = stalled_plans()
+    rows = out.path.cells[out.path.cells[:, 1] == 15, 0]
+    assert len(rows) and 4 <= rows.min() <= 35 and not tube.stalls
+    # with the stall points: the capped cells within 40 m are walls, they grow by the 1 m footprint and close
+    # the one-cell gaps, so the plan crosses col 15 only around the edge's end
+    wall, out = stalled_plans(stall_lethal_radius_m=40.0, stall_lethal_cost=9.9)
+    rows = out.path.cells[out.path.cells[:, 1] == 15, 0]
+    assert len(rows) and np.all((rows < 4) | (rows > 35)) and wall.stalls == [(13.5, 20.5)]
+    assert "cells >= 9.9 within 40 m" in out.blocked
+    assert wall.costmap.data[10, 15] >= LETHAL and wall.costmap.data[20, 13] < LETHAL  # not the rover's cell
+    # beyond the radius the capped cells stay as the map prices them
+    near_only, out = stalled_plans(stall_lethal_radius_m=5.0, stall_lethal_cost=9.9)
+    assert near_only.costmap.data[4, 15] < LETHAL and near_only.costmap.data[20, 15] >= LETHAL
+    near_only.set_goal((27.5, 20.5))
+    assert not near_only.stalls and near_only.blocked is None  # a new goal forgets them
+
+
+def test_stall_points_that_wall_the_rover_in_are_dropped_with_the_blocks():
+    data = np.full((20, 30), 9.9, np.float32)
+    data[9:12, :] = 0.0  # the capped cells all round a corridor; the corridor leads to the goal
+    r = core(progress_timeout_s=10.0, progress_radius_m=3.0, blocked_start_m=20.0, blocked_length_m=1.0,
+             blocked_radius_m=0.5, stall_lethal_radius_m=50.0, stall_lethal_cost=9.9, unreachable_after_replans=1)
+    g = Grid2D(data, 1.0)
+    r.step(g, (5.5, 10.5), 0.0)
+    outs = [r.step(g, (6.5, 10.5), float(t)) for t in range(1, 12)]
+    fired = [o for o in outs if o.blocked]
+    assert len(fired) == 1 and "dropped" in fired[0].blocked and fired[0].path is not None
+    assert not r.stalls and r.blocked is None and not any(o.unreachable for o in outs)
+
+
 @pytest.mark.parametrize("field", ["progress_timeout_s", "progress_radius_m", "blocked_start_m", "blocked_length_m",
-                                   "blocked_radius_m"])
+                                   "blocked_radius_m", "stall_lethal_radius_m", "stall_lethal_cost"])
 @pytest.mark.parametrize("bad", [-1.0, float("nan"), True])
 def test_bad_progress_parameters_are_config_errors_naming_the_field(field, bad):
     with pytest.raises(ConfigError, match=field):

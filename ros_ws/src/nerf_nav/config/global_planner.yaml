@@ -19,6 +19,10 @@ global_planner:
     blocked_length_m: 8.0
     # cells within this distance of the blocked stretch are lethal [m]
     blocked_radius_m: 3.0
+    # no progress also makes the cells within this distance of the stall lethal for the planner when their cost is >= stall_lethal_cost; 0 = off [m]
+    stall_lethal_radius_m: 0.0
+    # near a stall, cells with at least this cost (stereo's capped lethal cells) are lethal [cost units]
+    stall_lethal_cost: 9.9
     # neighbourhood: 4 (paper) or 8 [count]
     connectivity: 4
     # cost per metre of driving on a zero-cost cell [cost units per m]

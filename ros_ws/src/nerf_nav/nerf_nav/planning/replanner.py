@@ -28,6 +28,14 @@ goal is unreachable (docs/method.md sections 6 and 9).
   stay as the map says. If A* then finds no path, the blocks are dropped (Nav2's clear-
   costmap recovery) and the frame is planned again without them, so a block never
   declares a goal unreachable.
+* with `stall_lethal_radius_m` > 0, a firing also marks where the rover stalled: from
+  then on, for the rest of the goal, every cell within that distance of a stall point
+  whose cost is at least `stall_lethal_cost` is lethal for the planner. Those are the
+  cells stereo saw lethal and the global map prices just below lethal
+  (`max_observed_cost`); as lethal cells they grow by the footprint, so the gaps between
+  them close and the next plan goes around the field, not to the next gap in its edge.
+  The test is made at every replan, so cells seen later near the stall count too. The
+  blocks and the stall points are dropped together.
 """
 from __future__ import annotations
 
@@ -85,6 +93,11 @@ class ReplannerConfig:
         4.0, "the blocked stretch of the path starts this far ahead of the rover, along the path [m]")
     blocked_length_m: float = doc_field(8.0, "length of the blocked stretch, along the path [m]")
     blocked_radius_m: float = doc_field(3.0, "cells within this distance of the blocked stretch are lethal [m]")
+    stall_lethal_radius_m: float = doc_field(
+        0.0, "no progress also makes the cells within this distance of the stall lethal for the planner when their "
+        "cost is >= stall_lethal_cost; 0 = off [m]")
+    stall_lethal_cost: float = doc_field(
+        9.9, "near a stall, cells with at least this cost (stereo's capped lethal cells) are lethal [cost units]")
 
     def __post_init__(self):
         if not (math.isfinite(self.max_rate_hz) and self.max_rate_hz > 0):
@@ -97,7 +110,7 @@ class ReplannerConfig:
         if isinstance(n, bool) or int(n) != n or n < 0:
             raise ConfigError(f"parameter unreachable_after_replans={n!r}: must be an integer >= 0")
         for f in ("progress_timeout_s", "progress_radius_m", "blocked_start_m", "blocked_length_m",
-                  "blocked_radius_m"):
+                  "blocked_radius_m", "stall_lethal_radius_m", "stall_lethal_cost"):
             v = getattr(self, f)
             if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"parameter {f}={v!r}: must be a finite number >= 0")
@@ -115,6 +128,7 @@ class Replanner:
         self.policy = policy
         self.progress = ProgressChecker(policy.progress_radius_m, policy.progress_timeout_s)
         self.blocked: np.ndarray | None = None  # (H, W) cells the no-progress check shut, for this goal
+        self.stalls: list[tuple[float, float]] = []  # where the check fired, for this goal (stall_lethal_radius_m)
         self.blocked_events = 0  # how many times it fired (all goals)
         self.goal_xy: tuple[float, float] | None = None
         self.current: astar.PlanResult | None = None
@@ -131,13 +145,13 @@ class Replanner:
         self.last_plan_time_s = -math.inf
         self.proven_failures, self.unreachable = 0, ""
         self.progress.reset()
-        self.blocked = None
+        self._drop_blocks()
 
     def clear_goal(self) -> None:
         self.goal_xy, self.current = None, None
         self.proven_failures, self.unreachable = 0, ""
         self.progress.reset()
-        self.blocked = None
+        self._drop_blocks()
 
     def step(self, raw_costmap: Grid2D, pose_xy, now_s: float) -> ReplanOutcome:
         """One frame's answer (a goal must be set)."""
@@ -152,10 +166,10 @@ class Replanner:
         try:
             new = self._plan(raw_costmap, pose_xy)
         except NerfNavError as exc:
-            if self.blocked is None:
+            if self.blocked is None and not self.stalls:
                 return self._failed(exc, pose_xy)
             # the blocks walled the rover in: drop them and plan this frame without them
-            self.blocked = None
+            self._drop_blocks()
             note = (note + "; " if note else "") + f"no path with the blocked way ({type(exc).__name__}): blocks dropped"
             try:
                 new = self._plan(raw_costmap, pose_xy)
@@ -172,12 +186,28 @@ class Replanner:
         self.current = new
         return ReplanOutcome(new, replanned=True, changed=changed, blocked=note)
 
+    def _drop_blocks(self) -> None:
+        self.blocked = None
+        self.stalls = []
+
+    def _shut(self, raw_costmap: Grid2D) -> np.ndarray | None:
+        """(H, W) bool: the cells the no-progress check made lethal, on this map (None: none)."""
+        shut = self.blocked.copy() if self.blocked is not None and self.blocked.shape == raw_costmap.shape else None
+        r = self.policy.stall_lethal_radius_m
+        if self.stalls and r > 0:
+            high = raw_costmap.data >= self.policy.stall_lethal_cost  # NaN (unknown) is not high
+            for xy in self.stalls:
+                around = high & near(raw_costmap, xy, r)
+                shut = around if shut is None else shut | around
+        return shut
+
     def _plan(self, raw_costmap: Grid2D, pose_xy) -> astar.PlanResult:
         """A* on the inflated map, with the blocked way lethal (not near the rover)."""
-        if self.blocked is not None and self.blocked.shape == raw_costmap.shape:
+        shut = self._shut(raw_costmap)
+        if shut is not None:
             keep = near(raw_costmap, pose_xy, self.inflation.radius_m + raw_costmap.resolution_m)
             data = raw_costmap.data.copy()
-            data[self.blocked & ~keep] = self.config.lethal_cost
+            data[shut & ~keep] = self.config.lethal_cost
             raw_costmap = raw_costmap.with_data(data)
         # inflation (footprint, decay band, cone halo: ~40 ms on 600 x 300) only for a replan
         self.costmap = inflate(raw_costmap, self.config.lethal_cost, self.inflation)
@@ -191,13 +221,19 @@ class Replanner:
             return ""
         way = blocked_way(raw_costmap, self.remaining_cells(self.current.cells, pose_xy), p.blocked_start_m,
                           p.blocked_length_m, p.blocked_radius_m)
-        if not way.any():
+        stall = ""
+        if p.stall_lethal_radius_m > 0:
+            self.stalls.append((float(pose_xy[0]), float(pose_xy[1])))
+            stall = (f"; cells >= {p.stall_lethal_cost:g} within {p.stall_lethal_radius_m:g} m of it lethal "
+                     f"({len(self.stalls)} stall points)")
+        elif not way.any():
             return ""
-        self.blocked = way if self.blocked is None or self.blocked.shape != way.shape else self.blocked | way
+        if way.any():
+            self.blocked = way if self.blocked is None or self.blocked.shape != way.shape else self.blocked | way
         self.blocked_events += 1
         return (f"no progress: within {p.progress_radius_m:g} m for {p.progress_timeout_s:g} s at "
-                f"({pose_xy[0]:.1f}, {pose_xy[1]:.1f}); {int(way.sum())} cells of the path ahead blocked "
-                f"(block #{self.blocked_events})")
+                f"({pose_xy[0]:.1f}, {pose_xy[1]:.1f}); {int(way.sum())} cells of the path ahead blocked"
+                f"{stall} (block #{self.blocked_events})")
 
     def _failed(self, exc: NerfNavError, pose_xy) -> ReplanOutcome:
         failure = f"{type(exc).__name__}: {exc}"
