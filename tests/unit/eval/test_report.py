@@ -199,7 +199,8 @@ def _write_runs_csv(path, rows):
     ("fusion_pilot_vs_perception", "experiment_fusion_pilot", "(fusion)"),
     ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)"),
     ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
-    ("blocked_pilot_vs_perception", "experiment_blocked_pilot", "(no-progress block)")])
+    ("blocked_pilot_vs_perception", "experiment_blocked_pilot", "(no-progress block)"),
+    ("stall_pilot_vs_perception", "experiment_stall_pilot", "(stall-lethal)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
@@ -308,3 +309,7 @@ def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost
     summary("experiment_blocked_pilot", 8, False, driving, outcome="failed")  # not terminal: not paired
     out = render("blocked_pilot_outcomes", tmp_path)
     assert "| krr_nerf | 4 | 4 | 2 | 1 | 1 | 1 | 1 |" in out, out
+    # the summaries are parsed once per content: a rewritten summary is read again
+    lost = results / "experiment_blocked_pilot" / "runs" / "site_m0_krr_nerf_s2" / "summary.json"
+    lost.write_text(lost.read_text().replace('"reached": false', '"reached": true').replace('"timeout"', '"reached"'))
+    assert "| krr_nerf | 4 | 4 | 2 | 2 | 1 | 0 | 1 |" in render("blocked_pilot_outcomes", tmp_path)

@@ -13,8 +13,9 @@ generated section is always the committed result file's.
 """
 from __future__ import annotations
 
-import math
+import functools
 import json
+import math
 import re
 from pathlib import Path
 
@@ -269,6 +270,8 @@ ACROSS_SECTIONS = {
     "blocked_pilot_vs_perception": ("experiment_perception", "experiment_blocked_pilot", "(no-progress block)"),
     "blocked_wide_pilot_vs_perception": ("experiment_perception", "experiment_blocked_wide_pilot", "(wide block)"),
     "blocked_wide_pilot_vs_blocked": ("experiment_blocked_pilot", "experiment_blocked_wide_pilot", "(wide block)"),
+    "stall_pilot_vs_perception": ("experiment_perception", "experiment_stall_pilot", "(stall-lethal)"),
+    "stall_pilot_vs_blocked": ("experiment_blocked_pilot", "experiment_stall_pilot", "(stall-lethal)"),
 }
 
 
@@ -403,17 +406,28 @@ def _map_seed_key(value):
 
 
 def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
-    """Terminal run summaries under runs_dir by (site, map seed, method, seed); none if it is absent."""
+    """Terminal run summaries under runs_dir by (site, map seed, method, seed); none if it is absent.
+
+    Several sections read the same directory on one `write_results.py` run (the perception spec's ~480
+    summaries: its progress, its stalls, every pilot's outcomes), so the parse is cached on the summary
+    files' names, sizes and modification times: a changed or added summary is read again."""
+    files = tuple(sorted(runs_dir.glob("*/summary.json"))) if runs_dir.is_dir() else ()
+    signature = tuple((str(f), st.st_size, st.st_mtime_ns) for f in files for st in [f.stat()])
+    return dict(_parse_summaries(runs_dir, signature))
+
+
+@functools.lru_cache(maxsize=16)
+def _parse_summaries(runs_dir: Path, signature: tuple) -> tuple:
     from nerf_nav.experiment.aggregate import TERMINAL
     from nerf_nav.experiment.runner import read_summary
 
     out = {}
-    for run_dir in sorted(p for p in runs_dir.iterdir() if p.is_dir()) if runs_dir.is_dir() else []:
+    for run_dir in sorted(Path(f).parent for f, _, _ in signature):
         s = read_summary(run_dir)
         if s is not None and s.get("outcome") in TERMINAL:
             key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("method"), int(s.get("seed", -1)))
             out[key] = s
-    return out
+    return tuple(out.items())
 
 
 def _spec_out_rel(spec) -> Path:
@@ -630,6 +644,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features":
             "experiment_perception_progress": experiment_perception_progress,
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
+            "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
