@@ -278,13 +278,13 @@ def test_perception_stalls_sets_the_timed_out_runs_longest_spells_beside_the_rea
     t = [2.0 * k for k in range(100)]
     driving = [[ti, 1.5 * ti, 0.0] for ti in t]
     dithering = [[ti, min(ti, 20.0) * 1.5 + (k % 2), 0.0] for k, ti in enumerate(t)]  # put from t = 20 s on
-    for seed, outcome, traj in ((0, "reached", driving), (1, "timeout", dithering), (2, "stuck", driving),
-                                (3, "failed", dithering)):
+    for seed, outcome, traj in ((0, "reached", driving), (1, "timeout", dithering), (2, "stuck", dithering),
+                                (3, "failed", dithering), (4, "rejected_goal", driving)):
         (runs / f"r{seed}").mkdir(parents=True)
         (runs / f"r{seed}" / "summary.json").write_text(json.dumps(
             {"scenario": "medium_rocks", "method": "krr_nerf", "seed": seed, "outcome": outcome, "trajectory": traj}))
     out = render("perception_stalls", tmp_path)
-    assert "| medium_rocks | krr_nerf | 3 | 1 / 1 / 1 | 2 / 178 | 0 / 1 |" in out, out  # the failed run left out
+    assert "| medium_rocks | krr_nerf | 4 | 1 / 1 / 1 / 1 | 2 / 178 / 178 | 0 / 1 / 1 |" in out, out  # failed: left out
 
 
 def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost(tmp_path):

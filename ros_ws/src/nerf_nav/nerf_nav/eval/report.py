@@ -504,16 +504,18 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
 
     order = {site.name: i for i, site in enumerate(spec.sites)}
     lines = [f"Terminal runs of `{spec_rel}`, from each run's `trajectory` in `{runs_rel}/*/summary.json`: "
-             f"the longest spell of sim time the rover stayed within {STALL_RADIUS_M:g} m of one point.", "",
-             "| site | method | runs | reached / timed out / stuck or rejected | longest spell, median: reached / "
-             f"timed out [s] | runs with a spell >= {STALL_MIN_S:g} s: reached / timed out |",
+             f"the longest spell of sim time the rover stayed within {STALL_RADIUS_M:g} m of one point "
+             "(stuck: a rock stopped it; rejected: the planner declared the goal unreachable).", "",
+             "| site | method | runs | reached / timed out / stuck / rejected | longest spell, median: reached / "
+             f"timed out / stuck [s] | runs with a spell >= {STALL_MIN_S:g} s: reached / timed out / stuck |",
              "|---|---|---|---|---|---|"]
     for (site, method), runs in sorted(by.items(), key=lambda kv: (order.get(kv[0][0], 99), kv[0][1])):
-        reached = [st for o, st in runs if o == "reached"]
-        timeouts = [st for o, st in runs if o == "timeout"]
-        lines.append(f"| {site} | {method} | {len(runs)} | {len(reached)} / {len(timeouts)} / "
-                     f"{len(runs) - len(reached) - len(timeouts)} | {med(reached)} / {med(timeouts)} | "
-                     f"{sum(st >= STALL_MIN_S for st in reached)} / {sum(st >= STALL_MIN_S for st in timeouts)} |")
+        spells = {o: [st for oc, st in runs if oc == o] for o in ("reached", "timeout", "stuck")}
+        rejected = len(runs) - sum(len(v) for v in spells.values())
+        lines.append(f"| {site} | {method} | {len(runs)} | "
+                     + " / ".join(str(len(v)) for v in spells.values()) + f" / {rejected} | "
+                     + " / ".join(med(v) for v in spells.values()) + " | "
+                     + " / ".join(str(sum(st >= STALL_MIN_S for st in v)) for v in spells.values()) + " |")
     return "\n".join(lines) + "\n"
 
 
