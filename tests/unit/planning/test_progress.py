@@ -126,7 +126,7 @@ def test_a_stall_makes_the_capped_cells_near_it_lethal_so_the_plan_leaves_the_ed
     wall, out = stalled_plans(stall_lethal_radius_m=40.0, stall_lethal_cost=9.9)
     rows = out.path.cells[out.path.cells[:, 1] == 15, 0]
     assert len(rows) and np.all((rows < 4) | (rows > 35)) and wall.stalls == [(13.5, 20.5)]
-    assert "cells >= 9.9 within 40 m" in out.blocked
+    assert "the 22 cells >= 9.9 within 40 m of it lethal now" in out.blocked  # rows 4-35 less the 10 gaps
     assert wall.costmap.data[10, 15] >= LETHAL and wall.costmap.data[20, 13] < LETHAL  # not the rover's cell
     # beyond the radius the capped cells stay as the map prices them
     near_only, out = stalled_plans(stall_lethal_radius_m=5.0, stall_lethal_cost=9.9)

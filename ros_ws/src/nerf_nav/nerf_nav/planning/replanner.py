@@ -224,8 +224,10 @@ class Replanner:
         stall = ""
         if p.stall_lethal_radius_m > 0:
             self.stalls.append((float(pose_xy[0]), float(pose_xy[1])))
-            stall = (f"; cells >= {p.stall_lethal_cost:g} within {p.stall_lethal_radius_m:g} m of it lethal "
-                     f"({len(self.stalls)} stall points)")
+            n_high = int(((raw_costmap.data >= p.stall_lethal_cost) & near(raw_costmap, pose_xy,
+                                                                           p.stall_lethal_radius_m)).sum())
+            stall = (f"; the {n_high} cells >= {p.stall_lethal_cost:g} within {p.stall_lethal_radius_m:g} m of it "
+                     f"lethal now ({len(self.stalls)} stall points)")
         elif not way.any():
             return ""
         if way.any():
