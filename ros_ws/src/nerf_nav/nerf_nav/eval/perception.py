@@ -277,6 +277,58 @@ def measure(frames: dict, config: StereoCostmapConfig | None = None, n_resamples
     return out
 
 
+def lethal_rule_scores(frames: dict, config: StereoCostmapConfig, disparities: dict,
+                       rules: Iterable[tuple[float, float]], max_range_m: float = 10.0) -> list[dict]:
+    """How each fused lethal rule (contrast_lethal, fused_step_ratio) marks cells, on render_frames' output.
+
+    Per rule, over the cells within `max_range_m` of the rover: on the field-edge frames the lethal
+    precision and recall against the true rock mask (rocks taller than the clearance), and on every
+    frame the lethal marks per frame on cells that hold no such rock (false marks: each is a wall
+    the arcs will not cross; the global map prices it at max_observed_cost). (0, r) is the geometric
+    rule alone. `disparities` is stereo_disparities' output under the same matcher parameters.
+    """
+    gt = frames["world"].ground_truth(1.0)
+    if disparities.get("matcher") != _matcher_key(config):
+        raise ValueError("disparities were computed with other SGBM parameters than this config's")
+    out = []
+    for contrast_lethal, step_ratio in rules:
+        core = StereoCostmap(dataclasses.replace(config, contrast_lethal=float(contrast_lethal),
+                                                 fused_step_ratio=float(step_ratio)))
+        counts = {"true": 0, "marked": 0, "rock": 0, "false_field_frames": 0, "false_open_frames": 0}
+        for kind in ("field", "open"):
+            for i, f in enumerate(frames[kind]):
+                fc = frame_cells(f, core, gt, disparity=disparities[kind][i], geometric=False)
+                near = fc.range_m < max_range_m
+                lethal = near & (fc.cost >= core.config.lethal_cost)
+                counts[f"false_{kind}_frames"] += int((lethal & ~fc.rock).sum())
+                if kind == "field":
+                    counts["true"] += int((lethal & fc.rock).sum())
+                    counts["marked"] += int(lethal.sum())
+                    counts["rock"] += int((near & fc.rock).sum())
+        n_field, n_open = len(frames["field"]), len(frames["open"])
+        out.append({"contrast_lethal": float(contrast_lethal), "fused_step_ratio": float(step_ratio),
+                    "precision": counts["true"] / counts["marked"] if counts["marked"] else math.nan,
+                    "recall": counts["true"] / counts["rock"] if counts["rock"] else math.nan,
+                    "n_rock_cells": counts["rock"],
+                    "false_marks_per_field_frame": counts["false_field_frames"] / n_field if n_field else math.nan,
+                    "false_marks_per_open_frame": counts["false_open_frames"] / n_open if n_open else math.nan})
+    return out
+
+
+def choose_lethal_rule(scores: list[dict], min_precision: float, min_recall: float) -> dict:
+    """The rule a tune site picks: of those that meet both targets, the fewest false marks per field-edge
+    frame (then the higher recall); if none meets them, the best F1."""
+    ok = [s for s in scores if s["precision"] >= min_precision and s["recall"] >= min_recall]
+    if ok:
+        return min(ok, key=lambda s: (s["false_marks_per_field_frame"], -s["recall"]))
+
+    def f1(s):
+        p, r = s["precision"], s["recall"]
+        return 2 * p * r / (p + r) if p + r > 0 else 0.0
+    return max((s for s in scores if math.isfinite(s["precision"]) and math.isfinite(s["recall"])), key=f1,
+               default=scores[0])
+
+
 FUSION_POLICIES = ("single", "newest", "mean")
 
 
