@@ -313,3 +313,30 @@ def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost
     lost = results / "experiment_blocked_pilot" / "runs" / "site_m0_krr_nerf_s2" / "summary.json"
     lost.write_text(lost.read_text().replace('"reached": false', '"reached": true').replace('"timeout"', '"reached"'))
     assert "| krr_nerf | 4 | 4 | 2 | 2 | 1 | 0 | 1 |" in render("blocked_pilot_outcomes", tmp_path)
+
+
+def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_and_checks_the_target(tmp_path):
+    assert "no result file `docs/results/lethal_rule.json`" in render("lethal_rule", tmp_path)
+
+    def rule(c, r, p, rc, n, ff, fo):
+        return {"contrast_lethal": c, "fused_step_ratio": r, "precision": p, "recall": rc, "n_rock_cells": n,
+                "false_marks_per_field_frame": ff, "false_marks_per_open_frame": fo}
+    sites = {"medium_rocks": {"set": "tune", "rules": [rule(0.0, 0.3, 0.2, 0.1, 50, 0.1, 0.0),
+                                                        rule(0.15, 0.3, 0.65, 0.7, 50, 3.0, 1.0),
+                                                        rule(0.25, 0.6, 0.8, 0.61, 50, 1.0, 0.5)]},
+             "gen_small": {"set": "report", "rules": [rule(0.0, 0.3, 0.0, math.nan, 0, 0.2, 0.1),
+                                                      rule(0.15, 0.3, 0.0, math.nan, 0, 5.0, 2.0),
+                                                      rule(0.25, 0.6, 0.0, math.nan, 0, 1.5, 0.5)]},
+             "gen_medium": {"set": "report", "rules": [rule(0.0, 0.3, 0.2, 0.1, 40, 0.1, 0.0),
+                                                       rule(0.15, 0.3, 0.5, 0.64, 40, 3.0, 1.0),
+                                                       rule(0.25, 0.6, 0.7, 0.55, 40, 1.2, 0.4)]}}
+    out_file = tmp_path / "docs" / "results" / "lethal_rule.json"
+    out_file.parent.mkdir(parents=True)
+    out_file.write_text(json.dumps({"profile_rule": [0.15, 0.3], "chosen_rule": [0.25, 0.6], "poses_per_site": "all",
+                                    "targets": {"precision": 0.6, "recall": 0.6}, "tune_rock_site": "medium_rocks",
+                                    "sites": sites}))
+    out = render("lethal_rule", tmp_path)
+    assert "| medium_rocks | tune | chosen (0.25, 0.6) | 0.80 / 0.61 (50) | 1.00 / 0.50 |" in out, out
+    assert "| gen_small | report | profile (0.15, 0.3) | - (0) | 5.00 / 2.00 |" in out
+    assert "| gen_medium | report | geometric (0, -) | 0.20 / 0.10 (40) | 0.10 / 0.00 |" in out
+    assert "met on 1 of 2: medium_rocks (tune) 0.80 / 0.61; missed on gen_medium (report) 0.70 / 0.55" in out

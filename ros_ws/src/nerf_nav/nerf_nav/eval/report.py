@@ -302,6 +302,40 @@ def _met_missed(items: list[tuple[str, bool, str]]) -> tuple[str, str]:
     return (f"{len(met)} of {len(items)}" + (": " + ", ".join(met) if met else ""), ", ".join(missed) or "-")
 
 
+@_section("docs/results/lethal_rule.json")
+def lethal_rule(r) -> str:
+    """The fused lethal rule: the profile's and the tune-set choice per site (scripts/bench_lethal_rule.py)."""
+    profile, chosen = tuple(r["profile_rule"]), tuple(r["chosen_rule"])
+    lines = [f"`docs/results/lethal_rule.json`: cells within 10 m of the rover, {r['poses_per_site']} field-edge poses "
+             "per site and their open-ground twins. Rule = (contrast_lethal, fused_step_ratio); (0, -) is the "
+             "geometric rule alone. Chosen on the tune sites: of the rules with precision >= "
+             f"{r['targets']['precision']:g} and recall >= {r['targets']['recall']:g} on {r['tune_rock_site']}, the "
+             "fewest false marks per field-edge frame over both tune sites.", "",
+             "| site | set | rule | lethal precision / recall (rock cells) | false marks per frame: field edge / "
+             "open ground |", "|---|---|---|---|---|"]
+    for name, site in r["sites"].items():
+        by_rule = {(s["contrast_lethal"], s["fused_step_ratio"]): s for s in site["rules"]}
+        geometric = next(s for s in site["rules"] if s["contrast_lethal"] == 0)
+        for label, s in (("geometric (0, -)", geometric), (f"profile {profile}", by_rule.get(profile)),
+                         (f"chosen {chosen}", by_rule.get(chosen))):
+            if s is None or (label.startswith("chosen") and chosen == profile):
+                continue
+            pr = (f"{s['precision']:.2f} / {s['recall']:.2f} ({s['n_rock_cells']})" if s["n_rock_cells"]
+                  else f"- ({s['n_rock_cells']})")
+            lines.append(f"| {name} | {site['set']} | {label} | {pr} | {s['false_marks_per_field_frame']:.2f} / "
+                         f"{s['false_marks_per_open_frame']:.2f} |")
+    items = []
+    for name, site in r["sites"].items():
+        s = next((s for s in site["rules"] if (s["contrast_lethal"], s["fused_step_ratio"]) == chosen), None)
+        if s is not None and s["n_rock_cells"]:
+            items.append((f"{name} ({site['set']})", bool(s["precision"] >= r["targets"]["precision"]
+                                                          and s["recall"] >= r["targets"]["recall"]),
+                          f"{s['precision']:.2f} / {s['recall']:.2f}"))
+    met, missed = _met_missed(items)
+    lines += ["", f"_The chosen rule {chosen} against the lethal-rock target: met on {met}; missed on {missed}._"]
+    return "\n".join(lines) + "\n"
+
+
 @_section("docs/results/perception.json")
 def perception_targets(r) -> str:
     """Which see-at-range targets are met on which sites, from perception.json's unrounded figures."""
@@ -636,7 +670,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "perception": perception, "hazard_features": hazard_features, "nerf": nerf,
+SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "hazard_features": hazard_features, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
