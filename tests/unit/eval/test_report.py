@@ -200,7 +200,8 @@ def _write_runs_csv(path, rows):
     ("pooled_pilot_vs_perception", "experiment_pooled_pilot", "(pooled contrast)"),
     ("prior_pilot_vs_perception", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)"),
     ("blocked_pilot_vs_perception", "experiment_blocked_pilot", "(no-progress block)"),
-    ("stall_pilot_vs_perception", "experiment_stall_pilot", "(stall-lethal)")])
+    ("stall_pilot_vs_perception", "experiment_stall_pilot", "(stall-lethal)"),
+    ("lethal_rule_pilot_vs_perception", "experiment_lethal_rule_pilot", "(lethal rule 0.5)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"

@@ -272,6 +272,7 @@ ACROSS_SECTIONS = {
     "blocked_wide_pilot_vs_blocked": ("experiment_blocked_pilot", "experiment_blocked_wide_pilot", "(wide block)"),
     "stall_pilot_vs_perception": ("experiment_perception", "experiment_stall_pilot", "(stall-lethal)"),
     "stall_pilot_vs_blocked": ("experiment_blocked_pilot", "experiment_stall_pilot", "(stall-lethal)"),
+    "lethal_rule_pilot_vs_perception": ("experiment_perception", "experiment_lethal_rule_pilot", "(lethal rule 0.5)"),
 }
 
 
@@ -681,6 +682,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),
+            "lethal_rule_pilot_outcomes": _blocked_outcomes("experiment_lethal_rule_pilot"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
