@@ -341,3 +341,4 @@ def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_a
     assert "| gen_small | report | profile (0.15, 0.3) | - (0) | 5.00 / 2.00 |" in out
     assert "| gen_medium | report | geometric (0, -) | 0.20 / 0.10 (40) | 0.10 / 0.00 |" in out
     assert "met on 1 of 2: medium_rocks (tune) 0.80 / 0.61; missed on gen_medium (report) 0.70 / 0.55" in out
+    assert "targets: medium_rocks 2 of 3 (highest precision 0.80); gen_medium 0 of 3 (highest precision 0.70)" in out

@@ -334,6 +334,15 @@ def lethal_rule(r) -> str:
                           f"{s['precision']:.2f} / {s['recall']:.2f}"))
     met, missed = _met_missed(items)
     lines += ["", f"_The chosen rule {chosen} against the lethal-rock target: met on {met}; missed on {missed}._"]
+    grid = []
+    for name, site in r["sites"].items():
+        rules = site["rules"]
+        if rules and rules[0]["n_rock_cells"]:
+            ok = sum(bool(s["precision"] >= r["targets"]["precision"] and s["recall"] >= r["targets"]["recall"])
+                     for s in rules)
+            best = max((s["precision"] for s in rules if math.isfinite(s["precision"])), default=math.nan)
+            grid.append(f"{name} {ok} of {len(rules)} (highest precision {best:.2f})")
+    lines += ["", "_Rules of the grid that meet both lethal-rock targets: " + "; ".join(grid) + "._"]
     return "\n".join(lines) + "\n"
 
 
