@@ -327,7 +327,7 @@ def lethal_rule(r) -> str:
                          f"{s['false_marks_per_open_frame']:.2f} |")
     items = []
     for name, site in r["sites"].items():
-        s = next((s for s in site["rules"] if (s["contrast_lethal"], s["fused_step_ratio"]) == chosen), None)
+        s = {(s["contrast_lethal"], s["fused_step_ratio"]): s for s in site["rules"]}.get(chosen)
         if s is not None and s["n_rock_cells"]:
             items.append((f"{name} ({site['set']})", bool(s["precision"] >= r["targets"]["precision"]
                                                           and s["recall"] >= r["targets"]["recall"]),

@@ -193,13 +193,16 @@ class Replanner:
     def _shut(self, raw_costmap: Grid2D) -> np.ndarray | None:
         """(H, W) bool: the cells the no-progress check made lethal, on this map (None: none)."""
         shut = self.blocked.copy() if self.blocked is not None and self.blocked.shape == raw_costmap.shape else None
-        r = self.policy.stall_lethal_radius_m
-        if self.stalls and r > 0:
-            high = raw_costmap.data >= self.policy.stall_lethal_cost  # NaN (unknown) is not high
+        if self.policy.stall_lethal_radius_m > 0:
             for xy in self.stalls:
-                around = high & near(raw_costmap, xy, r)
+                around = self._capped_near(raw_costmap, xy)
                 shut = around if shut is None else shut | around
         return shut
+
+    def _capped_near(self, raw_costmap: Grid2D, xy) -> np.ndarray:
+        """(H, W) bool: the cells within stall_lethal_radius_m of xy with cost >= stall_lethal_cost (NaN is not)."""
+        return (raw_costmap.data >= self.policy.stall_lethal_cost) & near(raw_costmap, xy,
+                                                                         self.policy.stall_lethal_radius_m)
 
     def _plan(self, raw_costmap: Grid2D, pose_xy) -> astar.PlanResult:
         """A* on the inflated map, with the blocked way lethal (not near the rover)."""
@@ -224,8 +227,7 @@ class Replanner:
         stall = ""
         if p.stall_lethal_radius_m > 0:
             self.stalls.append((float(pose_xy[0]), float(pose_xy[1])))
-            n_high = int(((raw_costmap.data >= p.stall_lethal_cost) & near(raw_costmap, pose_xy,
-                                                                           p.stall_lethal_radius_m)).sum())
+            n_high = int(self._capped_near(raw_costmap, pose_xy).sum())
             stall = (f"; the {n_high} cells >= {p.stall_lethal_cost:g} within {p.stall_lethal_radius_m:g} m of it "
                      f"lethal now ({len(self.stalls)} stall points)")
         elif not way.any():
