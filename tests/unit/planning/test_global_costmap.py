@@ -237,3 +237,75 @@ def test_krr_nerf_relative_depth_does_not_turn_relief_into_cost():
         east = up.update(xy, cost.ravel()).costmap.data[:, 150:]
         spread[mode] = abs(float(east.mean()) - 1.5)
     assert spread["relative"] < 0.5 < 1.5 < spread["absolute"]
+
+
+def _evidence_scene(period: int | None):
+    """A fully observed 40 x 60 toy: a 10 x 12 field (rows 15-25, cols 30-42) with a lethal mark on every
+    period-th diagonal (share 1 / period; None: no marks), two isolated lethal marks on open ground,
+    every other cell cost 1.5."""
+    prior = Grid2D(np.full((40, 60), 0.05, np.float32), 1.0, 100.0, 200.0, 0.0)
+    labels = np.zeros((40, 60), np.int32)
+    cost = np.full((40, 60), 1.5)
+    field = np.zeros((40, 60), bool)
+    field[15:25, 30:42] = True
+    ii, jj = np.mgrid[0:40, 0:60]
+    if period is not None:
+        cost[field & ((ii + jj) % period == 0)] = 10.0
+    cost[5, 5] = cost[30, 10] = 10.0  # lone false marks on open ground
+    return prior, labels, _xy(prior, ii, jj), cost.ravel(), field
+
+
+def test_field_evidence_prices_a_fields_gaps_not_a_lone_mark():
+    prior, labels, xy, cost, field = _evidence_scene(3)
+    cfg = dict(method="naive", prior_calibration="none", max_observed_cost=9.9)
+    off = GlobalCostmapUpdater(_cfg(**cfg), prior, labels).update(xy, cost).costmap.data
+    up = GlobalCostmapUpdater(_cfg(field_evidence_radius_m=3.0, field_evidence_cost=6.0, field_evidence_share=0.1,
+                                   **cfg), prior, labels)
+    on = up.update(xy, cost).costmap.data
+    gaps = field & (cost.reshape(field.shape) < 10)
+    assert np.all(off[gaps] == 1.5)
+    # the field's cheap gaps take the full floor: its mark share (1/3) is above field_evidence_share
+    inner = np.zeros_like(field)
+    inner[18:22, 33:39] = True
+    assert np.allclose(on[gaps & inner], 6.0)
+    # a lone mark among 49 observed cells: share 1/49, floor 6 * 0.2 = 1.2 < 1.5, the map is unchanged there
+    assert on[5, 5] == pytest.approx(9.9) and on[4, 4] == pytest.approx(1.5) and on[30, 11] == pytest.approx(1.5)
+    # the marks stay capped, never lethal; the floor reaches r = 3 cells beyond the field and no further
+    assert on.max() == pytest.approx(9.9)
+    # (20, 27)'s window holds the field's column 30 with 2 marks: floor 6 * (2/49) / 0.1 = 2.45
+    assert on[20, 27] == pytest.approx(6.0 * 2 / 49 / 0.1) and on[20, 26] == pytest.approx(1.5)
+    assert up.field_evidence.shape == field.shape and up.field_evidence[5, 5] == pytest.approx(6.0 / 49 / 0.1)
+
+
+def test_field_evidence_floor_is_proportional_to_the_share_and_falls_with_later_views():
+    prior, labels, xy, cost, field = _evidence_scene(None)
+    c = cost.reshape(field.shape).copy()
+    c[20, 36] = 10.0  # one mark inside the field's 7 x 7 window at (20, 36): share 1/49
+    up = GlobalCostmapUpdater(_cfg(method="naive", prior_calibration="none", field_evidence_radius_m=3.0,
+                                   field_evidence_cost=6.0, field_evidence_share=0.5), prior, labels)
+    assert up.costmap.data[20, 36] == pytest.approx(0.05) and up.field_evidence is None  # nothing observed yet
+    up.update(xy, c.ravel())
+    assert up.field_evidence[20, 37] == pytest.approx(6.0 * (1 / 49) / 0.5)
+    dense = c.copy()
+    dense[17:24, 33:40:2] = 10.0  # 28 marks of 49
+    up.update(xy, dense.ravel())
+    assert up.field_evidence[20, 36] == pytest.approx(6.0 * min(1.0, 28 / 49 / 0.5))
+    # later views clear the marks: the floor is recomputed from the observations, not kept
+    up.update(xy, cost)
+    assert np.allclose(up.costmap.data[field], 1.5) and np.all(up.field_evidence[field] == 0.0)
+
+
+def test_field_evidence_needs_observed_cells_and_valid_parameters():
+    prior, labels, xy, cost, field = _evidence_scene(2)
+    few = np.zeros(field.shape, bool)
+    few[20, 36:39] = True  # three observed cells, all lethal: below field_evidence_min_observed
+    up = GlobalCostmapUpdater(_cfg(method="naive", prior_calibration="none", field_evidence_radius_m=3.0,
+                                   field_evidence_min_observed=10), prior, labels)
+    up.update(xy[few.ravel()], np.full(3, 10.0))
+    assert up.field_evidence.max() == 0.0
+    assert up.costmap.data[20, 33] == pytest.approx(0.05)
+    for bad in (dict(field_evidence_radius_m=-1.0), dict(field_evidence_radius_m=float("nan")),
+                dict(field_evidence_cost=10.0), dict(field_evidence_share=0.0),
+                dict(field_evidence_min_observed=0)):
+        with pytest.raises(ConfigError, match=next(iter(bad))):
+            _cfg(**bad)

@@ -41,6 +41,15 @@ costmap_updater:
     # repeated views of a cell: 'newest' wins, or 'mean' of its non-lethal views (a newest lethal view stays lethal)
     observation_fusion: newest
     observation_fusion_max_count: 4
+    # field-evidence floor: every cell of a (2r + 1) m square window whose observed cells are this share lethal
+    # or more costs at least field_evidence_cost (proportionally less below it); 0 = off [m]
+    field_evidence_radius_m: 0.0
+    # the floor at full share, below lethal: it prices a field's cheap gaps, it never makes a wall [cost units]
+    field_evidence_cost: 6.0
+    # share of lethal marks among a window's observed cells that gives the full floor [fraction]
+    field_evidence_share: 0.1
+    # a window with fewer observed cells gives no floor [count]
+    field_evidence_min_observed: 10
     clusters:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans

@@ -17,7 +17,10 @@ computed once per map), each ``update(samples_xy, costs)``:
    the cluster, clipped to [0, max_predicted_cost];
 4. merges: 'replace' writes c_hat over the prior in the cluster (authors' code),
    'max' writes max(C_prior, c_hat) (never lowers the prior);
-5. finally every observed cell takes its observed cost.
+5. finally every observed cell takes its observed cost;
+6. optional field evidence (``field_evidence_radius_m`` > 0, off by default): the
+   published map is max(step 5's map, a floor that grows with the share of lethal
+   marks among the observed cells of a (2r + 1) m square window around each cell).
 
 Cells of untouched clusters keep their current value (the cluster restriction),
 except for the prior calibration: the paper's intensity prior (0.1 mean(RGB), i.e.
@@ -34,6 +37,18 @@ jumped between ~3 and the lethal cost as that share moved). q sets how wary the 
 is of unseen terrain: below ~0.8 unseen ground costs about what seen ground does and
 the short route through the field wins again (closed-loop measurements in
 docs/planning.md, "Prior calibration").
+
+Field evidence (step 6): stereo's lethal marks are capped at max_observed_cost so that
+its false marks do not wall the rover in, but in a rock field the planner then sees
+9.9-cost cells with cheap observed gaps between them and routes into the next gap
+(docs/planning.md, the no-progress pilots). The floor makes the marks' density, not
+each mark, the evidence: the window's lethal share s gives every cell of the window
+(observed or not, once the window holds at least field_evidence_min_observed observed
+cells) at least field_evidence_cost * min(1, s / field_evidence_share); a lone false
+mark among ~50 observed cells adds about nothing, a field's cluster of marks prices its
+gaps and a margin of r around it. It never makes a cell lethal. The floor is recomputed
+from all observations at every update and kept apart from the map it raises, so it
+falls again where later views show the marks were few.
 
 Regressors of 'krr_nerf' (``depth_features``): the paper's Phi holds each ray's
 colour and depth. The absolute depth is the cell's altitude below the virtual camera,
@@ -76,6 +91,7 @@ from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import InputError
 from nerf_nav.planning.cell_fusion import POLICIES as FUSION_POLICIES, CellFusion
 from nerf_nav.planning.clusters import feature_rays
+from scipy.ndimage import uniform_filter
 from scipy.optimize import lsq_linear
 
 from nerf_nav.planning.grid import Grid2D
@@ -124,6 +140,13 @@ class GlobalCostmapConfig:
                                         "planning/cell_fusion.py)")
     observation_fusion_max_count: int = doc_field(4, "'mean': a new view weighs 1 / min(views, this), so the mean "
                                                   "follows the nearest views [count]")
+    field_evidence_radius_m: float = doc_field(0.0, "half-width of the square window of the field-evidence floor; "
+                                               "0 = off (module docstring, step 6) [m]")
+    field_evidence_cost: float = doc_field(6.0, "field-evidence floor where the window's lethal share reaches "
+                                           "field_evidence_share (< lethal_cost) [cost units]")
+    field_evidence_share: float = doc_field(0.1, "share of lethal marks among a window's observed cells that gives "
+                                            "the full floor; less gives a proportional floor [fraction]")
+    field_evidence_min_observed: int = doc_field(10, "a window with fewer observed cells gives no floor [count]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -152,6 +175,16 @@ class GlobalCostmapConfig:
         require(isinstance(self.min_samples_to_fit, int) and self.min_samples_to_fit >= 1, n,
                 "min_samples_to_fit", self.min_samples_to_fit, "int >= 1")
         require(math.isfinite(self.lethal_cost) and self.lethal_cost > 0, n, "lethal_cost", self.lethal_cost, "> 0")
+        require(isinstance(self.field_evidence_radius_m, (int, float)) and math.isfinite(self.field_evidence_radius_m)
+                and self.field_evidence_radius_m >= 0, n, "field_evidence_radius_m", self.field_evidence_radius_m,
+                "must be finite and >= 0 (0 = off)")
+        require(isinstance(self.field_evidence_cost, (int, float)) and math.isfinite(self.field_evidence_cost)
+                and 0 <= self.field_evidence_cost < self.lethal_cost, n, "field_evidence_cost",
+                self.field_evidence_cost, "must be in [0, lethal_cost): the floor never makes a cell lethal")
+        require(isinstance(self.field_evidence_share, (int, float)) and 0 < self.field_evidence_share <= 1, n,
+                "field_evidence_share", self.field_evidence_share, "must be in (0, 1]")
+        require(isinstance(self.field_evidence_min_observed, int) and self.field_evidence_min_observed >= 1, n,
+                "field_evidence_min_observed", self.field_evidence_min_observed, "int >= 1")
         require(math.isfinite(self.max_predicted_cost) and 0 <= self.max_predicted_cost <= self.lethal_cost, n,
                 "max_predicted_cost", self.max_predicted_cost, "must be in [0, lethal_cost]")
         require(math.isfinite(self.max_observed_cost) and 0 <= self.max_observed_cost <= self.lethal_cost, n,
@@ -270,11 +303,18 @@ class GlobalCostmapUpdater:
         self._batch = 0
         self._predicted = np.zeros(h * w, bool)  # cells written by a cluster prediction
         self.shared_model_: dict | None = None  # 'krr_nerf_hazard': the last shared fit (weights, offsets, n)
+        self._evidence: np.ndarray | None = None  # the field-evidence floor (H * W,), step 6
 
     @property
     def costmap(self) -> Grid2D:
-        """The current global costmap (a copy)."""
-        return self.prior.with_data(self._current.reshape(self.prior.shape).copy())
+        """The current global costmap (a copy): steps 1-5, raised to the field-evidence floor if on."""
+        data = self._current if self._evidence is None else np.maximum(self._current, self._evidence)
+        return self.prior.with_data(data.reshape(self.prior.shape).copy())
+
+    @property
+    def field_evidence(self) -> np.ndarray | None:
+        """(H, W) float32 field-evidence floor of the latest update (step 6), None while off or unobserved."""
+        return None if self._evidence is None else self._evidence.reshape(self.prior.shape).copy()
 
     @property
     def observed(self) -> np.ndarray:
@@ -323,6 +363,8 @@ class GlobalCostmapUpdater:
         if self.config.prior_calibration == "offset":
             self._calibrate_prior(obs)
         self._current[obs] = np.minimum(self._observed[obs], self.config.max_observed_cost)
+        if self.config.field_evidence_radius_m > 0:
+            self._evidence = self._field_evidence_floor(obs)
         logger.debug("update: %d samples, %d cells, clusters %s", n_used, cells.size, touched)
         return UpdateResult(self.costmap, tuple(touched), n_used)
 
@@ -406,6 +448,21 @@ class GlobalCostmapUpdater:
         untouched = ~obs & ~self._predicted
         self._current[untouched] = np.minimum(prior[untouched] + offset, self.config.max_predicted_cost)
         self.prior_offset_ = offset
+
+    def _field_evidence_floor(self, obs: np.ndarray) -> np.ndarray:
+        """Step 6: field_evidence_cost * min(1, lethal share / field_evidence_share) per window (module docstring)."""
+        cfg = self.config
+        shape = self.prior.shape
+        half = int(round(cfg.field_evidence_radius_m / self.prior.resolution_m))
+        size = 2 * half + 1
+        seen = obs.reshape(shape).astype(np.float64)
+        lethal = (seen > 0) & (np.nan_to_num(self._observed.reshape(shape), nan=0.0) >= cfg.lethal_cost)
+        # window sums (mean * cells; outside the grid counts as unobserved)
+        n_seen = uniform_filter(seen, size, mode="constant") * size * size
+        n_lethal = uniform_filter(lethal.astype(np.float64), size, mode="constant") * size * size
+        share = np.divide(n_lethal, n_seen, out=np.zeros(shape), where=n_seen >= cfg.field_evidence_min_observed - 0.5)
+        floor = cfg.field_evidence_cost * np.minimum(1.0, share / cfg.field_evidence_share)
+        return floor.astype(np.float32).ravel()
 
     def _rank_of(self, cells: np.ndarray) -> np.ndarray:
         if not hasattr(self, "_rank"):
