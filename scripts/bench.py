@@ -10,6 +10,13 @@ Runs the per-part benchmarks (each also runs on its own):
   scripts/bench_nerf.py      NeRF training step, view render, feature throughput
 and prints the planning-cycle latency of the graph (sensor frame -> /cmd_vel_stamped,
 p50/p95 per scenario and method) from an experiment's runs.csv.
+
+The perception benchmarks render hundreds of stereo frames on every site and take tens
+of minutes each, so they run on their own and write result files (which the docs'
+generated sections read); this script lists them and whether their files are there:
+  scripts/bench_perception.py   field vs open-ground AUC by range, lethal precision/recall
+  scripts/bench_fusion.py       the fused local map's AUC gain over a single frame
+  scripts/bench_lethal_rule.py  the fused lethal rule's grid: precision, recall, false marks
 """
 from __future__ import annotations
 
@@ -46,6 +53,18 @@ def cycle_latency(results: Path) -> None:
         print(f"{scenario:>14} {method:>13} {len(members):>5} {p50:>9.0f} {p95:>9.0f}")
 
 
+#: the perception benchmarks (script, its default result file), run on their own (module docstring)
+PERCEPTION_BENCHES = (("bench_perception.py", "docs/results/perception.json"),
+                      ("bench_fusion.py", "docs/results/perception_fusion.json"),
+                      ("bench_lethal_rule.py", "docs/results/lethal_rule.json"))
+
+
+def perception_benches(root: Path = REPO_ROOT) -> list[str]:
+    """One line per perception benchmark: its script and whether its result file is committed."""
+    return [f"{script:<22} {rel} ({'present' if (root / rel).is_file() else 'missing: run the script'})"
+            for script, rel in PERCEPTION_BENCHES]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer frames, no aerial capture, no slow references")
@@ -57,6 +76,8 @@ def main(argv=None) -> int:
         run("bench_nerf.py", ["--steps", "3"] if args.quick else []),
     ]
     cycle_latency(args.results)
+    print("\n=== perception benchmarks (tens of minutes each; run on their own)")
+    print("\n".join(perception_benches()))
     return max(codes)
 
 
