@@ -2,15 +2,15 @@
 # stereo's capped lethal marks stay costly single cells, and their density raises the whole
 # window around them, so the planner sees a field as one expensive patch instead of 9.9-cost
 # cells with cheap gaps between them. krr_nerf and krr_position, small_rocks maps 1-2,
-# seeds 0-4; it pairs with the perception spec's runs of the same (site, map, seed) units.
+# seeds 0-9 (twice the units of the other no-progress pilots, for power); it pairs with the perception spec's runs of the same (site, map, seed) units.
 # Tune set only, so it chooses, it does not report.
 name: field_evidence_pilot
 description: >
   The perception profile with the field-evidence floor (3 m, cost 6, share 0.1),
-  krr_nerf and krr_position, small_rocks maps 1-2, seeds 0-4.
+  krr_nerf and krr_position, small_rocks maps 1-2, seeds 0-9.
 out: docs/results/experiment_field_evidence_pilot
 methods: [krr_nerf, krr_position]
-seeds: 5
+seeds: 10
 maps:
   seeds: [1, 2]
   preset: default
