@@ -275,6 +275,8 @@ ACROSS_SECTIONS = {
     "lethal_rule_pilot_vs_perception": ("experiment_perception", "experiment_lethal_rule_pilot", "(lethal rule 0.5)"),
     "field_evidence_pilot_vs_perception": ("experiment_perception", "experiment_field_evidence_pilot",
                                            "(field evidence)"),
+    "field_evidence_heldout_vs_perception": ("experiment_perception", "experiment_field_evidence_heldout",
+                                             "(field evidence)"),
 }
 
 
@@ -695,6 +697,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),
             "lethal_rule_pilot_outcomes": _blocked_outcomes("experiment_lethal_rule_pilot"),
             "field_evidence_pilot_outcomes": _blocked_outcomes("experiment_field_evidence_pilot"),
+            "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
