@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 from datetime import datetime
 from pathlib import Path
 from types import SimpleNamespace
@@ -224,3 +225,26 @@ def test_missing_scenario_is_exit_1(capsys):
 def test_mission_module_needs_no_rclpy():
     code = "import sys, nerf_nav.launch.mission, nerf_nav.launch.maps; assert 'rclpy' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def _teardown_script(step: str, timeout_s: float, after: str) -> list[str]:
+    code = (f"import time, sys\nfrom nerf_nav.launch.mission import bounded_teardown\n"
+            f"bounded_teardown([lambda: {step}], timeout_s={timeout_s})\n{after}\n")
+    return [sys.executable, "-c", code]
+
+
+def test_bounded_teardown_ends_a_hung_teardown_with_exit_1_and_a_traceback():
+    t0 = time.monotonic()
+    # a step that never returns in time (time.sleep releases the GIL, the C watchdog needs none)
+    proc = subprocess.run(_teardown_script("time.sleep(60)", 1.0, "print('returned')"), capture_output=True,
+                          text=True, timeout=50)
+    assert proc.returncode == 1 and "returned" not in proc.stdout
+    assert "Timeout" in proc.stderr and "bounded_teardown" in proc.stderr
+    assert time.monotonic() - t0 < 40
+
+
+def test_bounded_teardown_that_returns_disarms_the_watchdog():
+    # the steps return at once; the process then outlives the timeout and exits 0
+    proc = subprocess.run(_teardown_script("None", 0.5, "time.sleep(1.5); print('returned')"), capture_output=True,
+                          text=True, timeout=50)
+    assert proc.returncode == 0 and proc.stdout.strip() == "returned", proc.stderr

@@ -14,10 +14,13 @@ ROS graph; only `run_mission` imports rclpy (lazily).
 * at the end (`account_failures`): rejected goal -> 4, a non-critical node that died
   or a node that did not exit 0 when stopped -> 2 (the first status set wins);
 * `build_summary` / `write_summary` / `write_run_info`: <run-dir>/summary.json and,
-  beside a recorded bag, nerf_nav_run.json (+ the --params file) for `replay.py --rerun`.
+  beside a recorded bag, nerf_nav_run.json (+ the --params file) for `replay.py --rerun`;
+  written before the ROS teardown, which `bounded_teardown` limits in time (a DDS
+  teardown that hangs ends the process with exit 1; the summary is kept).
 """
 from __future__ import annotations
 
+import faulthandler
 import json
 import os
 import shutil
@@ -49,6 +52,8 @@ EXIT_NODE_FAILED = 2
 EXIT_NOT_READY = 3
 EXIT_REJECTED_GOAL = 4
 EXIT_INTERRUPTED = 130
+#: The ROS teardown (executor, monitor node, context) is abandoned after this long [s] (bounded_teardown).
+TEARDOWN_TIMEOUT_S = 30.0
 
 #: summary.json keys of bag provenance copied into nerf_nav_run.json
 RUN_INFO_KEYS = ("scenario_file", "method", "seed", "lockstep", "map", "map_hash")
@@ -303,6 +308,24 @@ def node_param_files(setup: RunSetup, params: Path | None) -> dict[str, list[Pat
     return {name: param_files(name, setup.per_node[name], setup.run_dir / "params", params) for name in setup.names}
 
 
+def bounded_teardown(steps, timeout_s: float = TEARDOWN_TIMEOUT_S) -> None:
+    """Call each of `steps` in turn; if they have not all returned after timeout_s, end the process (exit 1).
+
+    Fast DDS 2.14 can deadlock while rclpy destroys a publisher at shutdown (seen once in
+    80 lockstep runs: the launcher's main thread waited forever inside ~DataWriterImpl with
+    its children already stopped). The call holds the GIL, so no Python thread can time it
+    out; faulthandler's watchdog is a C thread that dumps every thread's traceback to
+    stderr and calls _exit(1). run_mission calls this after the summary is written, so a
+    hung teardown costs the run nothing but the exit status.
+    """
+    faulthandler.dump_traceback_later(timeout_s, exit=True, file=sys.stderr)
+    try:
+        for step in steps:
+            step()
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
 def run_mission(args) -> int:
     """One mission with the options of scripts/launch.py (an argparse namespace); the exit status."""
     try:
@@ -340,9 +363,28 @@ def run_mission(args) -> int:
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
+    failed: list[str] = []  # non-critical nodes that died
+    try:
+        status, result, codes, exit_failures = _run_graph(args, setup, group, monitor, spin, stop, failed)
+        ident = map_identity_or_unknown(map_path)
+        summary = build_summary(run_name=run_name, scenario_name=scenario.name, scenario_file=scenario_file,
+                                method=args.method, seed=args.seed, lockstep=args.lockstep, map_path=map_path,
+                                ident=ident, bag_path=bag_path, codes=codes, exit_failures=exit_failures,
+                                failed=failed, result=result.as_dict())
+        summary_path = write_summary(run_dir, summary)
+        write_run_info(bag_path, summary, ident, args.map_preset or maps.default_preset(scenario.name), args.params)
+        print(summary_line(result, summary_path), flush=True)
+    finally:  # after the summary: a teardown that hangs in DDS must not lose the run
+        bounded_teardown([executor.shutdown, monitor.destroy_node, lambda: rclpy.try_shutdown(context=context)])
+    return status
+
+
+def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[str]):
+    """Start the nodes, wait until ready, follow the mission, stop the children by pid:
+    (status, the monitor's result, {node: exit code}, the nodes that did not exit 0)."""
+    names, per_node, run_dir = setup.names, setup.per_node, setup.run_dir
     status = EXIT_OK
     outcome = None
-    failed: list[str] = []  # non-critical nodes that died
     try:
         for name in names:
             group.start_python(name, node_argv(name, per_node[name], run_dir / "params", args.params))
@@ -372,15 +414,4 @@ def run_mission(args) -> int:
         codes = group.stop_all(grace_s=8.0)
         result = monitor.finalize(outcome)
         status, exit_failures = account_failures(result, status, failed, codes)
-        executor.shutdown()
-        monitor.destroy_node()
-        rclpy.try_shutdown(context=context)
-    ident = map_identity_or_unknown(map_path)
-    summary = build_summary(run_name=run_name, scenario_name=scenario.name, scenario_file=scenario_file,
-                            method=args.method, seed=args.seed, lockstep=args.lockstep, map_path=map_path,
-                            ident=ident, bag_path=bag_path, codes=codes, exit_failures=exit_failures,
-                            failed=failed, result=result.as_dict())
-    summary_path = write_summary(run_dir, summary)
-    write_run_info(bag_path, summary, ident, args.map_preset or maps.default_preset(scenario.name), args.params)
-    print(summary_line(result, summary_path), flush=True)
-    return status
+    return status, result, codes, exit_failures
