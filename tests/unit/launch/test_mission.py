@@ -248,3 +248,11 @@ def test_bounded_teardown_that_returns_disarms_the_watchdog():
     proc = subprocess.run(_teardown_script("None", 0.5, "time.sleep(1.5); print('returned')"), capture_output=True,
                           text=True, timeout=50)
     assert proc.returncode == 0 and proc.stdout.strip() == "returned", proc.stderr
+
+
+def test_bounded_teardown_works_when_sys_stderr_has_no_file_descriptor(monkeypatch):
+    import io
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # what pytest's capture and some loggers install
+    calls = []
+    mission.bounded_teardown([lambda: calls.append(1), lambda: calls.append(2)], timeout_s=5.0)
+    assert calls == [1, 2]

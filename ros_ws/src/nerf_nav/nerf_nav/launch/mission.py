@@ -308,6 +308,18 @@ def node_param_files(setup: RunSetup, params: Path | None) -> dict[str, list[Pat
     return {name: param_files(name, setup.per_node[name], setup.run_dir / "params", params) for name in setup.names}
 
 
+def _stderr_with_fd():
+    """sys.stderr if it has a file descriptor (faulthandler writes to one), else the process's own
+    stderr (sys.__stderr__), e.g. under a test runner that captures sys.stderr in memory."""
+    for stream in (sys.stderr, sys.__stderr__):
+        try:
+            stream.fileno()
+            return stream
+        except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is both
+            continue
+    raise NerfNavError("no stderr with a file descriptor for the teardown watchdog")
+
+
 def bounded_teardown(steps, timeout_s: float = TEARDOWN_TIMEOUT_S) -> None:
     """Call each of `steps` in turn; if they have not all returned after timeout_s, end the process (exit 1).
 
@@ -318,7 +330,7 @@ def bounded_teardown(steps, timeout_s: float = TEARDOWN_TIMEOUT_S) -> None:
     stderr and calls _exit(1). run_mission calls this after the summary is written, so a
     hung teardown costs the run nothing but the exit status.
     """
-    faulthandler.dump_traceback_later(timeout_s, exit=True, file=sys.stderr)
+    faulthandler.dump_traceback_later(timeout_s, exit=True, file=_stderr_with_fd())
     try:
         for step in steps:
             step()
