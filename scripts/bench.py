@@ -56,7 +56,8 @@ def cycle_latency(results: Path) -> None:
 #: the perception benchmarks (script, its default result file), run on their own (module docstring)
 PERCEPTION_BENCHES = (("bench_perception.py", "docs/results/perception.json"),
                       ("bench_fusion.py", "docs/results/perception_fusion.json"),
-                      ("bench_lethal_rule.py", "docs/results/lethal_rule.json"))
+                      ("bench_lethal_rule.py", "docs/results/lethal_rule.json"),
+                      ("bench_rock_model.py", "docs/results/rock_model.json"))
 
 
 def perception_benches(root: Path = REPO_ROOT) -> list[str]:

@@ -28,7 +28,8 @@ def _frames(monkeypatch, n_field=4, n_open=2):
         c = core.config
         cost = np.where((contrast >= c.contrast_lethal) & (step >= c.fused_step_ratio) & (c.contrast_lethal > 0),
                         LETHAL, 1.0)
-        return perception.FrameCells(cost, np.full(cost.shape, np.nan), contrast, rng, rock.copy(), rock, rng, rng)
+        return perception.FrameCells(cost, np.full(cost.shape, np.nan), contrast, rng, rock.copy(), rock, rng, rng,
+                                     step, contrast)
 
     monkeypatch.setattr(perception, "frame_cells", frame_cells)
     cfg = StereoCostmapConfig(w_contrast=6.0)

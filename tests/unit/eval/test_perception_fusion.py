@@ -50,7 +50,8 @@ def test_fused_scores_use_memory_and_mean_beats_a_single_noisy_frame(site, monke
         cx, cy = np.floor(cx.ravel()) + 0.5, np.floor(cy.ravel()) + 0.5
         fld = gt.lookup(gt.rock_field_mask.astype(float), cx, cy, 0.0) > 0.5
         cost = 2.0 + fld + rng.normal(0, 1.5, cx.size)
-        return perception.FrameCells(cost, cost, cost / 10, np.hypot(cx - x, cy - y), fld, fld, cx, cy)
+        return perception.FrameCells(cost, cost, cost / 10, np.hypot(cx - x, cy - y), fld, fld, cx, cy, cost / 10,
+                                     cost / 10)
 
     monkeypatch.setattr(perception, "frame_cells", fake_cells)
     frames = {"world": world,
@@ -73,7 +74,7 @@ def _pose_cells(n, sep, rng, ranges=(5.5, 8.5, 12.0), field=True):
     r = np.repeat(ranges, n)
     cost = rng.normal(0.0, 1.0, r.size) + (sep if field else 0.0)
     fld = np.full(r.size, field)
-    return perception.FrameCells(cost, cost, cost, r, fld, np.zeros(r.size, bool), r, r)
+    return perception.FrameCells(cost, cost, cost, r, fld, np.zeros(r.size, bool), r, r, cost, cost)
 
 
 def _patched_frames(monkeypatch, world, field, open_):

@@ -343,3 +343,56 @@ def test_pooled_contrast_term_follows_the_field_not_an_isolated_cell():
     assert g3.data[plain] == pytest.approx(flat.data[plain], abs=1e-3)
     assert np.array_equal(np.isfinite(g3.data), np.isfinite(g1.data))
     assert np.allclose(pooled.last_contrast, cell.last_contrast, equal_nan=True)  # the layer is the cell's own
+
+
+def _bump_cells(rng, cells):
+    """Flat 1 m cells at x = 5.5 m with a bump of `height` [m] in the middle and grey levels of the given
+    relative spread: {(y, height, spread)} -> (points, grey)."""
+    pts, grey = [], []
+    for y, height, spread in cells:
+        xy = np.column_stack([5.5 + rng.uniform(-0.45, 0.45, 300), y + rng.uniform(-0.45, 0.45, 300)])
+        z = np.where(np.hypot(xy[:, 0] - 5.5, xy[:, 1] - y) < 0.15, height, 0.0)
+        pts.append(np.column_stack([xy, z]))
+        grey.append(100.0 * (1.0 + spread * rng.choice([-1.0, 1.0], 300)))
+    return np.vstack(pts), np.concatenate(grey)
+
+
+def test_rock_model_decides_lethal_by_its_score_instead_of_the_step_rule():
+    """Score = -2 + 1 x step_ratio + 8 x contrast: a low bump with shadows is lethal, a tall bump on uniform grey
+    is not (the score replaces the step rule), and the layers hold the score's inputs."""
+    from nerf_nav.planning.stereo_costmap import rock_score
+
+    rng = np.random.default_rng(14)
+    # lone cells 3 m apart: each pooled window holds only the cell itself
+    pts, grey = _bump_cells(rng, [(0.5, 0.08, 0.5), (3.5, 0.08, 0.01), (6.5, 0.4, 0.01)])
+    cfg = StereoCostmapConfig(ground_window_cells=1, rock_model=True, rock_bias=-2.0, rock_w_step_ratio=1.0,
+                              rock_w_contrast=8.0, rock_w_contrast_pooled=0.0)
+    core = StereoCostmap(cfg)
+    g = core.grid_from_points(pts, grey)
+    i, j, _ = g.world_to_cell(np.array([[5.5, 0.5], [5.5, 3.5], [5.5, 6.5]]))
+    shadowed, plain, tall = (g.data[a, b] for a, b in zip(i, j))
+    assert shadowed == cfg.lethal_cost and plain < cfg.lethal_cost and tall < cfg.lethal_cost
+    geometric = StereoCostmap(StereoCostmapConfig(ground_window_cells=1)).grid_from_points(pts, grey)
+    assert geometric.data[i[2], j[2]] == cfg.lethal_cost  # the step rule alone marks the tall bump
+    layers = core.last_layers
+    assert set(layers) == {"step_ratio", "contrast", "contrast_pooled"}
+    sr, con = layers["step_ratio"][i[0], j[0]], layers["contrast"][i[0], j[0]]
+    assert con == pytest.approx(0.5, rel=0.05) and layers["contrast_pooled"][i[0], j[0]] == pytest.approx(con)
+    assert rock_score(sr, con, con, cfg) == pytest.approx(-2.0 + sr + 8.0 * con)
+    # without grey levels the score has no input: the step rule decides
+    assert core.grid_from_points(pts).data[i[2], j[2]] == cfg.lethal_cost
+
+
+def test_rock_model_keeps_steep_cells_lethal_and_validates_its_parameters():
+    rng = np.random.default_rng(15)
+    x, y = rng.uniform(5.0, 6.0, 400), rng.uniform(0.0, 1.0, 400)
+    pts = np.column_stack([x, y, 1.5 * x])  # a 56 deg face
+    cfg = StereoCostmapConfig(rock_model=True, rock_bias=-100.0)
+    g = StereoCostmap(cfg).grid_from_points(pts, np.full(400, 100.0))
+    assert np.nanmax(g.data) == cfg.lethal_cost
+    with pytest.raises(ConfigError, match="contrast_lethal"):
+        StereoCostmapConfig(rock_model=True, contrast_lethal=0.15)
+    with pytest.raises(ConfigError, match="rock_window_cells"):
+        StereoCostmapConfig(rock_window_cells=2)
+    with pytest.raises(ConfigError, match="rock_w_contrast"):
+        StereoCostmapConfig(rock_w_contrast=math.nan)

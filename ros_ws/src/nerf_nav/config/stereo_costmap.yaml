@@ -80,3 +80,17 @@ stereo_costmap:
     sgbm_pre_filter_cap: 31
     # StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'
     sgbm_mode: hh
+    # rock classifier (docs/planning.md "The rock classifier"): off by default; the weights are the fit of
+    # scripts/bench_rock_model.py (docs/results/rock_model.json)
+    # lethal where the rock score >= 0, instead of the step and fused rules, on cells with a plane fit and a contrast; a slope >= max_slope stays lethal [-]
+    rock_model: false
+    # rock score at zero step ratio and contrast [-]
+    rock_bias: -1.99733
+    # rock score per unit of step ratio (step / lethal step at the range) [-]
+    rock_w_step_ratio: -0.0814224
+    # rock score per unit of the cell's own grey-level std/mean [-]
+    rock_w_contrast: 8.14585
+    # rock score per unit of the mean contrast of the cell's rock_window_cells window [-]
+    rock_w_contrast_pooled: 5.25589
+    # window of the pooled contrast of the rock score, odd [cells]
+    rock_window_cells: 3

@@ -125,6 +125,8 @@ class FrameCells:
     rock: np.ndarray
     x: np.ndarray  # cell centre in map [m]
     y: np.ndarray
+    step_ratio: np.ndarray  # the rock score's inputs (StereoCostmap.last_layers), NaN unknown
+    contrast_pooled: np.ndarray
 
 
 def frame_cells(f, core: StereoCostmap, gt, disparity: np.ndarray | None = None,
@@ -151,8 +153,9 @@ def frame_cells(f, core: StereoCostmap, gt, disparity: np.ndarray | None = None,
     rng = np.hypot(c[..., 0] - f.pose[0], c[..., 1] - f.pose[1])
     fld = gt.lookup(gt.rock_field_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
     rock = gt.lookup(gt.rock_mask.astype(float), c[..., 0], c[..., 1], 0.0) > 0.5
+    layers = core.last_layers
     return FrameCells(grid.data[known], geo[known], contrast[known], rng[known], fld[known], rock[known],
-                      c[..., 0][known], c[..., 1][known])
+                      c[..., 0][known], c[..., 1][known], layers["step_ratio"][known], layers["contrast_pooled"][known])
 
 
 def _matcher_key(config: StereoCostmapConfig) -> tuple:
@@ -287,32 +290,37 @@ def lethal_rule_scores(frames: dict, config: StereoCostmapConfig, disparities: d
     the arcs will not cross; the global map prices it at max_observed_cost). (0, r) is the geometric
     rule alone. `disparities` is stereo_disparities' output under the same matcher parameters.
     """
+    return [{"contrast_lethal": float(contrast_lethal), "fused_step_ratio": float(step_ratio),
+             **lethal_scores(frames, dataclasses.replace(config, contrast_lethal=float(contrast_lethal),
+                                                         fused_step_ratio=float(step_ratio)), disparities, max_range_m)}
+            for contrast_lethal, step_ratio in rules]
+
+
+def lethal_scores(frames: dict, config: StereoCostmapConfig, disparities: dict, max_range_m: float = 10.0) -> dict:
+    """How `config` marks cells lethal within `max_range_m`, on render_frames' output: precision and recall
+    against the true rock mask on the field-edge frames, and the false marks (lethal cells with no rock taller
+    than the clearance) per field-edge and per open-ground frame. See lethal_rule_scores."""
     gt = frames["world"].ground_truth(1.0)
     if disparities.get("matcher") != _matcher_key(config):
         raise ValueError("disparities were computed with other SGBM parameters than this config's")
-    out = []
-    for contrast_lethal, step_ratio in rules:
-        core = StereoCostmap(dataclasses.replace(config, contrast_lethal=float(contrast_lethal),
-                                                 fused_step_ratio=float(step_ratio)))
-        counts = {"true": 0, "marked": 0, "rock": 0, "false_field_frames": 0, "false_open_frames": 0}
-        for kind in ("field", "open"):
-            for i, f in enumerate(frames[kind]):
-                fc = frame_cells(f, core, gt, disparity=disparities[kind][i], geometric=False)
-                near = fc.range_m < max_range_m
-                lethal = near & (fc.cost >= core.config.lethal_cost)
-                counts[f"false_{kind}_frames"] += int((lethal & ~fc.rock).sum())
-                if kind == "field":
-                    counts["true"] += int((lethal & fc.rock).sum())
-                    counts["marked"] += int(lethal.sum())
-                    counts["rock"] += int((near & fc.rock).sum())
-        n_field, n_open = len(frames["field"]), len(frames["open"])
-        out.append({"contrast_lethal": float(contrast_lethal), "fused_step_ratio": float(step_ratio),
-                    "precision": counts["true"] / counts["marked"] if counts["marked"] else math.nan,
-                    "recall": counts["true"] / counts["rock"] if counts["rock"] else math.nan,
-                    "n_rock_cells": counts["rock"],
-                    "false_marks_per_field_frame": counts["false_field_frames"] / n_field if n_field else math.nan,
-                    "false_marks_per_open_frame": counts["false_open_frames"] / n_open if n_open else math.nan})
-    return out
+    core = StereoCostmap(config)
+    counts = {"true": 0, "marked": 0, "rock": 0, "false_field_frames": 0, "false_open_frames": 0}
+    for kind in ("field", "open"):
+        for i, f in enumerate(frames[kind]):
+            fc = frame_cells(f, core, gt, disparity=disparities[kind][i], geometric=False)
+            near = fc.range_m < max_range_m
+            lethal = near & (fc.cost >= core.config.lethal_cost)
+            counts[f"false_{kind}_frames"] += int((lethal & ~fc.rock).sum())
+            if kind == "field":
+                counts["true"] += int((lethal & fc.rock).sum())
+                counts["marked"] += int(lethal.sum())
+                counts["rock"] += int((near & fc.rock).sum())
+    n_field, n_open = len(frames["field"]), len(frames["open"])
+    return {"precision": counts["true"] / counts["marked"] if counts["marked"] else math.nan,
+            "recall": counts["true"] / counts["rock"] if counts["rock"] else math.nan,
+            "n_rock_cells": counts["rock"],
+            "false_marks_per_field_frame": counts["false_field_frames"] / n_field if n_field else math.nan,
+            "false_marks_per_open_frame": counts["false_open_frames"] / n_open if n_open else math.nan}
 
 
 def choose_lethal_rule(scores: list[dict], min_precision: float, min_recall: float) -> dict:

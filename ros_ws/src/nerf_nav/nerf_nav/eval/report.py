@@ -277,6 +277,7 @@ ACROSS_SECTIONS = {
                                            "(field evidence)"),
     "field_evidence_heldout_vs_perception": ("experiment_perception", "experiment_field_evidence_heldout",
                                              "(field evidence)"),
+    "rock_model_pilot_vs_perception": ("experiment_perception", "experiment_rock_model_pilot", "(rock classifier)"),
 }
 
 
@@ -305,6 +306,42 @@ def _met_missed(items: list[tuple[str, bool, str]]) -> tuple[str, str]:
     met = [f"{name} {value}" for name, ok, value in items if ok]
     missed = [f"{name} {value}" for name, ok, value in items if not ok]
     return (f"{len(met)} of {len(items)}" + (": " + ", ".join(met) if met else ""), ", ".join(missed) or "-")
+
+
+@_section("docs/results/rock_model.json")
+def rock_model(r) -> str:
+    """The rock classifier against the geometric and the profile's fused rule per site (scripts/bench_rock_model.py)."""
+    op, t = r["operating_point"], r["targets"]
+    par = ", ".join(f"`{k}` {v:.4g}" for k, v in r["parameters"].items())
+    lines = [f"`docs/results/rock_model.json`: cells within 10 m of the rover, {r['poses_per_site']} field-edge poses "
+             f"per site and their open-ground twins. Fitted on the train sites ({r['n_train_cells']} cells, "
+             f"{r['n_train_rock_cells']} of them rock cells; inputs {', '.join(r['features'])}); operating point: "
+             f"precision >= {t['precision']:g} on every train site with rock cells, the best worst-site recall "
+             f"(there {op['worst_precision']:.2f} / {op['worst_recall']:.2f}"
+             f"{'' if op['met'] else ', precision not reached'}). Parameters: {par}.", "",
+             "| site | set | rule | lethal precision / recall (rock cells) | false marks per frame: field edge / "
+             "open ground |", "|---|---|---|---|---|"]
+    labels = {"geometric": "geometric step", "fused_profile": f"profile fused {tuple(r['profile_rule'])}",
+              "rock_model": "rock classifier"}
+    items = []
+    for name, site in r["sites"].items():
+        for rule, label in labels.items():
+            s = site["rules"][rule]
+            pr = (f"{s['precision']:.2f} / {s['recall']:.2f} ({s['n_rock_cells']})" if s["n_rock_cells"]
+                  else f"- ({s['n_rock_cells']})")
+            lines.append(f"| {name} | {site['set']} | {label} | {pr} | {s['false_marks_per_field_frame']:.2f} / "
+                         f"{s['false_marks_per_open_frame']:.2f} |")
+        s = site["rules"]["rock_model"]
+        if s["n_rock_cells"] and site["set"] == "report":
+            items.append((name, bool(s["precision"] >= t["precision"] and s["recall"] >= t["recall"]),
+                          f"{s['precision']:.2f} / {s['recall']:.2f}"))
+    met, missed = _met_missed(items)
+    fewer = [name for name, site in r["sites"].items() if site["rules"]["rock_model"]["false_marks_per_field_frame"]
+             < site["rules"]["fused_profile"]["false_marks_per_field_frame"]]
+    lines += ["", f"_The rock classifier against the lethal-rock target on the report sites: met on {met}; missed on "
+              f"{missed}. Fewer false marks per field-edge frame than the profile's fused rule on {len(fewer)} of "
+              f"{len(r['sites'])} sites._"]
+    return "\n".join(lines)
 
 
 @_section("docs/results/lethal_rule.json")
@@ -684,7 +721,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "hazard_features": hazard_features, "nerf": nerf,
+SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),
@@ -698,6 +735,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "lethal_rule_pilot_outcomes": _blocked_outcomes("experiment_lethal_rule_pilot"),
             "field_evidence_pilot_outcomes": _blocked_outcomes("experiment_field_evidence_pilot"),
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
+            "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),

@@ -58,6 +58,14 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
    recall within 10 m from 0.07 to 0.66 at precision 0.67, but it also marks 10 % of a
    passable small-rock field lethal, which walls in a rover whose global plan crosses
    it (docs/planning.md, "Sensor model").
+   Rock classifier (off by default, rock_model): a logistic score of three per-cell inputs,
+       score = rock_bias + rock_w_step_ratio * step_ratio + rock_w_contrast * contrast
+               + rock_w_contrast_pooled * mean contrast of the rock_window_cells window,
+   with step_ratio = step / lethal step at the cell's range, decides lethal (score >= 0)
+   instead of the step and fused rules, on every cell that has all three inputs; a slope
+   >= max_slope stays lethal. The weights are fitted on simulated training sites by
+   scripts/bench_rock_model.py (nerf_nav.eval.rock_model; docs/planning.md, "The rock
+   classifier"), which also scores them on generated sites it never saw.
 4. ``grid_to_map``: the same grid re-posed in ``map`` with the rover pose.
 
 The authors' code used cell indices as metres for the gradient; here every quantity is
@@ -68,6 +76,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -132,6 +141,17 @@ class StereoCostmapConfig:
     far_ground_cost: float = doc_field(1.0, "cost of a cell seen only by the contrast layer, before its contrast term "
                                        "(typical benign ground) [cost units]")
     sgbm_mode: str = doc_field("hh", "StereoSGBM mode: 'hh' (full 8-path, most accurate here), 'sgbm' (5 paths), '3way', 'hh4'")
+    # Rock classifier (off by default): a logistic score of the cell's step ratio, its own contrast and the
+    # mean contrast of its window decides lethal instead of the step and fused rules. The defaults are the
+    # weights scripts/bench_rock_model.py fits on its training sites (docs/results/rock_model.json).
+    rock_model: bool = doc_field(False, "lethal where the rock score >= 0, instead of the step and fused rules, on "
+                                 "cells with a plane fit and a contrast; a slope >= max_slope stays lethal [-]")
+    rock_bias: float = doc_field(-1.99733, "rock score at zero step ratio and contrast [-]")
+    rock_w_step_ratio: float = doc_field(-0.0814224, "rock score per unit of step ratio (step / lethal step at the range) [-]")
+    rock_w_contrast: float = doc_field(8.14585, "rock score per unit of the cell's own grey-level std/mean [-]")
+    rock_w_contrast_pooled: float = doc_field(5.25589, "rock score per unit of the mean contrast of the cell's "
+                                              "rock_window_cells window [-]")
+    rock_window_cells: int = doc_field(3, "window of the pooled contrast of the rock score, odd [cells]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -169,6 +189,15 @@ class StereoCostmapConfig:
         require(self.sgbm_speckle_range >= 0, n, "sgbm_speckle_range", self.sgbm_speckle_range, ">= 0")
         require(1 <= self.sgbm_pre_filter_cap <= 63, n, "sgbm_pre_filter_cap", self.sgbm_pre_filter_cap, "1..63")
         require(self.sgbm_mode in _SGBM_MODES, n, "sgbm_mode", self.sgbm_mode, f"one of {sorted(_SGBM_MODES)}")
+        require(isinstance(self.rock_model, bool), n, "rock_model", self.rock_model, "must be a bool")
+        for f in ("rock_bias", "rock_w_step_ratio", "rock_w_contrast", "rock_w_contrast_pooled"):
+            v = getattr(self, f)
+            require(isinstance(v, (int, float)) and math.isfinite(v), n, f, v, "must be finite")
+        require(isinstance(self.rock_window_cells, int) and self.rock_window_cells >= 1
+                and self.rock_window_cells % 2 == 1, n, "rock_window_cells", self.rock_window_cells,
+                "must be an odd int >= 1")
+        require(not (self.rock_model and self.contrast_lethal > 0), n, "contrast_lethal", self.contrast_lethal,
+                "must be 0 with rock_model (the rock score replaces the fused rule)")
 
 
 _SGBM_MODES = {
@@ -260,6 +289,9 @@ class StereoCostmap:
         self._n_ahead = int(round(c.d_thresh_m / c.cell_size_m))
         self._matchers: dict[int, cv2.StereoSGBM] = {}
         self.last_contrast: np.ndarray | None = None  # (H, W) contrast layer of the last grid, NaN unknown
+        #: (H, W) layers of the last grid, NaN unknown: 'step_ratio', 'contrast', 'contrast_pooled' (the rock
+        #: score's inputs, also what bench_rock_model.py fits on)
+        self.last_layers: dict[str, np.ndarray] = {}
 
     def _matcher(self, channels: int) -> cv2.StereoSGBM:
         if channels not in self._matchers:
@@ -358,15 +390,24 @@ class StereoCostmap:
         geo = keep if geometric is None else keep & np.asarray(geometric, bool).ravel()
         p = p[geo]
         cell = cell_all[geo].astype(np.int64)
-        data, step_ratio = _plane_fit_costs(p, cell, h, w, c)
+        fit = _plane_fit_costs(p, cell, h, w, c)
+        data, step_ratio = fit.cost, fit.step_ratio
         self.last_contrast = None
+        self.last_layers = {"step_ratio": step_ratio.reshape(h, w)}
         if grey is not None:
             g = np.asarray(grey, dtype=np.float64).ravel()
             if g.shape[0] != keep.shape[0] or not np.all(np.isfinite(g)):
                 raise InputError(f"grey must be (N,) finite, one per point; got {np.shape(grey)} for {keep.shape[0]} points")
             contrast = contrast_per_cell(g[keep], cell_all[keep].astype(np.int64), h * w, c.min_points)
             self.last_contrast = contrast.reshape(h, w).astype(np.float32)
-            if c.contrast_lethal > 0:  # weak geometric step + strong contrast: a rock seen by both
+            pooled_rock = window_mean(contrast.reshape(h, w), c.rock_window_cells).ravel()
+            self.last_layers.update(contrast=contrast.reshape(h, w), contrast_pooled=pooled_rock.reshape(h, w))
+            if c.rock_model:  # the classifier decides lethal where it has all three inputs
+                score = rock_score(step_ratio, contrast, pooled_rock, c)
+                decided = np.isfinite(score)
+                data[decided] = np.where((score[decided] >= 0) | fit.steep[decided], c.lethal_cost,
+                                         fit.base_cost[decided])
+            elif c.contrast_lethal > 0:  # weak geometric step + strong contrast: a rock seen by both
                 data[(contrast >= c.contrast_lethal) & (step_ratio >= c.fused_step_ratio)] = c.lethal_cost
             if c.w_contrast > 0:
                 pooled = window_mean(contrast.reshape(h, w), c.contrast_window_cells).ravel()
@@ -390,6 +431,16 @@ class StereoCostmap:
         grey = _to_gray_u8(left, "left")[v, u]
         depth = float(np.asarray(K, float)[0, 0]) * baseline_m / disp[v, u]
         return self.grid_from_points(pts, grey, geometric=depth <= self.config.max_depth_m)
+
+
+def rock_score(step_ratio: np.ndarray, contrast: np.ndarray, contrast_pooled: np.ndarray,
+               config: StereoCostmapConfig) -> np.ndarray:
+    """The rock classifier's logit per cell (>= 0: lethal), NaN where an input is unknown:
+        score = rock_bias + rock_w_step_ratio * step_ratio + rock_w_contrast * contrast
+                + rock_w_contrast_pooled * contrast_pooled"""
+    c = config
+    return (c.rock_bias + c.rock_w_step_ratio * np.asarray(step_ratio, float) + c.rock_w_contrast
+            * np.asarray(contrast, float) + c.rock_w_contrast_pooled * np.asarray(contrast_pooled, float))
 
 
 def window_mean(layer: np.ndarray, k: int) -> np.ndarray:
@@ -436,12 +487,21 @@ def _fit_planes(s1, sx, sy, sz, sxx, sxy, syy, sxz, syz, min_n):
     return ok, a, b, mx, my, mz
 
 
-def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoCostmapConfig) -> np.ndarray:
-    """Per-cell plane fit -> cost (flat array of h*w, NaN unknown). See module docstring."""
+class _PlaneFit(NamedTuple):
+    """Flat (h*w) per-cell outputs of the plane fit, NaN (False for steep) where unknown."""
+
+    cost: np.ndarray  # cost with the step and slope lethal rules applied
+    step_ratio: np.ndarray  # step / lethal step at the cell's range
+    base_cost: np.ndarray  # cost before the lethal rules, clipped to [0, lethal_cost]
+    steep: np.ndarray  # slope >= max_slope
+
+
+def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoCostmapConfig) -> _PlaneFit:
+    """Per-cell plane fit -> cost and its parts (see _PlaneFit and the module docstring)."""
     n_cells = h * w
     out = np.full(n_cells, np.nan)
     if p.shape[0] == 0:
-        return out, np.full(n_cells, np.nan)
+        return _PlaneFit(out, out.copy(), out.copy(), np.zeros(n_cells, bool))
     # coordinates relative to the point's cell centre keep the moment sums well conditioned
     res = c.cell_size_m
     ci, cj = np.divmod(cell, w)
@@ -470,12 +530,15 @@ def _plane_fit_costs(p: np.ndarray, cell: np.ndarray, h: int, w: int, c: StereoC
     rough_x = np.maximum(0.0, rough - (c.noise_rough_m + c.noise_rough_per_m * range_m))
     step_x = np.maximum(0.0, step - (c.noise_step_m + c.noise_step_per_m * range_m))
     cost = c.w_slope * slope_x + c.w_rough * rough_x + c.w_step * step_x
-    lethal = (step >= c.lethal_step_height_m + c.lethal_step_per_m * range_m) | (slope >= c.max_slope)
-    cost = np.where(lethal, c.lethal_cost, np.clip(cost, 0.0, c.lethal_cost))
-    out[ok] = cost[ok]
+    steep = ok & (slope >= c.max_slope)
+    lethal = (step >= c.lethal_step_height_m + c.lethal_step_per_m * range_m) | steep
+    base = np.clip(cost, 0.0, c.lethal_cost)
+    out[ok] = np.where(lethal, c.lethal_cost, base)[ok]
     step_ratio = np.full(n_cells, np.nan)
     step_ratio[ok] = (step / (c.lethal_step_height_m + c.lethal_step_per_m * range_m))[ok]
-    return out, step_ratio
+    base_out = np.full(n_cells, np.nan)
+    base_out[ok] = base[ok]
+    return _PlaneFit(out, step_ratio, base_out, steep)
 
 
 def _window_residual(n, mom, x, y, z, cell, h, w, k, res, min_n):
