@@ -6,7 +6,8 @@ open-ground twins, cells within 10 m). The classifier (nerf_nav.eval.rock_model)
 TRAIN sites and its operating point chosen there (precision >= the target on every training site with
 rock cells, the best worst-site recall). Then, per site, the lethal precision and recall against the
 true rock mask and the false lethal marks per frame, for three rules side by side: the geometric step
-rule alone, the perception profile's fused rule, and the rock classifier. The REPORT sites, generated
+rule alone, the perception profile's fused rule, and the rock classifier; and the classifier minus the
+fused rule with 95 % bootstrap intervals over the poses (a field-edge pose and its twin resampled together). The REPORT sites, generated
 with other terrain, field shapes and suns, are never used for the fit or the operating point.
 
 It prints the fitted parameters as the stereo_costmap YAML lines to use them.
@@ -21,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from nerf_nav.eval.perception import lethal_scores, render_frames, stereo_disparities
+from nerf_nav.eval.perception import lethal_differences, lethal_scores, render_frames, stereo_disparities
 from nerf_nav.eval.report import LETHAL_PRECISION_TARGET, LETHAL_RECALL_TARGET
 from nerf_nav.eval.rock_model import FEATURES, RockCells, choose_threshold, fit_logistic, rock_cells, rock_config
 from nerf_nav.paths import REPO_ROOT, scenario_path
@@ -38,6 +39,8 @@ TRAIN = (("shipped", "medium_rocks"), ("shipped", "small_rocks"), ("generated", 
 REPORT = (("generated", (101, "small")), ("generated", (102, "medium")), ("generated", (103, "small")),
           ("generated", (105, "medium")))
 L2 = 1e-2
+#: bootstrap resamples of the paired intervals over poses
+N_RESAMPLES = 2000
 
 
 def _path(kind, what) -> Path:
@@ -84,8 +87,10 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---|---|")
     for name, s in sites.items():
         t0 = time.perf_counter()
-        scores = {rule: lethal_scores(s["frames"], cfg, s["disp"]) for rule, cfg in rules.items()}
+        scores = {rule: lethal_scores(s["frames"], cfg, s["disp"], per_frame=True) for rule, cfg in rules.items()}
         result["sites"][name] = {"set": s["set"], "n_field_poses": len(s["frames"]["field"]), "rules": scores,
+                                 "rock_model_minus_fused": lethal_differences(scores["fused_profile"],
+                                                                              scores["rock_model"], N_RESAMPLES),
                                  "seconds": s["seconds_render"] + time.perf_counter() - t0}
         for rule, v in scores.items():
             print(f"| {name} | {s['set']} | {rule} | {v['precision']:.2f} | {v['recall']:.2f} | "

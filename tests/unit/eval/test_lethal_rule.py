@@ -59,3 +59,22 @@ def test_the_choice_meets_both_targets_with_the_fewest_false_marks_else_the_best
     scores = [s(0.9, 0.5, 0.0), s(0.7, 0.7, 3.0), s(0.65, 0.62, 1.0), s(0.61, 0.8, 1.0), s(math.nan, 0.0, 0.0)]
     assert perception.choose_lethal_rule(scores, 0.6, 0.6) is scores[3]  # tie on false marks: the higher recall
     assert perception.choose_lethal_rule(scores[:1] + scores[4:], 0.6, 0.6) is scores[0]  # none meets both: F1
+
+
+def test_rule_differences_are_paired_over_poses_with_intervals(monkeypatch):
+    frames, cfg, disp = _frames(monkeypatch)
+    import dataclasses
+    loose = perception.lethal_scores(frames, dataclasses.replace(cfg, contrast_lethal=0.15), disp, per_frame=True)
+    strict = perception.lethal_scores(frames, dataclasses.replace(cfg, contrast_lethal=0.25, fused_step_ratio=0.6),
+                                      disp, per_frame=True)
+    assert loose["per_frame"]["marked"] == [4] * 4 and loose["per_frame"]["false_open"] == [1, 1]
+    assert {k: loose[k] for k in perception.LETHAL_FIGURES} == {"precision": 0.5, "recall": 1.0,
+                                                                 "false_marks_per_field_frame": 2.0,
+                                                                 "false_marks_per_open_frame": 1.0}
+    diff = perception.lethal_differences(loose, strict, n_resamples=200)
+    assert diff["precision"]["value"] == pytest.approx(0.5) and diff["recall"]["value"] == 0.0
+    assert diff["false_marks_per_field_frame"]["value"] == -2.0
+    # every pose gives the same difference: the interval is that point
+    assert diff["false_marks_per_field_frame"]["ci95"] == pytest.approx([-2.0, -2.0])
+    same = perception.lethal_differences(loose, loose, n_resamples=200)
+    assert all(same[k]["value"] == 0.0 for k in perception.LETHAL_FIGURES)

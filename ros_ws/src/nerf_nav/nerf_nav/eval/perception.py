@@ -296,31 +296,60 @@ def lethal_rule_scores(frames: dict, config: StereoCostmapConfig, disparities: d
             for contrast_lethal, step_ratio in rules]
 
 
-def lethal_scores(frames: dict, config: StereoCostmapConfig, disparities: dict, max_range_m: float = 10.0) -> dict:
+def lethal_scores(frames: dict, config: StereoCostmapConfig, disparities: dict, max_range_m: float = 10.0,
+                  per_frame: bool = False) -> dict:
     """How `config` marks cells lethal within `max_range_m`, on render_frames' output: precision and recall
     against the true rock mask on the field-edge frames, and the false marks (lethal cells with no rock taller
-    than the clearance) per field-edge and per open-ground frame. See lethal_rule_scores."""
+    than the clearance) per field-edge and per open-ground frame. See lethal_rule_scores.
+
+    per_frame adds 'per_frame': the counts of each frame ('true', 'marked', 'rock', 'false_field' per field-edge
+    frame, 'false_open' per open-ground twin, in frame order), for paired intervals between rules
+    (`lethal_differences`)."""
     gt = frames["world"].ground_truth(1.0)
     if disparities.get("matcher") != _matcher_key(config):
         raise ValueError("disparities were computed with other SGBM parameters than this config's")
     core = StereoCostmap(config)
-    counts = {"true": 0, "marked": 0, "rock": 0, "false_field_frames": 0, "false_open_frames": 0}
+    frame = {"true": [], "marked": [], "rock": [], "false_field": [], "false_open": []}
     for kind in ("field", "open"):
         for i, f in enumerate(frames[kind]):
             fc = frame_cells(f, core, gt, disparity=disparities[kind][i], geometric=False)
             near = fc.range_m < max_range_m
             lethal = near & (fc.cost >= core.config.lethal_cost)
-            counts[f"false_{kind}_frames"] += int((lethal & ~fc.rock).sum())
+            frame[f"false_{kind}"].append(int((lethal & ~fc.rock).sum()))
             if kind == "field":
-                counts["true"] += int((lethal & fc.rock).sum())
-                counts["marked"] += int(lethal.sum())
-                counts["rock"] += int((near & fc.rock).sum())
-    n_field, n_open = len(frames["field"]), len(frames["open"])
-    return {"precision": counts["true"] / counts["marked"] if counts["marked"] else math.nan,
-            "recall": counts["true"] / counts["rock"] if counts["rock"] else math.nan,
-            "n_rock_cells": counts["rock"],
-            "false_marks_per_field_frame": counts["false_field_frames"] / n_field if n_field else math.nan,
-            "false_marks_per_open_frame": counts["false_open_frames"] / n_open if n_open else math.nan}
+                frame["true"].append(int((lethal & fc.rock).sum()))
+                frame["marked"].append(int(lethal.sum()))
+                frame["rock"].append(int((near & fc.rock).sum()))
+    out = _lethal_summary({k: np.asarray(v, dtype=np.int64) for k, v in frame.items()})
+    return {**out, "per_frame": frame} if per_frame else out
+
+
+def _lethal_summary(frame: dict, field_idx: np.ndarray | None = None, open_idx: np.ndarray | None = None) -> dict:
+    """lethal_scores' figures from per-frame counts, over the frames field_idx / open_idx (default all)."""
+    fi = np.arange(len(frame["true"])) if field_idx is None else field_idx
+    oi = np.arange(len(frame["false_open"])) if open_idx is None else open_idx
+    true, marked, rock = (int(np.sum(frame[k][fi])) for k in ("true", "marked", "rock"))
+    return {"precision": true / marked if marked else math.nan, "recall": true / rock if rock else math.nan,
+            "n_rock_cells": rock,
+            "false_marks_per_field_frame": float(np.mean(frame["false_field"][fi])) if len(fi) else math.nan,
+            "false_marks_per_open_frame": float(np.mean(frame["false_open"][oi])) if len(oi) else math.nan}
+
+
+LETHAL_FIGURES = ("precision", "recall", "false_marks_per_field_frame", "false_marks_per_open_frame")
+
+
+def lethal_differences(a: dict, b: dict, n_resamples: int = 2000) -> dict:
+    """b - a for each of LETHAL_FIGURES, with a 95 % bootstrap interval over the poses: two lethal_scores
+    results (per_frame=True) of the same frames, a field-edge pose and its open-ground twin resampled together."""
+    fa = {k: np.asarray(v, dtype=np.int64) for k, v in a["per_frame"].items()}
+    fb = {k: np.asarray(v, dtype=np.int64) for k, v in b["per_frame"].items()}
+    n = min(len(fa["true"]), len(fa["false_open"]))
+    out = {}
+    for fig in LETHAL_FIGURES:
+        def stat(idx, fig=fig):
+            return _lethal_summary(fb, idx, idx)[fig] - _lethal_summary(fa, idx, idx)[fig]
+        out[fig] = _paired_interval(stat, n, n_resamples)
+    return out
 
 
 def choose_lethal_rule(scores: list[dict], min_precision: float, min_recall: float) -> dict:

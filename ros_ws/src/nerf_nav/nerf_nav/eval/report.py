@@ -278,6 +278,8 @@ ACROSS_SECTIONS = {
     "field_evidence_heldout_vs_perception": ("experiment_perception", "experiment_field_evidence_heldout",
                                              "(field evidence)"),
     "rock_model_pilot_vs_perception": ("experiment_perception", "experiment_rock_model_pilot", "(rock classifier)"),
+    "rock_model_heldout_vs_perception": ("experiment_perception", "experiment_rock_model_heldout",
+                                         "(rock classifier)"),
 }
 
 
@@ -336,11 +338,31 @@ def rock_model(r) -> str:
             items.append((name, bool(s["precision"] >= t["precision"] and s["recall"] >= t["recall"]),
                           f"{s['precision']:.2f} / {s['recall']:.2f}"))
     met, missed = _met_missed(items)
-    fewer = [name for name, site in r["sites"].items() if site["rules"]["rock_model"]["false_marks_per_field_frame"]
-             < site["rules"]["fused_profile"]["false_marks_per_field_frame"]]
     lines += ["", f"_The rock classifier against the lethal-rock target on the report sites: met on {met}; missed on "
-              f"{missed}. Fewer false marks per field-edge frame than the profile's fused rule on {len(fewer)} of "
-              f"{len(r['sites'])} sites._"]
+              f"{missed}._", "",
+              "The classifier minus the profile's fused rule, with 95 % bootstrap intervals over the poses (a "
+              "field-edge pose and its open-ground twin resampled together); * = the interval excludes 0:", "",
+              "| site | set | precision | recall | false marks / field-edge frame | false marks / open-ground frame |",
+              "|---|---|---|---|---|---|"]
+    fewer = {k: 0 for k in ("false_marks_per_field_frame", "false_marks_per_open_frame")}
+    for name, site in r["sites"].items():
+        diff = site["rock_model_minus_fused"]
+        cells = []
+        for fig in ("precision", "recall", "false_marks_per_field_frame", "false_marks_per_open_frame"):
+            d = diff[fig]
+            lo, hi = d["ci95"]
+            if not math.isfinite(d["value"]):
+                cells.append("-")
+                continue
+            sig = math.isfinite(lo) and math.isfinite(hi) and (lo > 0 or hi < 0)
+            if fig in fewer and sig and hi < 0:
+                fewer[fig] += 1
+            cells.append(f"{d['value']:+.2f} [{lo:+.2f}, {hi:+.2f}]{' *' if sig else ''}")
+        lines.append(f"| {name} | {site['set']} | " + " | ".join(cells) + " |")
+    n = len(r["sites"])
+    lines += ["", f"_Significantly fewer false marks than the fused rule: per field-edge frame on "
+              f"{fewer['false_marks_per_field_frame']} of {n} sites, per open-ground frame on "
+              f"{fewer['false_marks_per_open_frame']} of {n}._"]
     return "\n".join(lines)
 
 
@@ -736,6 +758,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "field_evidence_pilot_outcomes": _blocked_outcomes("experiment_field_evidence_pilot"),
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
+            "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
