@@ -351,8 +351,9 @@ def rock_model(r) -> str:
         for fig in ("precision", "recall", "false_marks_per_field_frame", "false_marks_per_open_frame"):
             d = diff[fig]
             lo, hi = d["ci95"]
-            if not math.isfinite(d["value"]):
-                cells.append("-")
+            if not math.isfinite(d["value"]) or (fig in ("precision", "recall")
+                                                  and not site["rules"]["rock_model"]["n_rock_cells"]):
+                cells.append("-")  # no rock cells: precision and recall say nothing
                 continue
             sig = math.isfinite(lo) and math.isfinite(hi) and (lo > 0 or hi < 0)
             if fig in fewer and sig and hi < 0:
