@@ -62,6 +62,11 @@ def test_the_operating_point_meets_the_precision_on_every_site_with_the_best_wor
     # unreachable precision: the best worst-site precision, flagged
     noise = _site(rng, 2000, 0.0)
     assert not choose_threshold([noise[0]], [noise[1]], 0.99)["met"]
+    with pytest.raises(ValueError, match="no site has rock cells"):
+        choose_threshold([none_score], [none_cells], 0.6)
+    unmarked = RockCells(noise[1].X, noise[1].rock, np.zeros(len(noise[0]), bool), noise[1].fixed)
+    with pytest.raises(ValueError, match="no site has rock cells"):
+        choose_threshold([noise[0]], [unmarked], 0.6)
 
 
 def test_rock_config_puts_the_operating_point_at_score_zero():

@@ -148,6 +148,8 @@ def choose_threshold(scores: list[np.ndarray], cells: list[RockCells], min_preci
             best = {"threshold": float(t), "worst_precision": p, "worst_recall": r, "met": True}
         if fallback is None or p > fallback["worst_precision"]:
             fallback = {"threshold": float(t), "worst_precision": p, "worst_recall": r, "met": False}
+    if best is None and fallback is None:
+        raise ValueError("no threshold marks any cell of the field-edge frames")
     return best or fallback
 
 
