@@ -61,10 +61,14 @@ def test_bad_input_is_rejected_counted_and_answered_and_no_node_dies(ros_graph, 
     node, spin = test_node, test_node.spin
     got: dict[str, list] = {t: [] for t in ("/rover/status", "/local_costmap", "/cmd_vel_stamped", "/plan")}
     diagnostics: dict[str, dict[str, int]] = {}
+    # The answers are read like the nodes read frames (a history of 5, not the contract's 1): a
+    # depth-1 reader keeps only the newest sample, so a frame's answer published right after a
+    # probe's would replace it before this node takes it (a CI run lost a /plan that way).
     subs = [node.create_subscription(RoverStatus, "/rover/status", got["/rover/status"].append, qos.RELIABLE),
-            node.create_subscription(OccupancyGrid, "/local_costmap", got["/local_costmap"].append, qos.LOCAL_COSTMAP),
+            node.create_subscription(OccupancyGrid, "/local_costmap", got["/local_costmap"].append,
+                                     qos.LOCAL_COSTMAP_IN),
             node.create_subscription(TwistStamped, "/cmd_vel_stamped", got["/cmd_vel_stamped"].append, qos.RELIABLE),
-            node.create_subscription(Path, "/plan", got["/plan"].append, qos.LATCHED),
+            node.create_subscription(Path, "/plan", got["/plan"].append, qos.LATCHED_IN),
             node.create_subscription(DiagnosticArray, "/diagnostics",
                                      lambda m: diagnostics.update(diagnostic_counts(m)), qos.RELIABLE)]
     # offered like the simulator's (reliable): the recorder reads the stereo topics reliably

@@ -23,7 +23,7 @@ def test_rclpy_profiles_are_the_contract():
     assert qos.SENSOR_OUT == _p(10, R, V)
     assert qos.RELIABLE == _p(10, R, V) and qos.CLOCK == _p(10, R, V)
     assert qos.LOCAL_COSTMAP == _p(1, R, V) and qos.LATCHED == _p(1, R, TL)
-    assert qos.LOCAL_COSTMAP_IN == _p(5, R, V) and qos.LATCHED_IN == _p(5, R, TL)
+    assert qos.LOCAL_COSTMAP_IN == _p(20, R, V) and qos.LATCHED_IN == _p(20, R, TL)
     assert set(qos.BY_NAME) == set(qos.PUBLISHED_BY_NAME) == set(qos_table.PROFILES) == set(qos_table.PUBLISHED)
     assert {t.qos for t in TOPICS} <= set(qos.BY_NAME)
     assert qos.BY_NAME["sensor"] == qos.SENSOR and qos.PUBLISHED_BY_NAME["sensor"] == qos.SENSOR_OUT

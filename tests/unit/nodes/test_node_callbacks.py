@@ -261,6 +261,26 @@ def test_global_planner_rejects_bad_input_and_goals_outside_its_map(context):
         node.destroy_node()
 
 
+def test_global_planner_answers_the_costmaps_it_can_no_longer_keep_waiting(context):
+    from nerf_nav.nodes.global_planner_node import MAX_WAITING, GlobalPlannerNode
+
+    node = make(context, GlobalPlannerNode)
+    try:
+        node.pub = Capture()
+        cb = callbacks(node)
+        cb["/goal_pose"](bad.pose_stamped(50.0, 30.0, 0.0, STAMP))
+        stamps = [stamp_from_seconds(20.0 + k) for k in range(MAX_WAITING + 3)]
+        for stamp in stamps:  # costmaps whose odometry never comes (a burst of probes)
+            cb["/global_costmap"](bad.good_grid(stamp, 40, 60, origin=(0.0, 0.0, 0.0), cost=0.0))
+        # the oldest 3 left the bounded queue, each answered with the current path for its stamp
+        assert [stamp_key(m.header.stamp) for m in node.pub.sent] == [stamp_key(s) for s in stamps[:3]]
+        assert len(node.waiting) == MAX_WAITING
+        cb["/odom"](bad.odometry(stamps[-1], x=5.0, y=5.0))  # a waiting one gets its odometry: planned
+        assert stamp_key(node.pub.sent[-1].header.stamp) == stamp_key(stamps[-1]) and node.pub.sent[-1].poses
+    finally:
+        node.destroy_node()
+
+
 def test_global_planner_declares_a_walled_off_goal_unreachable_once(context):
     from nerf_nav.nodes.global_planner_node import GlobalPlannerNode
 

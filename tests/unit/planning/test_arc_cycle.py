@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nerf_nav.planning.arc_cycle import MAX_PENDING, ArcCycle
+from nerf_nav.planning.arc_cycle import MAX_GLOBAL_MAPS, MAX_PENDING, MAX_PLANS, MAX_POSES, ArcCycle
 from nerf_nav.planning.arcs import GLOBAL_LAYER_INFLATION, LOCAL_LAYER_INFLATION, ArcSelector, ArcSelectorConfig
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import inflate, inflate_near
@@ -56,9 +56,9 @@ def test_waiting_frames_are_bounded_and_taken_when_ready_or_overdue():
     c.add_global_map(3, global_grid())
     assert c.take_ready() == ["msg3"] and 3 not in c.pending
     assert c.take_overdue(now_s=6.5, wait_s=2.0) == ["msg2", "msg4"]
-    assert list(c.pending) == [5, 6]
+    assert list(c.pending) == list(range(5, MAX_PENDING + 2))
     c.forget(5)
-    assert list(c.pending) == [6]
+    assert list(c.pending) == list(range(6, MAX_PENDING + 2))
 
 
 def test_no_input_or_goal_reached_commands_a_stop():
@@ -123,12 +123,14 @@ def test_a_failing_selection_stops_and_says_why():
 def test_poses_plans_and_global_maps_are_bounded():
     c = cycle()
     c.set_goal((100.0, 30.0))
-    for k in range(30):
+    n = 50
+    assert n > max(MAX_POSES, MAX_PLANS, MAX_GLOBAL_MAPS)
+    for k in range(n):
         c.add_pose(k, (float(k), 0.0, 0.0))
         c.add_plan(k, np.zeros((0, 2)))
         c.add_global_map(k, global_grid())
-    assert list(c.odom) == list(range(10, 30)) and list(c.plans) == list(range(25, 30))
-    assert list(c.global_maps) == list(range(25, 30))
+    assert list(c.odom) == list(range(n - MAX_POSES, n)) and list(c.plans) == list(range(n - MAX_PLANS, n))
+    assert list(c.global_maps) == list(range(n - MAX_GLOBAL_MAPS, n))
 
 
 def test_a_frame_sent_again_gets_the_same_answer_and_the_selector_runs_once():

@@ -44,6 +44,11 @@ from nerf_nav.planning.inflation import InflationConfig
 from nerf_nav.planning.replanner import Replanner, ReplannerConfig
 
 
+#: costmaps kept waiting for the goal or their frame's odometry; the oldest beyond it is
+#: answered with the current path (a frame never goes without its /plan)
+MAX_WAITING = 20
+
+
 class GlobalPlannerNode(Node):
     def __init__(self, **node_kwargs):
         super().__init__("global_planner", **node_kwargs)
@@ -111,8 +116,8 @@ class GlobalPlannerNode(Node):
         pose = self.poses.get(stamp_key(msg.header.stamp))
         if self.goal_xy is None or pose is None:
             self.waiting[stamp_key(msg.header.stamp)] = msg  # answered once the goal / its odometry is there
-            while len(self.waiting) > 5:
-                self.waiting.popitem(last=False)
+            while len(self.waiting) > MAX_WAITING:
+                self.answer_with_current(self.waiting.popitem(last=False)[1])  # bounded, but answered
             return
         out = self.core.step(self.raw_costmap, pose[:2], seconds_from_stamp(msg.header.stamp))
         if out.failure:

@@ -49,13 +49,20 @@ RELIABLE = profile(qos_table.PROFILES["reliable"])
 #: /clock (rosgraph default QoS of the real simulator clocks).
 CLOCK = profile(qos_table.PROFILES["clock"])
 
+#: History of the `_IN` profiles: more than a burst of messages that reach a busy node.
+#: In a run of the live bad-input probes (tests/system/test_bad_input.py: a dozen probe
+#: frames in about a second), the updater, busy with them, published nine global
+#: costmaps within milliseconds, and a history of 5 dropped the oldest of them before
+#: the arc selector took them (a real frame's local costmap was lost the same way).
+IN_DEPTH = 20
+
 #: What a node that must answer every frame subscribes those topics with: the contract's
-#: reliability and durability (so it matches the same publishers), with a history of 5
-#: instead of 1. A depth-1 reader keeps only the newest sample, so a message of another
-#: stamp (a second publisher, a replay, a probe) arriving while the node is busy would
-#: replace the frame's own, and the frame would go unanswered.
-LOCAL_COSTMAP_IN = profile(qos_table.PROFILES["local_costmap"], depth=5)
-LATCHED_IN = profile(qos_table.PROFILES["latched"], depth=5)
+#: reliability and durability (so it matches the same publishers), with a history of
+#: IN_DEPTH instead of 1. A reader keeps only its newest `depth` samples, so messages of
+#: other stamps (a second publisher, a replay, probes) arriving while the node is busy
+#: would replace the frame's own, and the frame would go unanswered.
+LOCAL_COSTMAP_IN = profile(qos_table.PROFILES["local_costmap"], depth=IN_DEPTH)
+LATCHED_IN = profile(qos_table.PROFILES["latched"], depth=IN_DEPTH)
 
 #: profile name (contract.TopicSpec.qos) -> the contract's profile (as subscribed)
 BY_NAME: dict[str, QoSProfile] = {"sensor": SENSOR, "reliable": RELIABLE, "local_costmap": LOCAL_COSTMAP,

@@ -101,7 +101,7 @@ class SimNode(Node):
         self.guard = InputGuard(self)
         self.guard.subscription(PoseStamped, "/goal_pose", self.on_goal, qos.LATCHED)
         self.guard.subscription(String, "/goal_unreachable", self.on_goal_unreachable, qos.LATCHED)
-        self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_local_costmap, qos.LOCAL_COSTMAP)
+        self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_local_costmap, qos.LOCAL_COSTMAP_IN)
         if lockstep:
             self.guard.subscription(TwistStamped, "/cmd_vel_stamped", self.on_cmd_stamped, qos.RELIABLE,
                                     on_reject=lambda _msg: self.run(self.loop.command_rejected()))

@@ -39,9 +39,9 @@ from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate, inflate_near
 from nerf_nav.stamps import REPEAT, RecentStamps
 
-MAX_PENDING = 5  #: frames waiting for their inputs
-MAX_PLANS = 5  #: recent /plan kept by stamp
-MAX_GLOBAL_MAPS = 5  #: recent global costmaps kept by stamp
+MAX_PENDING = 20  #: frames waiting for their inputs (a burst of probes must not push a frame out)
+MAX_PLANS = 20  #: recent /plan kept by stamp
+MAX_GLOBAL_MAPS = 10  #: recent global costmaps kept by stamp
 MAX_POSES = 20  #: recent poses kept by stamp
 MAX_ANSWERED = 20  #: recent commands kept by stamp (the newest, asked again, gets the same answer)
 
