@@ -280,6 +280,8 @@ ACROSS_SECTIONS = {
     "rock_model_pilot_vs_perception": ("experiment_perception", "experiment_rock_model_pilot", "(rock classifier)"),
     "rock_model_heldout_vs_perception": ("experiment_perception", "experiment_rock_model_heldout",
                                          "(rock classifier)"),
+    "rock_model_medium_vs_perception": ("experiment_perception", "experiment_rock_model_medium",
+                                        "(rock classifier)"),
 }
 
 
@@ -760,6 +762,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
             "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
+            "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),
