@@ -205,8 +205,7 @@ def _write_runs_csv(path, rows):
     ("field_evidence_pilot_vs_perception", "experiment_field_evidence_pilot", "(field evidence)"),
     ("field_evidence_heldout_vs_perception", "experiment_field_evidence_heldout", "(field evidence)"),
     ("rock_model_pilot_vs_perception", "experiment_rock_model_pilot", "(rock classifier)"),
-    ("rock_model_heldout_vs_perception", "experiment_rock_model_heldout", "(rock classifier)"),
-    ("rock_model_medium_vs_perception", "experiment_rock_model_medium", "(rock classifier)")])
+    ("rock_model_heldout_vs_perception", "experiment_rock_model_heldout", "(rock classifier)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"

@@ -94,6 +94,16 @@ def test_compare_pairs_by_site_map_and_seed():
     assert stats.compare(rows, "krr_nerf", "oracle") is None
 
 
+def test_runs_on_two_builds_of_one_map_seed_never_pair():
+    """A map rebuilt on another host can differ (its hash): its runs are other units."""
+    rows = [{**_row("a", 0, seed, "none", 0, 50.0), "map_hash": "aaaa"} for seed in range(3)]
+    rows += [{**_row("a", 0, seed, "krr_nerf", 1, 60.0), "map_hash": "bbbb"} for seed in range(3)]
+    assert stats.compare(rows, "krr_nerf", "none", group="a") is None
+    rows += [{**_row("a", 0, 0, "krr_nerf", 1, 55.0), "map_hash": "aaaa"}]  # replaces seed 0 on the same build
+    c = stats.compare(rows, "krr_nerf", "none", group="a")
+    assert c.n_pairs == 1 and c.true_cost["mean"] == 5.0
+
+
 def test_table_shows_intervals_p_values_and_significance():
     rows = []
     for seed in range(12):

@@ -280,8 +280,8 @@ ACROSS_SECTIONS = {
     "rock_model_pilot_vs_perception": ("experiment_perception", "experiment_rock_model_pilot", "(rock classifier)"),
     "rock_model_heldout_vs_perception": ("experiment_perception", "experiment_rock_model_heldout",
                                          "(rock classifier)"),
-    "rock_model_medium_vs_perception": ("experiment_perception", "experiment_rock_model_medium",
-                                        "(rock classifier)"),
+    "rock_model_medium_vs_base": ("experiment_rock_model_medium_base", "experiment_rock_model_medium",
+                                  "(rock classifier)"),
 }
 
 
@@ -633,14 +633,14 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
 BLOCKED_PILOT_CHECK = {"radius_m": STALL_RADIUS_M, "timeout_s": STALL_MIN_S}
 
 
-def _blocked_outcomes(pilot_dir: str):
-    """The section of a no-progress pilot (docs/results/<pilot_dir>) against the perception spec's runs on the
-    same units: how often the check fired (replayed on each committed trajectory, `eval/stalls.checks_fired`)
-    and how the outcome moved."""
+def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
+    """The section of a no-progress pilot (docs/results/<pilot_dir>) against the runs of docs/results/<base_dir>
+    (default the perception spec's) on the same units, on the same map build (hash): how often the check fired
+    (replayed on each committed trajectory, `eval/stalls.checks_fired`) and how the outcome moved."""
     def render_outcomes(root: Path) -> str:
         from nerf_nav.eval.stalls import checks_fired
 
-        base_rel, pilot_rel = "docs/results/experiment_perception/runs", f"docs/results/{pilot_dir}/runs"
+        base_rel, pilot_rel = f"docs/results/{base_dir}/runs", f"docs/results/{pilot_dir}/runs"
         pilot = _terminal_summaries(root / pilot_rel)
         if not pilot:
             return _missing(pilot_rel)
@@ -652,7 +652,8 @@ def _blocked_outcomes(pilot_dir: str):
                  "fired | reached in both | rescued (pilot only) | lost (perception only) | in neither |",
                  "|---|---|---|---|---|---|---|---|"]
         for method in sorted({k[2] for k in pilot}):
-            keys = sorted(k for k in pilot if k[2] == method and k in base)
+            keys = sorted(k for k in pilot if k[2] == method and k in base
+                          and pilot[k].get("map_hash") == base[k].get("map_hash"))
             fired = sum(checks_fired(pilot[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
             would = sum(checks_fired(base[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
             moves = [(bool(base[k]["reached"]), bool(pilot[k]["reached"])) for k in keys]
@@ -762,7 +763,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
             "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
-            "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium"),
+            "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium",
+                                                            "experiment_rock_model_medium_base"),
             "experiment_perception_targets": _targets("docs/results/experiment_perception/runs.csv"),
             "experiment_pilot": _table("docs/results/experiment_pilot/table.md"),
             "experiment_pilot_medium": _table("docs/results/experiment_pilot_medium/table.md"),

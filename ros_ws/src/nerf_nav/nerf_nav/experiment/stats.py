@@ -29,9 +29,11 @@ DIFF_METRICS = ("true_cost", "distance_m")
 
 
 def pair_key(row: dict) -> tuple:
-    """The unit a method and its baseline share: (site, map seed, run seed)."""
-    map_seed = row.get("map_seed")
-    return (row["scenario"], "" if map_seed in (None, "") else str(map_seed), int(row["seed"]))
+    """The unit a method and its baseline share: (site, map seed, map hash, run seed). The hash is
+    part of it so that runs on two builds of one map seed (another host's build) never pair."""
+    map_seed, map_hash = row.get("map_seed"), row.get("map_hash")
+    return (row["scenario"], "" if map_seed in (None, "") else str(map_seed),
+            "" if map_hash in (None, "") else str(map_hash), int(row["seed"]))
 
 
 def wilson_interval(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
