@@ -29,6 +29,7 @@ from nerf_nav.nodes.conversions import pose_stamped, stamp_key
 from nerf_nav.nodes.runtime import diagnostic_counts
 from support import bad_inputs as bad
 from support.launcher import launch, launch_log, node_params_file
+from support.maps import BUILD_TIMEOUT_S
 from support.ros_graph import poll_until, wait_matched, wait_until
 
 pytestmark = pytest.mark.system
@@ -52,8 +53,9 @@ class Probes:
         return Time(sec=100_000 + self.k, nanosec=0)
 
 
-@pytest.mark.timeout(START_WAIT_S + 24 * 3 * ANSWER_WAIT_S + 2 * END_WAIT_S + 60)
-def test_bad_input_is_rejected_counted_and_answered_and_no_node_dies(ros_graph, test_node, tmp_path, repo_root):
+@pytest.mark.timeout(BUILD_TIMEOUT_S + START_WAIT_S + 24 * 3 * ANSWER_WAIT_S + 2 * END_WAIT_S + 60)
+def test_bad_input_is_rejected_counted_and_answered_and_no_node_dies(ros_graph, test_node, tmp_path, repo_root,
+                                                                   tiny_map):
     # The rover crawls and the sim-time budget is long: the mission is still running when the
     # NaN goal, the last probe, ends it.
     params = node_params_file(tmp_path, {"arc_selector": {"v_m_s": 0.05}, "sim_node": {"max_sim_time_s": 3000.0}})
@@ -61,7 +63,7 @@ def test_bad_input_is_rejected_counted_and_answered_and_no_node_dies(ros_graph, 
     node, spin = test_node, test_node.spin
     got: dict[str, list] = {t: [] for t in ("/rover/status", "/local_costmap", "/cmd_vel_stamped", "/plan")}
     diagnostics: dict[str, dict[str, int]] = {}
-    # The answers are read like the nodes read frames (a history of 5, not the contract's 1): a
+    # The answers are read like the nodes read frames (the nodes' reader depth, not the contract's 1): a
     # depth-1 reader keeps only the newest sample, so a frame's answer published right after a
     # probe's would replace it before this node takes it (a CI run lost a /plan that way).
     subs = [node.create_subscription(RoverStatus, "/rover/status", got["/rover/status"].append, qos.RELIABLE),

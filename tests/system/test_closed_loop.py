@@ -15,6 +15,7 @@ import pytest
 from nerf_nav_msgs.msg import RoverStatus
 
 from nerf_nav.bag.reader import iter_messages, summarize
+from support.maps import BUILD_TIMEOUT_S
 from support.ros_graph import next_domain_id
 
 pytestmark = pytest.mark.system
@@ -28,7 +29,7 @@ RERUN_TIMEOUT_S = 420
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory, repo_root):
+def tiny_run(tmp_path_factory, repo_root, tiny_map):
     out = tmp_path_factory.mktemp("tiny_run")
     bag = out / "bag"
     cmd = [sys.executable, str(repo_root / "scripts" / "launch.py"), "--scenario", "tiny.yaml",
@@ -41,7 +42,7 @@ def tiny_run(tmp_path_factory, repo_root):
     return {"summary": json.loads(summary_file.read_text()), "bag": bag, "stdout": proc.stdout, "out": out}
 
 
-@pytest.mark.timeout(LAUNCH_TIMEOUT_S + 60)  # the first test of the module runs the mission (fixture)
+@pytest.mark.timeout(BUILD_TIMEOUT_S + LAUNCH_TIMEOUT_S + 60)  # the module's first test runs the mission (fixture)
 def test_closed_loop_completes_the_mission(tiny_run):
     """The mission ends on its own (goal or a rock), not by the sim-time budget. Whether the
     rover gets around the field is an outcome measured over seeds by

@@ -16,6 +16,7 @@ from nerf_nav_msgs.msg import RoverStatus
 from nerf_nav.bag.reader import summarize
 from nerf_nav.launch.processes import stop_process
 from nerf_nav.nodes import qos
+from support.maps import BUILD_TIMEOUT_S
 from support.ros_graph import wait_until
 from support.tests_contract import check_contract
 
@@ -70,8 +71,9 @@ def _log(out: Path) -> str:
     return (out / "launch.log").read_text(errors="replace")[-4000:]
 
 
-@pytest.mark.timeout(START_WAIT_S + 60 + FRAMES_WAIT_S + MISSION_WAIT_S + 60)  # + the contract check's 60 s
-def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root):
+@pytest.mark.timeout(BUILD_TIMEOUT_S + START_WAIT_S + 60 + FRAMES_WAIT_S + MISSION_WAIT_S + 60)  # + the contract's 60 s
+def test_running_graph_honours_contract_and_survives_nerf_server_death(ros_graph, test_node, tmp_path, repo_root,
+                                                                       tiny_map):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
         statuses = _follow_until_running(test_node, launcher, tmp_path)
@@ -112,9 +114,9 @@ def _crawl_params(out: Path) -> str:
     return str(path)
 
 
-@pytest.mark.timeout(START_WAIT_S + 120)
+@pytest.mark.timeout(BUILD_TIMEOUT_S + START_WAIT_S + 120)
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_signal_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root, sig):
+def test_signal_to_launcher_stops_graph_and_closes_bag(ros_graph, test_node, tmp_path, repo_root, tiny_map, sig):
     launcher = _launch(repo_root, tmp_path, ros_graph.domain_id, "--params", _crawl_params(tmp_path))
     try:
         statuses = _follow_until_running(test_node, launcher, tmp_path)
