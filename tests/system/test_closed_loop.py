@@ -18,14 +18,16 @@ from nerf_nav.bag.reader import iter_messages, summarize
 from support.maps import BUILD_TIMEOUT_S
 from support.ros_graph import next_domain_id
 
-pytestmark = pytest.mark.system
-
-
 #: wall-clock limits [s], sized for 2 shared cores: the tiny mission (start-up ~30 s, ~1 min of
 #: lockstep frames) and the sensor re-run of its bag; each test's pytest timeout covers its waits.
 MISSION_TIMEOUT_S = 300
 LAUNCH_TIMEOUT_S = MISSION_TIMEOUT_S + 240  # + graph start-up (--startup-timeout-s 180) and shutdown
 RERUN_TIMEOUT_S = 420
+#: whichever test of the module runs first (the whole module, or any one test on its own) runs the
+#: module fixture's map build and mission inside its own timeout, so every test's covers them
+FIXTURE_TIMEOUT_S = BUILD_TIMEOUT_S + LAUNCH_TIMEOUT_S + 60
+
+pytestmark = [pytest.mark.system, pytest.mark.timeout(FIXTURE_TIMEOUT_S)]
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +44,6 @@ def tiny_run(tmp_path_factory, repo_root, tiny_map):
     return {"summary": json.loads(summary_file.read_text()), "bag": bag, "stdout": proc.stdout, "out": out}
 
 
-@pytest.mark.timeout(BUILD_TIMEOUT_S + LAUNCH_TIMEOUT_S + 60)  # the module's first test runs the mission (fixture)
 def test_closed_loop_completes_the_mission(tiny_run):
     """The mission ends on its own (goal or a rock), not by the sim-time budget. Whether the
     rover gets around the field is an outcome measured over seeds by
@@ -96,7 +97,7 @@ def test_closed_loop_bag_is_complete_and_zero_loss(tiny_run):
     assert info["method"] == "krr_nerf"
 
 
-@pytest.mark.timeout(RERUN_TIMEOUT_S + 120)
+@pytest.mark.timeout(FIXTURE_TIMEOUT_S + RERUN_TIMEOUT_S + 120)
 def test_closed_loop_bag_info_and_rerun_reproduce_commands(tiny_run, repo_root):
     info = subprocess.run([sys.executable, str(repo_root / "scripts" / "bag_info.py"), str(tiny_run["bag"])],
                           capture_output=True, text=True, timeout=60)

@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from nerf_nav.bag.map_identity import map_identity
-from support.maps import BUILD_TIMEOUT_S, tiny_map_path
+from support.maps import BUILD_TIMEOUT_S
 from support.ros_graph import next_domain_id
 
 pytestmark = pytest.mark.system
@@ -21,11 +21,11 @@ RERUN_TIMEOUT_S = 420  # start-up of three nodes and 32 lockstep frames on 2 sha
 
 
 @pytest.mark.timeout(BUILD_TIMEOUT_S + RERUN_TIMEOUT_S + 60)
-def test_sample_bag_reruns_to_match(repo_root, tmp_path):
+def test_sample_bag_reruns_to_match(repo_root, tmp_path, tiny_map):
     bag = repo_root / "bags" / "sample"
     info = json.loads((bag / "nerf_nav_run.json").read_text())
     assert "thinned_images_keep_every" not in info, "a thinned sample cannot re-run (scripts/make_sample_bag.py)"
-    have = map_identity(tiny_map_path())["map_hash"]
+    have = map_identity(tiny_map)["map_hash"]
     rerun = subprocess.run([sys.executable, str(repo_root / "scripts" / "replay.py"), str(bag), "--rerun",
                             "--domain-id", str(next_domain_id()), "--log-dir", str(tmp_path / "rerun")],
                            capture_output=True, text=True, timeout=RERUN_TIMEOUT_S)

@@ -299,12 +299,12 @@ def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost
     driving = [[ti, 1.5 * ti, 0.0] for ti in t]
     dithering = [[ti, 30.0 + ti % 4 / 2, 0.0] for ti in t]  # 100 s within 5 m: the check fires twice
 
-    def summary(spec_dir, seed, reached, traj, outcome=None):
+    def summary(spec_dir, seed, reached, traj, outcome=None, map_hash="aaaa"):
         d = results / spec_dir / "runs" / f"site_m0_krr_nerf_s{seed}"
         d.mkdir(parents=True)
         d.joinpath("summary.json").write_text(json.dumps(
-            {"scenario": "site", "map_seed": 0, "method": "krr_nerf", "seed": seed, "reached": reached,
-             "outcome": outcome or ("reached" if reached else "timeout"), "trajectory": traj}))
+            {"scenario": "site", "map_seed": 0, "map_hash": map_hash, "method": "krr_nerf", "seed": seed,
+             "reached": reached, "outcome": outcome or ("reached" if reached else "timeout"), "trajectory": traj}))
 
     for seed, (base, pilot) in enumerate([(True, True), (False, True), (True, False), (False, False)]):
         summary("experiment_perception", seed, base, driving if base else dithering)
@@ -312,6 +312,8 @@ def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost
     summary("experiment_blocked_pilot", 7, True, driving)  # no perception run: not paired
     summary("experiment_perception", 8, True, driving)
     summary("experiment_blocked_pilot", 8, False, driving, outcome="failed")  # not terminal: not paired
+    summary("experiment_perception", 9, True, driving)
+    summary("experiment_blocked_pilot", 9, False, dithering, map_hash="bbbb")  # another map build: not paired
     out = render("blocked_pilot_outcomes", tmp_path)
     assert "| krr_nerf | 4 | 4 | 2 | 1 | 1 | 1 | 1 |" in out, out
     # the summaries are parsed once per content: a rewritten summary is read again

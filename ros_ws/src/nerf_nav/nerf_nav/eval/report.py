@@ -516,7 +516,9 @@ def _map_seed_key(value):
 
 
 def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
-    """Terminal run summaries under runs_dir by (site, map seed, method, seed); none if it is absent.
+    """Terminal run summaries under runs_dir by (site, map seed, map hash, method, seed); none if it is
+    absent. The map hash is part of the key (as in `experiment.stats.pair_key`), so a section that pairs
+    the runs of two directories pairs only runs on the same map build.
 
     Several sections read the same directory on one `write_results.py` run (the perception spec's ~480
     summaries: its progress, its stalls, every pilot's outcomes), so the parse is cached on the summary
@@ -535,7 +537,8 @@ def _parse_summaries(runs_dir: Path, signature: tuple) -> tuple:
     for run_dir in sorted(Path(f).parent for f, _, _ in signature):
         s = read_summary(run_dir)
         if s is not None and s.get("outcome") in TERMINAL:
-            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("method"), int(s.get("seed", -1)))
+            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("map_hash") or "", s.get("method"),
+                   int(s.get("seed", -1)))
             out[key] = s
     return tuple(out.items())
 
@@ -561,7 +564,7 @@ def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) 
     out_rel = _spec_out_rel(spec)
     out_dir = root / out_rel
     planned = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
-    done = set(_terminal_summaries(out_dir / "runs")) & planned
+    done = {(site, k, method, seed) for site, k, _, method, seed in _terminal_summaries(out_dir / "runs")} & planned
     methods = list(spec.methods)
     lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
              f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method).", "",
@@ -605,7 +608,7 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     if not (root / runs_rel).is_dir():
         return _missing(str(runs_rel))
     by: dict[tuple[str, str], list[tuple[str, float]]] = {}
-    for (site, _, method, _), s in _terminal_summaries(root / runs_rel).items():
+    for (site, _, _, method, _), s in _terminal_summaries(root / runs_rel).items():
         by.setdefault((site, method), []).append(
             (s["outcome"], longest_stall_s(s.get("trajectory") or [], STALL_RADIUS_M)))
 
@@ -651,9 +654,8 @@ def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
                  "| method | pairs | pilot runs in which the check fired | perception runs in which it would have "
                  "fired | reached in both | rescued (pilot only) | lost (perception only) | in neither |",
                  "|---|---|---|---|---|---|---|---|"]
-        for method in sorted({k[2] for k in pilot}):
-            keys = sorted(k for k in pilot if k[2] == method and k in base
-                          and pilot[k].get("map_hash") == base[k].get("map_hash"))
+        for method in sorted({k[3] for k in pilot}):
+            keys = sorted(k for k in pilot if k[3] == method and k in base)  # the key holds the map hash
             fired = sum(checks_fired(pilot[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
             would = sum(checks_fired(base[k].get("trajectory") or [], **BLOCKED_PILOT_CHECK) > 0 for k in keys)
             moves = [(bool(base[k]["reached"]), bool(pilot[k]["reached"])) for k in keys]
