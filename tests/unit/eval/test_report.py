@@ -257,7 +257,8 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
 
     for seed in (0, 1, 3):
         summary(f"medium_rocks_m0_krr_nerf_s{seed}", scenario="medium_rocks", map_seed=0, method="krr_nerf",
-                seed=seed, outcome="reached")
+                seed=seed, outcome="reached", map_hash="aaaa",
+                map_build={"cpu": "AMD EPYC (2 cores, torch threads 1)"})
     summary("medium_rocks_m0_none_s0", scenario="medium_rocks", map_seed=0, method="none", seed=0, outcome="stuck")
     summary("medium_rocks_m0_none_s1", scenario="medium_rocks", map_seed=0, method="none", seed=1, outcome="failed")
     summary("medium_rocks_m0_none_s9", scenario="medium_rocks", map_seed=0, method="none", seed=9,
@@ -267,11 +268,11 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
     (runs / "medium_rocks_m1_none_s0").mkdir()
     (runs / "medium_rocks_m1_none_s0" / "summary.json").write_text('{"scenario": "medi')  # half-written
     out = render("experiment_perception_progress", tmp_path)
-    assert "| site | set | map | none | krr_nerf | runs done / planned |" in out, out
-    assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 |" in out, out
-    assert "| medium_rocks | tune | 1 | - | - | 0 / 8 |" in out, out
-    assert "| generated_101_small | report | 0 | - | - | 0 / 8 |" in out, out
-    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 |" in out, out
+    assert "| site | set | map | none | krr_nerf | runs done / planned | map builds |" in out, out
+    assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 | aaaa (AMD EPYC), hash n/a (CPU n/a) |" in out, out
+    assert "| medium_rocks | tune | 1 | - | - | 0 / 8 | - |" in out, out
+    assert "| generated_101_small | report | 0 | - | - | 0 / 8 | - |" in out, out
+    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 | hash n/a (CPU n/a) |" in out, out
     assert "In all 5 of 32 planned runs are done." in out, out
     assert render("experiment_perception_progress", tmp_path) == out  # deterministic
 

@@ -493,6 +493,7 @@ def perception_fusion(r) -> str:
 
 
 PERCEPTION_SPEC = "ros_ws/src/nerf_nav/config/experiments/perception.yaml"
+FULL_SPEC = "ros_ws/src/nerf_nav/config/experiments/full.yaml"
 
 
 def _seed_ranges(seeds) -> str:
@@ -551,10 +552,18 @@ def _spec_out_rel(spec) -> Path:
     return out.relative_to(REPO_ROOT) if out.is_relative_to(REPO_ROOT) else out
 
 
-def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
-    """How far the perception spec has run: per site and map, per method the run seeds whose run
-    directory holds a terminal summary, against the spec's plan (read from the spec; no map is
-    loaded or hashed: a run is identified by its summary's scenario, map seed, method and seed)."""
+def _map_build_label(summary: dict) -> str:
+    """'<map hash> (<CPU that built it>)' of a run summary; the CPU is the build's `cpu` before its
+    parenthesis (cores and threads), 'CPU n/a' where the summary does not record it."""
+    cpu = str((summary.get("map_build") or {}).get("cpu") or "CPU n/a").split(" (")[0]
+    return f"{summary.get('map_hash') or 'hash n/a'} ({cpu})"
+
+
+def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
+    """How far a spec spread over sessions has run (default the perception spec): per site and map,
+    per method the run seeds whose run directory holds a terminal summary, against the spec's plan
+    (read from the spec; no map is loaded or hashed: a run is identified by its summary's scenario,
+    map seed, method and seed)."""
     from nerf_nav.experiment.aggregate import TERMINAL, read_csv
     from nerf_nav.experiment.spec import load_spec
 
@@ -564,20 +573,24 @@ def experiment_perception_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) 
     out_rel = _spec_out_rel(spec)
     out_dir = root / out_rel
     planned = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
-    done = {(site, k, method, seed) for site, k, _, method, seed in _terminal_summaries(out_dir / "runs")} & planned
+    summaries = {(site, k, method, seed): s for (site, k, _, method, seed), s
+                 in _terminal_summaries(out_dir / "runs").items() if (site, k, method, seed) in planned}
+    done = set(summaries)
     methods = list(spec.methods)
     lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
-             f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method).", "",
-             "| site | set | map | " + " | ".join(methods) + " | runs done / planned |",
-             "|---|---|---|" + "---|" * len(methods) + "---|"]
+             f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method), and "
+             "the map builds those runs drove on (hash, and the CPU that built it).", "",
+             "| site | set | map | " + " | ".join(methods) + " | runs done / planned | map builds |",
+             "|---|---|---|" + "---|" * len(methods) + "---|---|"]
     for site in spec.sites:
         for k in site.map_seeds:
             cells = [_seed_ranges(seed for (st, m, meth, seed) in done if st == site.name and m == k and meth == method)
                      for method in methods]
             n_done = sum(1 for key in done if key[0] == site.name and key[1] == k)
             n_plan = sum(1 for key in planned if key[0] == site.name and key[1] == k)
+            builds = sorted({_map_build_label(s) for key, s in summaries.items() if key[:2] == (site.name, k)})
             lines.append(f"| {site.name} | {site.set} | {'-' if k is None else k} | " + " | ".join(cells)
-                         + f" | {n_done} / {n_plan} |")
+                         + f" | {n_done} / {n_plan} | {', '.join(builds) or '-'} |")
     csv_note = ""
     if (out_dir / "runs.csv").is_file():
         rows = read_csv(out_dir / "runs.csv")
@@ -756,7 +769,9 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "perception_tuning": _table("docs/results/perception_tuning/table.md"),
             "perception_targets": perception_targets, "perception_fusion": perception_fusion,
             "perception_open_cost": perception_open_cost,
-            "experiment_perception_progress": experiment_perception_progress,
+            "experiment_perception_progress": experiment_progress,
+            "experiment_full_progress": functools.partial(experiment_progress, spec_rel=FULL_SPEC),
+            "experiment_full": _table("docs/results/experiment_full/table.md"),
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),
