@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import datetime
 import json
 import sys
 from pathlib import Path
@@ -178,12 +179,18 @@ def main(argv=None) -> int:
     if bar is not None:
         bar.close()
     timing["machine"] = machine_description()
+    narrowed = bool(args.spec) and any(v is not None for v in (args.scenarios, args.methods, args.map_seeds,
+                                                               args.seeds, args.seed_list))
+    timing["scope"] = sweep.scope_label(spec) if narrowed else "whole spec"
+    timing["finished_utc"] = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    timing_file = spec.out / "timing.json"
     if timing["runs_done"] or timing["maps_built"] or timing["runs_failed"]:
-        (spec.out / "timing.json").write_text(json.dumps(timing, indent=1) + "\n")
+        previous = json.loads(timing_file.read_text()) if timing_file.exists() else None
+        timing = sweep.accumulate_timing(previous, timing, resumes=narrowed or timing["runs_kept"] > 0)
+        timing_file.write_text(json.dumps(timing, indent=1) + "\n")
     else:  # a resume with nothing to do keeps the measured timing
-        print(f"[experiment] nothing run: {spec.out / 'timing.json'} kept")
-    if args.spec and any(v is not None for v in (args.scenarios, args.methods, args.map_seeds, args.seeds,
-                                                  args.seed_list)):
+        print(f"[experiment] nothing run: {timing_file} kept")
+    if narrowed:
         # a narrowed sweep of a spec: the spec's runs.csv and tables cover all of it that has run
         whole = make_spec(argparse.Namespace(**{**vars(args), "scenarios": None, "methods": None,
                                                 "map_seeds": None, "seeds": None, "seed_list": None}))

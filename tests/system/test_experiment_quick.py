@@ -69,6 +69,8 @@ def test_quick_experiment_reproduces_the_papers_result(tmp_path, repo_root):
     assert "| tiny_small_rocks | krr_nerf | none | 3 |" in table and "McNemar" in table
     timing = json.loads((out / "timing.json").read_text())
     assert timing["runs_done"] == 12 and timing["slots"] == 2 and timing["runs_per_core_hour"] > 0
+    # the resume ran nothing, so the file is the first sweep's: one piece, the whole spec
+    assert [(p["scope"], p["runs_done"]) for p in timing["pieces"]] == [("whole spec", 12)], timing["pieces"]
     # the paper's qualitative result
     medium = {(r["method"], r["seed"]): r for r in rows if r["scenario"] == "tiny"}
     base = [medium[("none", s)] for s in (0, 1, 2)]

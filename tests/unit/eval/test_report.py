@@ -91,6 +91,21 @@ def test_throughput_section_lists_each_sweeps_timing(tmp_path):
     out = render("throughput", tmp_path)
     assert "| `docs/results/experiment_quick/` | quick | 12 | 2 | 33.84 | 106.4 | 61.6 | 213 | cpu, 2 cores | 1.2 -> 3.5 |" \
         in out
+    assert "pieces" not in out, out
+    full = tmp_path / "docs" / "results" / "experiment_full"
+    full.mkdir()
+    piece = {"runs_done": 125, "slots": 2, "run_task_s_mean": 71.3, "runs_per_core_hour": 50.5,
+             "sweep_runs_per_core_hour": 50.4, "maps_s": 0, "machine": "AMD EPYC, 2 cores", "sweep_s": 4500.0,
+             "load_avg_1min": [0.8, 4.8]}
+    (full / "timing.json").write_text(json.dumps({
+        **piece, "spec": "full", "pieces": [{**piece, "scope": "a maps 0; 5 methods; 25 seeds"},
+                                            {**piece, "scope": "b maps 0; 5 methods; 25 seeds", "maps_s": 600.0}],
+        "pieces_sweep_s": 9000.0, "pieces_runs_done": 250}))
+    out = render("throughput", tmp_path)
+    assert ("| `docs/results/experiment_full/`, piece 1 of 2 (a maps 0; 5 methods; 25 seeds) | full | 125 | 2 | 71.3 | "
+            "50.5 | 50.4 | 0 | AMD EPYC, 2 cores | 0.8 -> 4.8 |") in out, out
+    assert "piece 2 of 2 (b maps 0; 5 methods; 25 seeds) | full | 125 | 2 | 71.3 | 50.5 | 50.4 | 600 |" in out, out
+    assert "_`docs/results/experiment_full/` ran in 2 pieces: 250 runs in 2.50 h of sweep wall time in all._" in out
 
 
 def _perception_site(set_name, auc_4_7, auc_7_10, rock_cells, fused=(0.0, math.nan)):
@@ -257,7 +272,7 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
 
     for seed in (0, 1, 3):
         summary(f"medium_rocks_m0_krr_nerf_s{seed}", scenario="medium_rocks", map_seed=0, method="krr_nerf",
-                seed=seed, outcome="reached", map_hash="aaaa",
+                seed=seed, outcome="reached", map_hash="aaaa", task_wall_s=1800.0,
                 map_build={"cpu": "AMD EPYC (2 cores, torch threads 1)"})
     summary("medium_rocks_m0_none_s0", scenario="medium_rocks", map_seed=0, method="none", seed=0, outcome="stuck")
     summary("medium_rocks_m0_none_s1", scenario="medium_rocks", map_seed=0, method="none", seed=1, outcome="failed")
@@ -268,12 +283,14 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
     (runs / "medium_rocks_m1_none_s0").mkdir()
     (runs / "medium_rocks_m1_none_s0" / "summary.json").write_text('{"scenario": "medi')  # half-written
     out = render("experiment_perception_progress", tmp_path)
-    assert "| site | set | map | none | krr_nerf | runs done / planned | map builds |" in out, out
-    assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 | aaaa (AMD EPYC), hash n/a (CPU n/a) |" in out, out
-    assert "| medium_rocks | tune | 1 | - | - | 0 / 8 | - |" in out, out
-    assert "| generated_101_small | report | 0 | - | - | 0 / 8 | - |" in out, out
-    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 | hash n/a (CPU n/a) |" in out, out
-    assert "In all 5 of 32 planned runs are done." in out, out
+    assert "| site | set | map | none | krr_nerf | runs done / planned | run tasks [core-h] | map builds |" in out, out
+    assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 | 1.50 | aaaa (AMD EPYC), hash n/a (CPU n/a) |" in out, out
+    assert "| medium_rocks | tune | 1 | - | - | 0 / 8 | 0.00 | - |" in out, out
+    assert "| generated_101_small | report | 0 | - | - | 0 / 8 | 0.00 | - |" in out, out
+    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 | 0.00 | hash n/a (CPU n/a) |" in out, out
+    # 3 timed runs took 1.5 core-hours: 0.5 each, so the 27 runs not done need about 13.5 more
+    assert ("In all 5 of 32 planned runs are done. Their run tasks took 1.50 core-hours (3 with a task time), "
+            "so the other 27 runs need about 13.5 more at that rate, plus their map builds.") in out, out
     assert render("experiment_perception_progress", tmp_path) == out  # deterministic
 
 

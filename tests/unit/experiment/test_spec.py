@@ -262,3 +262,17 @@ def test_every_shipped_spec_loads_and_overrides_only_parameters_the_nodes_declar
         for key, value in _keys(section["ros__parameters"]).items():
             assert key in shipped, f"{spec.params.name}: {node}.{key} is not a parameter of {node}"
             assert type(value) is type(shipped[key]), f"{spec.params.name}: {node}.{key} = {value!r}"
+
+
+def test_timing_of_a_resumed_sweep_adds_a_piece_and_a_fresh_whole_sweep_starts_afresh():
+    older = {"runs_done": 125, "sweep_s": 4468.3, "slots": 2, "machine": "m"}  # a file written before pieces
+    second = sweep.accumulate_timing(older, {"runs_done": 100, "sweep_s": 3000.0, "scope": "b maps 0"}, resumes=True)
+    assert [p["runs_done"] for p in second["pieces"]] == [125, 100]
+    assert second["pieces"][0]["machine"] == "m" and second["pieces"][1]["scope"] == "b maps 0"
+    assert (second["pieces_runs_done"], second["pieces_sweep_s"]) == (225, 7468.3)
+    assert second["runs_done"] == 100  # the sweep's own fields stay the latest sweep's
+    third = sweep.accumulate_timing(second, {"runs_done": 10, "sweep_s": 60.0}, resumes=True)
+    assert [p["runs_done"] for p in third["pieces"]] == [125, 100, 10] and "pieces" not in third["pieces"][0]
+    fresh = sweep.accumulate_timing(third, {"runs_done": 1500, "sweep_s": 9.0}, resumes=False)
+    assert [p["runs_done"] for p in fresh["pieces"]] == [1500] and fresh["pieces_sweep_s"] == 9.0
+    assert sweep.accumulate_timing(None, {"runs_done": 3, "sweep_s": 1.0}, resumes=True)["pieces_runs_done"] == 3

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nerf_nav.errors import InputError
+from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.planning.global_costmap import GlobalCostmapConfig, GlobalCostmapUpdater
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.hazard_features import NAMES, hazard_features, standardise
@@ -83,3 +83,50 @@ def test_shared_model_waits_for_evidence():
     assert up.shared_model_ is None  # 10 cells: the calibrated prior holds
     up.update(prior.cell_centers_map()[1:6].reshape(-1, 2), np.ones(100))
     assert up.shared_model_ is not None and up.shared_model_["n"] == 110
+
+
+def _isotonic_site(rng):
+    """A 40 x 80 site with a rough field at columns 30-49 and the isotonic updater on it (one cluster)."""
+    h, w = 40, 80
+    field = np.zeros((h, w), bool)
+    field[10:30, 30:50] = True
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    cfg = GlobalCostmapConfig(method="krr_nerf_hazard", shared_model="isotonic", min_samples_shared=20,
+                              isotonic_min_support=20)
+    return field, prior, GlobalCostmapUpdater(cfg, prior, np.zeros((h, w), np.int64), _rays(h, w, field, rng))
+
+
+def test_isotonic_model_prices_the_unseen_field_as_its_seen_part_and_unseen_open_ground_as_seen_open_ground():
+    rng = np.random.default_rng(3)
+    field, prior, up = _isotonic_site(rng)
+    seen = np.zeros(field.shape, bool)
+    seen[:, 22:36] = True  # open ground west of the field and its west edge (6 columns)
+    ii, jj = np.nonzero(seen)
+    up.update(prior.cell_centers_map()[ii, jj], np.where(field[ii, jj], 6.0, 1.0) + rng.normal(0, 0.2, ii.size))
+    c = up.costmap.data
+    unseen_field = c[12:28, 40:48]
+    unseen_open = c[:, 60:]
+    assert unseen_field.mean() > 4.5 and unseen_field.min() > 3.0, unseen_field.mean()
+    assert abs(unseen_open.mean() - 1.0) < 0.3, unseen_open.mean()
+    assert up.shared_model_["model"] == "isotonic" and up.shared_model_["cost_range"][0] <= up.shared_model_["cost_range"][1]
+    np.testing.assert_allclose(c[ii, jj], np.asarray(up.observed)[ii, jj])  # observed cells keep their cost
+
+
+def test_isotonic_model_keeps_the_prior_on_ground_rougher_than_any_evidence():
+    """Only open ground seen: the field, rougher than anything seen, stays at the calibrated prior
+    (the 0.95-quantile of the seen costs), not at open ground's cost."""
+    rng = np.random.default_rng(4)
+    field, prior, up = _isotonic_site(rng)
+    ii, jj = np.nonzero(np.arange(80)[None, :].repeat(40, 0) < 20)
+    costs = 1.0 + rng.uniform(-0.5, 0.5, ii.size)
+    up.update(prior.cell_centers_map()[ii, jj], costs)
+    c = up.costmap.data
+    calibrated = 0.05 + np.quantile(costs, 0.95) - 0.05
+    np.testing.assert_allclose(c[15:25, 35:45], calibrated, rtol=1e-4)
+    assert abs(c[:, 60:].mean() - 1.0) < 0.2  # unseen smooth ground: what seen smooth ground cost
+    assert not up._predicted.reshape(field.shape)[15:25, 35:45].any()
+
+
+def test_shared_model_name_is_checked():
+    with pytest.raises(ConfigError, match="shared_model"):
+        GlobalCostmapConfig(method="krr_nerf_hazard", shared_model="spline")

@@ -36,6 +36,10 @@ costmap_updater:
     min_samples_shared: 50
     # 'krr_nerf_hazard': at most this many observed cells in a fit (evenly strided, deterministic) [count]
     max_samples_shared: 40000
+    # 'krr_nerf_hazard' model: 'linear' (b + w . h + cluster offsets) or 'isotonic' (cost a non-decreasing function of the NeRF's 5 m roughness alone, no clusters; module docstring) [-]
+    shared_model: linear
+    # 'isotonic': a cell is predicted only where at least this many observed cells are as rough or rougher; rougher ground keeps the calibrated prior [count]
+    isotonic_min_support: 20
     # 'offset' lifts the prior to this quantile of the observed non-lethal costs [fraction] (higher = warier of unseen terrain)
     prior_calibration_quantile: 0.95
     # repeated views of a cell: 'newest' wins, or 'mean' of its non-lethal views (a newest lethal view stays lethal)

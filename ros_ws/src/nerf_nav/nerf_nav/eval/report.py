@@ -285,6 +285,20 @@ ACROSS_SECTIONS = {
 }
 
 
+def _table_against(rel: str, baselines: tuple[str, ...]):
+    """A spec's headline table (its runs.csv at rel) with each method paired against each of `baselines`
+    present (a pilot of a new variant read against the paper's method as well as the control)."""
+    def render_table_against(root: Path) -> str:
+        from nerf_nav.experiment import stats
+        from nerf_nav.experiment.aggregate import aggregate, markdown_table, read_csv, terminal
+
+        if not (root / rel).is_file():
+            return _missing(rel)
+        rows = read_csv(root / rel)
+        return markdown_table(aggregate(rows), [c.as_dict() for c in stats.comparisons(terminal(rows), baselines)])
+    return render_table_against
+
+
 def _across_section(name: str, a: str, b: str, label: str):
     def render_across(root: Path) -> str:
         return _across(root, f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv", label)
@@ -580,8 +594,8 @@ def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
              f"per site, map and method (planned: seeds {_seed_ranges(spec.seeds)} for every method), and "
              "the map builds those runs drove on (hash, and the CPU that built it).", "",
-             "| site | set | map | " + " | ".join(methods) + " | runs done / planned | map builds |",
-             "|---|---|---|" + "---|" * len(methods) + "---|---|"]
+             "| site | set | map | " + " | ".join(methods) + " | runs done / planned | run tasks [core-h] | map builds |",
+             "|---|---|---|" + "---|" * len(methods) + "---|---|---|"]
     for site in spec.sites:
         for k in site.map_seeds:
             cells = [_seed_ranges(seed for (st, m, meth, seed) in done if st == site.name and m == k and meth == method)
@@ -589,15 +603,27 @@ def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
             n_done = sum(1 for key in done if key[0] == site.name and key[1] == k)
             n_plan = sum(1 for key in planned if key[0] == site.name and key[1] == k)
             builds = sorted({_map_build_label(s) for key, s in summaries.items() if key[:2] == (site.name, k)})
+            task_h = _task_hours(s for key, s in summaries.items() if key[:2] == (site.name, k))
             lines.append(f"| {site.name} | {site.set} | {'-' if k is None else k} | " + " | ".join(cells)
-                         + f" | {n_done} / {n_plan} | {', '.join(builds) or '-'} |")
+                         + f" | {n_done} / {n_plan} | {task_h[0]:.2f} | {', '.join(builds) or '-'} |")
     csv_note = ""
     if (out_dir / "runs.csv").is_file():
         rows = read_csv(out_dir / "runs.csv")
         n_csv = sum(1 for row in rows if row.get("outcome") in TERMINAL)
         csv_note = f"; `{out_rel}/runs.csv` (the tables below, written by `--collect`) holds {n_csv} terminal runs"
     lines += ["", f"In all {len(done)} of {len(planned)} planned runs are done{csv_note}."]
+    hours, timed = _task_hours(summaries.values())
+    if timed and len(done) < len(planned):
+        lines[-1] += (f" Their run tasks took {hours:.2f} core-hours ({timed} with a task time), so the other "
+                      f"{len(planned) - len(done)} runs need about {hours / timed * (len(planned) - len(done)):.1f} "
+                      "more at that rate, plus their map builds.")
     return "\n".join(lines) + "\n"
+
+
+def _task_hours(summaries) -> tuple[float, int]:
+    """(core-hours of the runs' `task_wall_s`, one single-threaded slot each; how many runs record one)."""
+    walls = [float(s["task_wall_s"]) for s in summaries if s.get("task_wall_s") is not None]
+    return sum(walls) / 3600.0, len(walls)
 
 
 #: a stall: the rover stayed within STALL_RADIUS_M of a mark for at least STALL_MIN_S of sim time (the
@@ -680,7 +706,8 @@ def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
 
 
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
-TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium")
+TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium",
+               "experiment_full")
 
 
 def throughput(root: Path) -> str:
@@ -689,20 +716,29 @@ def throughput(root: Path) -> str:
              "runs per core-hour (sweep wall, map builds included) | map builds [s] | machine | load avg 1 min |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     found = 0
+    notes: list[str] = []
     for name in TIMING_DIRS:
         t = _json(root, f"docs/results/{name}/timing.json")
         if t is None:
             continue
         found += 1
-        load = t.get("load_avg_1min")
-        load_txt = " -> ".join(f"{v:.1f}" for v in load) if load else "n/a"
-        lines.append(f"| `docs/results/{name}/` | {t.get('spec', 'n/a')} | {t['runs_done']} | {t['slots']} | "
-                     f"{t.get('run_task_s_mean') or 'n/a'} | {t.get('runs_per_core_hour') or 'n/a'} | "
-                     f"{t.get('sweep_runs_per_core_hour') or 'n/a'} | {t.get('maps_s', 0):.0f} | "
-                     f"{t.get('machine', 'n/a')} | {load_txt} |")
+        pieces = t.get("pieces") or [t]
+        for i, piece in enumerate(pieces, 1):
+            load = piece.get("load_avg_1min")
+            load_txt = " -> ".join(f"{v:.1f}" for v in load) if load else "n/a"
+            label = f"`docs/results/{name}/`"
+            if len(pieces) > 1:
+                label += f", piece {i} of {len(pieces)} ({piece.get('scope') or 'scope n/a'})"
+            lines.append(f"| {label} | {t.get('spec', 'n/a')} | {piece['runs_done']} | {piece['slots']} | "
+                         f"{piece.get('run_task_s_mean') or 'n/a'} | {piece.get('runs_per_core_hour') or 'n/a'} | "
+                         f"{piece.get('sweep_runs_per_core_hour') or 'n/a'} | {piece.get('maps_s') or 0:.0f} | "
+                         f"{piece.get('machine') or 'n/a'} | {load_txt} |")
+        if len(pieces) > 1:
+            notes.append(f"`docs/results/{name}/` ran in {len(pieces)} pieces: {t['pieces_runs_done']} runs in "
+                         f"{t['pieces_sweep_s'] / 3600.0:.2f} h of sweep wall time in all.")
     if not found:
         return _missing("docs/results/experiment*/timing.json")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + "".join(f"\n_{n}_\n" for n in notes)
 
 
 BENCH_PLANNING = "docs/results/bench_planning.json"
@@ -772,6 +808,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_perception_progress": experiment_progress,
             "experiment_full_progress": functools.partial(experiment_progress, spec_rel=FULL_SPEC),
             "experiment_full": _table("docs/results/experiment_full/table.md"),
+            "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
+                                                    ("krr_position", "krr_nerf")),
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),

@@ -159,6 +159,35 @@ def throughput(done: list[dict], sweep_s: float, slots: int) -> dict:
             if done and slots and sweep_s > 0 else None}
 
 
+#: the fields of one sweep that timing.json's `pieces` keeps (a spec run in pieces: several narrowed
+#: or resumed sweeps, each its own session or host)
+PIECE_FIELDS = ("scope", "finished_utc", "runs_done", "runs_failed", "slots", "sweep_s", "maps_s", "run_task_s_mean",
+                "runs_per_core_hour", "sweep_runs_per_core_hour", "machine", "load_avg_1min", "interrupted")
+
+
+def scope_label(spec: Spec) -> str:
+    """What part of a spec a narrowed sweep covered, e.g. 'generated_102_medium maps 0; 5 methods; 25 seeds'."""
+    sites = ", ".join(f"{site.name} maps {' '.join('-' if k is None else str(k) for k in site.map_seeds)}" for site in spec.sites)
+    return f"{sites}; {len(spec.methods)} methods; {len(spec.seeds)} seeds"
+
+
+def accumulate_timing(previous: dict | None, timing: dict, resumes: bool) -> dict:
+    """timing.json of a sweep: its own fields, plus `pieces`, every sweep whose runs the spec's results
+    hold, with their sum (`pieces_sweep_s`, `pieces_runs_done`). A sweep that resumes (it was narrowed
+    to part of the spec, or kept finished runs) adds itself to the previous file's pieces (an older
+    file without pieces counts as one); a sweep of the whole spec from scratch starts them afresh."""
+    def piece(t: dict) -> dict:
+        return {k: t.get(k) for k in PIECE_FIELDS}
+
+    pieces: list[dict] = []
+    if resumes and previous:
+        pieces = list(previous.get("pieces") or [piece(previous)])
+    pieces.append(piece(timing))
+    return {**timing, "pieces": pieces,
+            "pieces_sweep_s": round(sum(p.get("sweep_s") or 0.0 for p in pieces), 1),
+            "pieces_runs_done": sum(p.get("runs_done") or 0 for p in pieces)}
+
+
 def measured_rate(timing: dict) -> float | None:
     """Runs per core-hour of a timing.json: this engine's field, or an older file's
     runs_done / (runs_s x jobs)."""

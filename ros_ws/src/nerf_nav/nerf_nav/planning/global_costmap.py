@@ -72,6 +72,15 @@ min_samples_shared observed cells it predicts every unobserved cell, in every cl
 seen or not: it replaces the blanket calibrated prior where it has evidence, so the
 rover's first look at part of a field raises the rest of that field, and unseen open
 ground stays at what open ground costs. Before that, the calibrated prior holds.
+With shared_model 'isotonic' the model is instead c_hat(x) = f(rough_win(x)), f
+non-decreasing and otherwise free (scipy.optimize.isotonic_regression), no clusters:
+the NeRF's 5 m roughness tells a rock field from the rest of a map far better than from
+its immediate ring (docs/planning.md), and its field values are tens of times the open
+ground's, a tail a linear fit in z-scores spends one slope on. f is only used up to
+the roughness the rover has evidence for (isotonic_min_support observed cells as rough
+or rougher); ground rougher than anything seen keeps the calibrated prior, so an
+unseen field stays priced as unknown until part of it is seen, and then costs what its
+seen part costs.
 
 Methods (the experiment's switch): 'krr_nerf' (the paper: per-cluster KRR on the
 raw ray colour and depth),
@@ -92,15 +101,16 @@ from nerf_nav.errors import InputError
 from nerf_nav.planning.cell_fusion import POLICIES as FUSION_POLICIES, CellFusion
 from nerf_nav.planning.clusters import feature_rays
 from scipy.ndimage import uniform_filter
-from scipy.optimize import lsq_linear
+from scipy.optimize import isotonic_regression, lsq_linear
 
 from nerf_nav.planning.grid import Grid2D
-from nerf_nav.planning.hazard_features import hazard_features, standardise, with_hinges
+from nerf_nav.planning.hazard_features import NAMES as HAZARD_NAMES, hazard_features, standardise, with_hinges
 from nerf_nav.planning.krr import LinearKRR
 
 logger = logging.getLogger(__name__)
 
 METHODS = ("krr_nerf", "krr_nerf_hazard", "none", "naive", "krr_position", "oracle")
+SHARED_MODELS = ("linear", "isotonic")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,6 +143,12 @@ class GlobalCostmapConfig:
     min_samples_shared: int = doc_field(50, "'krr_nerf_hazard': observed cells before the shared model predicts [count]")
     max_samples_shared: int = doc_field(40000, "'krr_nerf_hazard': at most this many observed cells in a fit (evenly "
                                         "strided, deterministic) [count]")
+    shared_model: str = doc_field("linear", "'krr_nerf_hazard' model: 'linear' (b + w . h + cluster offsets) or "
+                                  "'isotonic' (cost a non-decreasing function of the NeRF's 5 m roughness alone, "
+                                  "no clusters; module docstring) [-]")
+    isotonic_min_support: int = doc_field(20, "'isotonic': a cell is predicted only where at least this many observed "
+                                          "cells are as rough or rougher; rougher ground keeps the calibrated "
+                                          "prior [count]")
     prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
                                                   "non-lethal costs [fraction] (higher = warier of unseen terrain)")
     observation_fusion: str = doc_field("newest", "repeated views of a cell: 'newest' (the newest view wins) or 'mean' "
@@ -168,7 +184,8 @@ class GlobalCostmapConfig:
         for f in ("hazard_window_m", "shared_lambda", "offset_lambda"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
-        for f in ("min_samples_shared", "max_samples_shared"):
+        require(self.shared_model in SHARED_MODELS, n, "shared_model", self.shared_model, f"one of {SHARED_MODELS}")
+        for f in ("min_samples_shared", "max_samples_shared", "isotonic_min_support"):
             require(isinstance(getattr(self, f), int) and getattr(self, f) >= 1, n, f, getattr(self, f), "int >= 1")
         require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
                 "max_samples_per_cluster", self.max_samples_per_cluster, "int >= 1")
@@ -269,8 +286,11 @@ class GlobalCostmapUpdater:
             if not np.all(np.isfinite(f)):
                 raise InputError("features hold NaN/inf")
             if m == "krr_nerf_hazard":
-                hf = with_hinges(standardise(hazard_features(f, prior.resolution_m, config.hazard_window_m)))
-                self._hazard = hf.reshape(h * w, -1).astype(np.float64)
+                raw = hazard_features(f, prior.resolution_m, config.hazard_window_m)
+                if config.shared_model == "isotonic":
+                    self._hazard = raw[..., HAZARD_NAMES.index("rough_win")].ravel().astype(np.float64)
+                else:
+                    self._hazard = with_hinges(standardise(raw)).reshape(h * w, -1).astype(np.float64)
                 f = None
             elif config.depth_features == "relative":
                 f = relative_depth_features(f)
@@ -410,6 +430,8 @@ class GlobalCostmapUpdater:
         if obs_idx.size > cfg.max_samples_shared:
             obs_idx = obs_idx[np.linspace(0, obs_idx.size - 1, cfg.max_samples_shared).round().astype(np.int64)]
         y = np.clip(self._observed[obs_idx].astype(np.float64), 0.0, cfg.lethal_cost)
+        if cfg.shared_model == "isotonic":
+            return self._fit_isotonic(obs_idx, y)
         hx = self._hazard[obs_idx]
         labs = self.labels.ravel()[obs_idx]
         clusters, col = np.unique(labs, return_inverse=True)
@@ -431,6 +453,26 @@ class GlobalCostmapUpdater:
         self._current[:] = np.clip(pred, 0.0, cfg.max_predicted_cost).astype(np.float32)
         self._predicted[:] = True
         self.shared_model_ = {"intercept": float(b), "weights": wts.tolist(), "n": int(n), "clusters": int(k)}
+        return True
+
+    def _fit_isotonic(self, obs_idx: np.ndarray, y: np.ndarray) -> bool:
+        """'isotonic': cost = f(rough_win), f non-decreasing, fitted (scipy.optimize.isotonic_regression,
+        tied roughness pooled with its count as weight) on the observed cells; predicts the cells no
+        rougher than the isotonic_min_support-th roughest observed cell. Rougher cells have no evidence
+        yet: they keep (or return to) the prior, which calibration prices."""
+        cfg = self.config
+        rough = self._hazard
+        ux, inv = np.unique(rough[obs_idx], return_inverse=True)
+        counts = np.bincount(inv).astype(np.float64)
+        means = np.bincount(inv, y) / counts
+        fit = isotonic_regression(means, weights=counts, increasing=True).x
+        top = np.sort(rough[obs_idx])[-min(cfg.isotonic_min_support, obs_idx.size)]
+        covered = rough <= top
+        self._current[covered] = np.clip(np.interp(rough[covered], ux, fit), 0.0, cfg.max_predicted_cost)
+        self._current[~covered] = self.prior.data.ravel()[~covered]  # observed cells are rewritten by update()
+        self._predicted[:] = covered
+        self.shared_model_ = {"model": "isotonic", "n": int(obs_idx.size), "support_max_rough": float(top),
+                              "covered_cells": int(covered.sum()), "cost_range": [float(fit[0]), float(fit[-1])]}
         return True
 
     def _calibrate_prior(self, obs: np.ndarray) -> None:
