@@ -173,9 +173,10 @@ def main(argv=None) -> int:
             tqdm.write(f"[experiment] map {res.key}: {'ok' if res.ok else 'FAILED'}"
                        + (f", built in {res.value['build_s']:.0f} s" if res.ok and res.value.get("built") else ""))
 
-    timing = sweep.execute(spec, scheduler=args.scheduler, n_workers=spec.workers, domain_base=args.domain_base,
-                           log=tqdm.write, progress=progress, on_plan=on_plan,
-                           resume_committed=args.resume_committed)
+    with sweep.interrupt_on_signals():  # Ctrl-C or kill PID: finished runs kept, tables written
+        timing = sweep.execute(spec, scheduler=args.scheduler, n_workers=spec.workers, domain_base=args.domain_base,
+                               log=tqdm.write, progress=progress, on_plan=on_plan,
+                               resume_committed=args.resume_committed)
     if bar is not None:
         bar.close()
     timing["machine"] = machine_description()

@@ -26,6 +26,19 @@ def test_update_replaces_only_marked_sections(tmp_path):
     assert out.startswith("intro 0.5\n") and out.endswith("<!-- /generated:hazard_features -->\ntail\n")
     assert "| site_a | abc | 10 / 20 | 0.91 |" in out and "old 0.1" not in out
     assert "no result file" in render("perception", tmp_path)  # a missing file is said, not invented
+    assert "every other cell" not in out  # an older file without the map-wide AUCs: the ring table only
+
+
+def test_hazard_features_section_adds_the_map_wide_table_when_the_file_has_it(tmp_path):
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    (tmp_path / "docs" / "results" / "hazard_features.json").write_text(json.dumps(
+        {"site_a": {"map_hash": "abc", "n_field": 10, "n_ring": 20, "n_other": 90,
+                    "auc": {"mean_colour (paper)": 0.55, "rough_win": 0.86},
+                    "auc_all": {"mean_colour (paper)": 0.5, "rough_win": 0.981}, "median_ratio": {"rough_win": 31.85}}}))
+    out = render("hazard_features", tmp_path)
+    assert "| site_a | abc | 10 / 20 | 0.55 | 0.86 |" in out, out
+    assert "| site | map | field / other cells | AUC mean_colour (paper) | AUC rough_win | median ratio rough_win |" in out
+    assert "| site_a | abc | 10 / 90 | 0.50 | 0.98 | 31.9 |" in out, out
 
 
 def test_fresh_clone_section_reports_each_run_and_its_failures(tmp_path):
@@ -366,3 +379,25 @@ def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_a
     assert "| gen_medium | report | geometric (0, -) | 0.20 / 0.10 (40) | 0.10 / 0.00 |" in out
     assert "met on 1 of 2: medium_rocks (tune) 0.80 / 0.61; missed on gen_medium (report) 0.70 / 0.55" in out
     assert "targets: medium_rocks 2 of 3 (highest precision 0.80); gen_medium 0 of 3 (highest precision 0.70)" in out
+
+
+def test_isotonic_pilot_sections_pair_the_pilot_within_itself_and_against_the_full_specs_none(tmp_path):
+    from nerf_nav.experiment.aggregate import write_csv
+
+    assert "no result file" in render("hazard_isotonic_pilot", tmp_path)
+    assert "no result file" in render("hazard_isotonic_pilot_vs_none", tmp_path)
+    results = tmp_path / "docs" / "results"
+
+    def row(method, seed, cost):
+        return {"scenario": "small_rocks", "method": method, "seed": seed, "map_seed": 0, "map_hash": "aaaa",
+                "reached": 1, "stuck": 0, "outcome": "reached", "true_cost": cost, "distance_m": 400.0, "set": "tune"}
+
+    pilot = [row(m, k, c + k) for k in range(5) for m, c in (("krr_nerf", 80.0), ("krr_nerf_hazard", 100.0),
+                                                              ("krr_position", 110.0))]
+    write_csv(pilot, results / "experiment_hazard_isotonic_pilot" / "runs.csv")
+    write_csv([row("none", k, 250.0) for k in range(5)], results / "experiment_full" / "runs.csv")
+    within = render("hazard_isotonic_pilot", tmp_path)
+    assert "| small_rocks | krr_nerf_hazard | krr_nerf | 5 | 5 / 5 | 1 | +20.00 [+20.00, +20.00]" in within, within
+    assert "| small_rocks | krr_nerf | krr_position | 5 |" in within and "| none |" not in within
+    vs_none = render("hazard_isotonic_pilot_vs_none", tmp_path)
+    assert "| small_rocks | krr_nerf (profile) | none | 5 | 5 / 5 | 1 | -168.00 [-169.20, -166.80]" in vs_none, vs_none

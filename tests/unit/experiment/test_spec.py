@@ -276,3 +276,22 @@ def test_timing_of_a_resumed_sweep_adds_a_piece_and_a_fresh_whole_sweep_starts_a
     fresh = sweep.accumulate_timing(third, {"runs_done": 1500, "sweep_s": 9.0}, resumes=False)
     assert [p["runs_done"] for p in fresh["pieces"]] == [1500] and fresh["pieces_sweep_s"] == 9.0
     assert sweep.accumulate_timing(None, {"runs_done": 3, "sweep_s": 1.0}, resumes=True)["pieces_runs_done"] == 3
+
+
+def test_a_sweep_driver_is_interrupted_by_sigint_even_if_it_inherited_it_ignored_and_by_sigterm():
+    import os
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)  # as a shell's background job starts it
+    term_before = signal.getsignal(signal.SIGTERM)
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            with pytest.raises(KeyboardInterrupt, match=signal.Signals(sig).name):
+                with sweep.interrupt_on_signals():
+                    os.kill(os.getpid(), sig)
+                    for _ in range(1000):  # the handler runs between bytecodes of the main thread
+                        pass
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # restored afterwards
+        assert signal.getsignal(signal.SIGTERM) == term_before
+    finally:
+        signal.signal(signal.SIGINT, before)

@@ -152,3 +152,19 @@ def test_across_specs_pairs_each_method_with_itself_on_the_same_units():
     assert c["n_pairs"] == 8 and (c["reached_method"], c["reached_baseline"]) == (8, 0)
     assert c["mcnemar_b"] == 8 and c["reached_p"] < 0.01
     assert abs(c["true_cost"]["mean"] + 20.0) < 1e-9 and "true_cost" in c["significant"]
+
+
+def test_against_baseline_pairs_each_pilot_method_with_the_other_specs_baseline_on_the_same_map_build():
+    from nerf_nav.experiment.compare import against_baseline
+
+    def row(method, seed, cost, map_hash="aaaa"):
+        return {"scenario": "s", "method": method, "seed": seed, "map_seed": 0, "map_hash": map_hash, "reached": 1,
+                "outcome": "reached", "true_cost": cost, "distance_m": 100.0}
+
+    a = [row("none", k, 50.0) for k in range(6)] + [row("krr_nerf", k, 1.0) for k in range(6)]
+    a += [row("none", 6, 500.0, map_hash="bbbb")]  # another build of map 0: must not pair
+    b = [row("krr_nerf", k, 20.0 + k) for k in range(7)] + [row("krr_position", k, 40.0) for k in range(3)]
+    out = against_baseline(a, b, "(profile)")
+    assert [(c["method"], c["baseline"], c["n_pairs"]) for c in out] == [
+        ("krr_nerf (profile)", "none", 6), ("krr_position (profile)", "none", 3)]
+    assert abs(out[0]["true_cost"]["mean"] - (22.5 - 50.0)) < 1e-9 and "true_cost" in out[0]["significant"]

@@ -105,6 +105,19 @@ def hazard_features(r) -> str:
     for site, s in r.items():
         lines.append(f"| {site} | {s['map_hash']} | {s['n_field']} / {s['n_ring']} | "
                      + " | ".join(f"{s['auc'][n]:.2f}" for n in names) + " |")
+    wide = {site: s for site, s in r.items() if "auc_all" in s}
+    if wide:
+        ratios = sorted({n for s in wide.values() for n in s.get("median_ratio", {})})
+        lines += ["", "Field vs every other cell of the map (AUC), and each roughness feature's median in the field "
+                  "over its median outside:", "",
+                  "| site | map | field / other cells | " + " | ".join(f"AUC {n}" for n in names) + " | "
+                  + " | ".join(f"median ratio {n}" for n in ratios) + " |",
+                  "|---|---|---|" + "---|" * (len(names) + len(ratios))]
+        for site, s in wide.items():
+            lines.append(f"| {site} | {s['map_hash']} | {s['n_field']} / {s['n_other']} | "
+                         + " | ".join(f"{s['auc_all'][n]:.2f}" for n in names) + " | "
+                         + " | ".join(f"{s['median_ratio'][n]:.1f}" if n in s['median_ratio'] else "n/a"
+                                      for n in ratios) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -246,15 +259,16 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
     return "\n".join(lines) + "\n"
 
 
-def _across(root: Path, rel_a: str, rel_b: str, label_b: str) -> str:
-    """Experiment B's runs (runs.csv at rel_b) against A's, per method on the same site, map and seed."""
+def _across(root: Path, rel_a: str, rel_b: str, label_b: str, pair=None) -> str:
+    """Experiment B's runs (runs.csv at rel_b) against A's on the same site, map and seed: per method
+    (`compare.across_specs`), or as `pair(rows_a, rows_b, label_b)` compares them."""
     from nerf_nav.experiment.aggregate import comparison_markdown, read_csv
     from nerf_nav.experiment.compare import across_specs
 
     for rel in (rel_a, rel_b):
         if not (root / rel).is_file():
             return _missing(rel)
-    return comparison_markdown(across_specs(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
+    return comparison_markdown((pair or across_specs)(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
 
 
 #: Cross-spec sections: name -> (A, B, B's label), each B's runs against A's per method on the same site, map
@@ -297,6 +311,16 @@ def _table_against(rel: str, baselines: tuple[str, ...]):
         rows = read_csv(root / rel)
         return markdown_table(aggregate(rows), [c.as_dict() for c in stats.comparisons(terminal(rows), baselines)])
     return render_table_against
+
+
+def _against_base(a: str, b: str, label: str, baseline: str = "none"):
+    """docs/results/<b>'s methods against docs/results/<a>'s `baseline` runs on the same units."""
+    def render_against(root: Path) -> str:
+        from nerf_nav.experiment.compare import against_baseline
+
+        return _across(root, f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv", label,
+                       functools.partial(against_baseline, baseline=baseline))
+    return render_against
 
 
 def _across_section(name: str, a: str, b: str, label: str):
@@ -810,6 +834,8 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_full": _table("docs/results/experiment_full/table.md"),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
                                                     ("krr_position", "krr_nerf")),
+            "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
+                                                           "(profile)"),
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),

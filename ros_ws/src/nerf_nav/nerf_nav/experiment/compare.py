@@ -35,3 +35,19 @@ def across_specs(rows_a: list[dict], rows_b: list[dict], label_b: str) -> list[d
             if c is not None:
                 out.append(c.as_dict())
     return out
+
+
+def against_baseline(rows_a: list[dict], rows_b: list[dict], label_b: str, baseline: str = "none") -> list[dict]:
+    """Per site, each of B's methods (as "<m> <label_b>") against A's `baseline` runs on the same (site,
+    map seed, map hash, seed): a pilot that did not run the baseline itself, read against another spec's."""
+    a, b = terminal(rows_a), terminal(rows_b)
+    out = []
+    for site in sorted({r["scenario"] for r in b}):
+        base = [r for r in a if r["scenario"] == site and r["method"] == baseline]
+        for method in sorted({r["method"] for r in b if r["scenario"] == site}):
+            tagged = f"{method} {label_b}"
+            members = base + [{**r, "method": tagged} for r in b if r["scenario"] == site and r["method"] == method]
+            c = stats.compare(members, tagged, baseline, group=site)
+            if c is not None:
+                out.append(c.as_dict())
+    return out

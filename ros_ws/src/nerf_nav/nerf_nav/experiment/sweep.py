@@ -10,10 +10,12 @@ run is a task. Every planned run has a row in runs.csv: its summary, or a failed
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
 import os
+import signal
 import time
 from pathlib import Path
 
@@ -145,6 +147,23 @@ def execute(spec: Spec, scheduler: str | None = None, n_workers: int | None = No
                   interrupted=interrupted, host_cpus=os.cpu_count(),
                   load_avg_1min=[round(load_start, 2), round(os.getloadavg()[0], 2)])
     return timing
+
+
+@contextlib.contextmanager
+def interrupt_on_signals(signals=(signal.SIGINT, signal.SIGTERM)):
+    """While the sweep runs, SIGINT and SIGTERM raise KeyboardInterrupt in the driver, so it stops
+    submitting, keeps the finished runs and writes runs.csv and the tables (`execute`). Set explicitly
+    because a driver started as a shell's background job inherits SIGINT ignored, and SIGTERM would
+    otherwise end it before it writes anything. The previous handlers come back afterwards."""
+    def interrupt(signum, _frame):
+        raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
+
+    previous = {sig: signal.signal(sig, interrupt) for sig in signals}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def throughput(done: list[dict], sweep_s: float, slots: int) -> dict:
