@@ -466,7 +466,9 @@ class GlobalCostmapUpdater:
         counts = np.bincount(inv).astype(np.float64)
         means = np.bincount(inv, y) / counts
         fit = isotonic_regression(means, weights=counts, increasing=True).x
-        top = np.sort(rough[obs_idx])[-min(cfg.isotonic_min_support, obs_idx.size)]
+        # the isotonic_min_support-th roughest observed cell, from the pooled ties (no second sort)
+        k = min(cfg.isotonic_min_support, obs_idx.size)
+        top = ux[::-1][int(np.searchsorted(np.cumsum(counts[::-1]), k))]
         covered = rough <= top
         self._current[covered] = np.clip(np.interp(rough[covered], ux, fit), 0.0, cfg.max_predicted_cost)
         self._current[~covered] = self.prior.data.ravel()[~covered]  # observed cells are rewritten by update()
