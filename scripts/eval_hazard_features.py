@@ -5,7 +5,7 @@
 
 SITE is a scenario name or YAML path, MAP its .nerfmap. Compares the paper's
 per-ray regressors (mean colour, mean height) with the hazard features that
-'krr_nerf' regresses on (nerf_nav.eval.hazard, nerf_nav.planning.hazard_features).
+'krr_nerf_hazard' regresses on (nerf_nav.eval.hazard, nerf_nav.planning.hazard_features).
 """
 from __future__ import annotations
 

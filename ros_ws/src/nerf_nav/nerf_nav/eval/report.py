@@ -121,6 +121,28 @@ def hazard_features(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+@_section("docs/results/route_breakdown.json")
+def route_breakdown(r) -> str:
+    """Per group (results directory, site, map build) and method: where the true cost came from
+    (`scripts/eval_routes.py`, nerf_nav.eval.routes)."""
+    def num(v, fmt: str) -> str:
+        return "n/a" if v is None else format(v, fmt)
+
+    lines = ["| results | site | map | method | runs | reached | entered a field | true cost | path [m] | "
+             "in a field [m] | terrain cost in fields | terrain cost outside | closest approach to a field [m] | "
+             "residual |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for g in r["groups"].values():
+        for method, m in g["methods"].items():
+            lines.append(f"| {g['label']} | {g['scenario']} | {g['map_hash']} | {method} | {m['n']} | {m['reached']} | "
+                         f"{m['entered_field']} | {num(m['median_true_cost'], '.1f')} | {num(m['median_path_m'], '.0f')} | "
+                         f"{num(m['median_field_m'], '.1f')} | {num(m['median_terrain_cost_field'], '.1f')} | "
+                         f"{num(m['median_terrain_cost_outside'], '.1f')} | "
+                         f"{num(m['median_min_field_distance_m'], '.1f')} | {num(m['median_true_cost_residual'], '+.1f')} |")
+    return ("\n".join(lines) + f"\n\n_Medians over each group's terminal runs; `{r['command']}`. The trajectory is "
+            f"priced along chords between its 2 s poses, every {r['step_m']:g} m; residual = recorded true cost - "
+            "(terrain cost + one contact cost per rock touched)._\n")
+
+
 @_section("docs/results/nerf_metrics.json")
 def nerf(m) -> str:
     rows = [("PSNR, held-out views", f"{m['psnr_db']:.2f} dB", ">= 28 dB (aim 30)"),
@@ -822,7 +844,8 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "nerf": nerf,
+SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
+            "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
             "experiment_perception": _table("docs/results/experiment_perception/table.md"),

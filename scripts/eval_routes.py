@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Where each run's true cost came from: inside a rock field, or on the way around it.
+
+  scripts/eval_routes.py RESULTS_DIR[=LABEL] [...] [--scenarios small_rocks ...]
+                         [--out docs/results/route_breakdown.json]
+
+RESULTS_DIR is an experiment's results directory (docs/results/experiment_<spec>/, its
+runs/*/summary.json are read; terminal runs only). Each run's recorded trajectory is
+priced on its own ground truth (scenario and run seed: the seed places the rocks) and
+split by nerf_nav.eval.routes into terrain cost inside and outside the rock fields,
+metres driven in a field and the closest approach to one. Groups are (directory,
+site, map hash, method); the JSON keeps every run and each group's medians, and
+`scripts/write_results.py` renders them.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from nerf_nav.eval.routes import field_distance_m, run_breakdown, summarise
+from nerf_nav.experiment.aggregate import TERMINAL
+from nerf_nav.experiment.runner import read_summary
+from nerf_nav.paths import REPO_ROOT, scenario_path
+from nerf_nav.sim.scenario import ScenarioError, load_scenario
+from nerf_nav.sim.world import World
+
+
+def _scenario_file(summary: dict) -> Path:
+    """The run's scenario YAML: its recorded file (relative to the repository), else the shipped name."""
+    rec = summary.get("scenario_file")
+    if rec:
+        p = Path(rec) if Path(rec).is_absolute() else REPO_ROOT / rec
+        if p.is_file():
+            return p
+    p = scenario_path(summary.get("scenario", ""))
+    if not p.is_file():
+        raise ScenarioError(f"run {summary.get('run')!r}: scenario {summary.get('scenario')!r} not found "
+                            f"(recorded {rec!r}); a generated site's YAML is written by scripts/run_experiment.py")
+    return p
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dirs", nargs="+", help="RESULTS_DIR[=LABEL]")
+    ap.add_argument("--scenarios", nargs="*", default=None, help="only these sites (default: all)")
+    ap.add_argument("--step-m", type=float, default=0.25, help="resampling step along the path [m]")
+    ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "route_breakdown.json")
+    args = ap.parse_args(argv)
+    truths: dict[tuple, tuple] = {}
+    groups: dict[str, dict] = {}
+    for item in args.dirs:
+        d, _, label = item.partition("=")
+        d = Path(d)
+        runs = d / "runs"
+        if not runs.is_dir():
+            print(f"{d}: no runs/ directory (give an experiment's results directory)", file=sys.stderr)
+            return 2
+        label = label or d.name
+        for run_dir in sorted(runs.iterdir()):
+            s = read_summary(run_dir) if run_dir.is_dir() else None
+            if s is None or s.get("outcome") not in TERMINAL:
+                continue
+            if args.scenarios is not None and s.get("scenario") not in args.scenarios:
+                continue
+            try:
+                path = _scenario_file(s)
+            except ScenarioError as exc:
+                print(f"skipped: {exc}", file=sys.stderr)
+                continue
+            key = (str(path), int(s["seed"]))
+            if key not in truths:
+                gt = World.from_scenario(load_scenario(path, seed=int(s["seed"]))).ground_truth(1.0)
+                truths[key] = (gt, field_distance_m(gt))
+            gt, dist = truths[key]
+            row = run_breakdown(s, gt, args.step_m, dist)
+            name = f"{label}/{s['scenario']}/{s.get('map_hash') or 'n/a'}"
+            groups.setdefault(name, {"dir": str(d.resolve().relative_to(REPO_ROOT)) if d.resolve().is_relative_to(REPO_ROOT) else str(d),
+                                     "label": label, "scenario": s["scenario"], "map_hash": s.get("map_hash"),
+                                     "runs": []})["runs"].append(row)
+    if not groups:
+        print("no terminal runs found", file=sys.stderr)
+        return 2
+    for g in groups.values():
+        g["runs"].sort(key=lambda r: (r["method"], r["seed"]))
+        g["methods"] = summarise(g["runs"])
+        for m, v in g["methods"].items():
+            print(f"{g['label']} {g['scenario']} {m}: n {v['n']}, entered a field {v['entered_field']}, median in field "
+                  f"{v['median_field_m']:.1f} m, terrain cost in / out {v['median_terrain_cost_field']:.1f} / "
+                  f"{v['median_terrain_cost_outside']:.1f}, closest {v['median_min_field_distance_m']:.1f} m", flush=True)
+    result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+              "step_m": args.step_m, "groups": groups}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""Route breakdown: a trajectory's terrain cost split inside / outside the rock fields."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nerf_nav.eval.routes import field_distance_m, resample_path, route_breakdown, run_breakdown, summarise
+from nerf_nav.sim.world import GroundTruth
+
+
+def grid(field: bool = True) -> GroundTruth:
+    """20 x 20 m at 1 m; C* 0.5 outside, 2.0 in a field at rows 8-11 (y 8-12 m), cols 10-14 (x 10-15 m)."""
+    h = w = 20
+    mask = np.zeros((h, w), bool)
+    if field:
+        mask[8:12, 10:15] = True
+    cost = np.where(mask, 2.0, 0.5).astype(np.float32)
+    z = np.zeros((h, w), np.float32)
+    return GroundTruth(cost=cost, passable_cost=cost, slope=z, roughness_m=z, rock_mask=np.zeros((h, w), bool),
+                       rock_field_mask=mask, prior_cost=z, top_down_rgb=np.zeros((h, w, 3), np.uint8),
+                       origin_xy=(0.0, 0.0), resolution_m=1.0)
+
+
+def traj(*xy) -> list[list[float]]:
+    return [[2.0 * i, x, y] for i, (x, y) in enumerate(xy)]
+
+
+def test_resample_keeps_the_length_and_stays_on_the_segments():
+    pts, ds = resample_path(np.array([[0.0, 0.0], [3.0, 4.0], [3.0, 4.0], [3.0, 10.0]]), 0.25)
+    assert ds.sum() == pytest.approx(11.0)
+    assert ds.max() <= 0.25 + 1e-12
+    first = pts[: int(np.ceil(5.0 / 0.25))]
+    np.testing.assert_allclose(first[:, 1], first[:, 0] * 4.0 / 3.0)  # on the first segment's line
+    assert resample_path(np.zeros((1, 2)), 0.25)[0].shape == (0, 2)
+
+
+@pytest.mark.parametrize("xy, step", [(np.zeros((3, 3)), 0.25), (np.array([[0.0, 0.0], [np.nan, 1.0]]), 0.25),
+                                      (np.zeros((3, 2)), 0.0)])
+def test_resample_rejects_bad_input(xy, step):
+    with pytest.raises(ValueError):
+        resample_path(xy, step)
+
+
+def test_a_path_through_the_field_is_split_at_its_edges():
+    b = route_breakdown(traj((0.5, 10.0), (7.5, 10.0), (19.5, 10.0)), grid())
+    assert b["path_m"] == pytest.approx(19.0)
+    assert b["field_m"] == pytest.approx(5.0)  # x 10-15
+    assert b["terrain_cost_field"] == pytest.approx(10.0)
+    assert b["terrain_cost_outside"] == pytest.approx(14.0 * 0.5)
+    assert b["min_field_distance_m"] == 0.0 and b["off_grid_m"] == 0.0
+
+
+def test_a_detour_is_priced_outside_and_says_how_close_it_came():
+    b = route_breakdown(traj((0.5, 2.5), (19.5, 2.5)), grid())
+    assert b["field_m"] == 0.0 and b["terrain_cost_field"] == 0.0
+    assert b["terrain_cost_outside"] == pytest.approx(19.0 * 0.5)
+    assert b["min_field_distance_m"] == pytest.approx(6.0)  # row 2 to row 8
+
+
+def test_off_grid_driving_is_counted_not_priced():
+    b = route_breakdown(traj((-5.0, 2.5), (5.0, 2.5)), grid())
+    assert b["off_grid_m"] == pytest.approx(5.0)
+    assert b["terrain_cost_outside"] == pytest.approx(2.5)
+
+
+def test_a_site_without_fields_has_no_closest_approach():
+    b = route_breakdown(traj((0.5, 2.5), (19.5, 2.5)), grid(field=False))
+    assert b["min_field_distance_m"] is None and b["field_m"] == 0.0
+    assert np.isinf(field_distance_m(grid(field=False))).all()
+
+
+def test_run_breakdown_keeps_the_residual_against_the_recorded_cost():
+    summary = {"run": "r", "method": "m", "seed": 3, "outcome": "reached", "collisions": 2, "field_collisions": 1,
+               "true_cost": 10.0 + 7.0 + 2.0 + 0.25, "trajectory": traj((0.5, 10.0), (19.5, 10.0))}
+    row = run_breakdown(summary, grid())
+    assert row["true_cost_residual"] == pytest.approx(0.25)
+    assert row["seed"] == 3 and row["field_collisions"] == 1
+    with pytest.raises(ValueError, match="trajectory"):
+        run_breakdown({k: v for k, v in summary.items() if k != "trajectory"}, grid())
+    with pytest.raises(ValueError, match="rows"):
+        route_breakdown([[0.0, 1.0]], grid())
+
+
+def test_summarise_counts_entries_and_takes_medians_per_method():
+    gt = grid()
+    through = {"method": "a", "seed": 0, "outcome": "reached", "collisions": 0, "true_cost": 17.0,
+               "trajectory": traj((0.5, 10.0), (19.5, 10.0))}
+    around = {**through, "seed": 1, "outcome": "stuck", "true_cost": 9.5, "trajectory": traj((0.5, 2.5), (19.5, 2.5))}
+    s = summarise([run_breakdown(through, gt), run_breakdown(around, gt), run_breakdown({**around, "method": "b"}, gt)])
+    assert s["a"]["n"] == 2 and s["a"]["entered_field"] == 1 and s["a"]["reached"] == 1
+    assert s["a"]["median_field_m"] == pytest.approx(2.5)
+    assert s["a"]["median_min_field_distance_m"] == pytest.approx(3.0)
+    assert s["b"]["entered_field"] == 0 and s["b"]["median_terrain_cost_outside"] == pytest.approx(9.5)
+
+
+def _load_script():
+    import importlib.util
+
+    from nerf_nav.paths import REPO_ROOT
+
+    spec = importlib.util.spec_from_file_location("eval_routes", REPO_ROOT / "scripts" / "eval_routes.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_script_prices_each_run_on_its_own_seeds_ground_truth(tmp_path):
+    import json
+
+    from nerf_nav.eval.report import render
+
+    runs = tmp_path / "experiment_x" / "runs"
+    line = traj(*[(x, 40.0) for x in np.linspace(25.0, 95.0, 15)])  # tiny_small_rocks: start to goal, straight
+    for seed, outcome in ((0, "reached"), (1, "stuck"), (2, "running")):
+        (runs / f"r{seed}").mkdir(parents=True)
+        (runs / f"r{seed}" / "summary.json").write_text(json.dumps(
+            {"run": f"r{seed}", "scenario": "tiny_small_rocks", "method": "none", "seed": seed, "map_hash": "h",
+             "outcome": outcome, "true_cost": 50.0, "collisions": 3, "trajectory": line}))
+    (runs / "half").mkdir()
+    (runs / "half" / "summary.json").write_text("{")  # a run killed while writing: skipped
+    out = tmp_path / "docs" / "results" / "route_breakdown.json"
+    assert _load_script().main([str(tmp_path / "experiment_x") + "=pilot", "--out", str(out)]) == 0
+    r = json.loads(out.read_text())
+    g = r["groups"]["pilot/tiny_small_rocks/h"]
+    assert [row["seed"] for row in g["runs"]] == [0, 1]  # terminal runs only
+    a, b = g["runs"]
+    assert a["field_m"] > 0 and a["min_field_distance_m"] == 0.0  # the straight line crosses the field
+    assert a["path_m"] == pytest.approx(70.0)
+    assert a["terrain_cost_field"] != b["terrain_cost_field"]  # the seed places the rocks: its own truth
+    assert g["methods"]["none"]["entered_field"] == 2
+    table = render("route_breakdown", tmp_path)
+    assert "| pilot | tiny_small_rocks | h | none | 2 | 1 | 2 |" in table, table
+    assert _load_script().main([str(tmp_path / "nowhere"), "--out", str(out)]) == 2
