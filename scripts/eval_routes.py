@@ -19,7 +19,7 @@ import json
 import sys
 from pathlib import Path
 
-from nerf_nav.eval.routes import field_distance_m, run_breakdown, summarise
+from nerf_nav.eval.routes import breakdown_runs
 from nerf_nav.experiment.aggregate import TERMINAL
 from nerf_nav.experiment.runner import read_summary
 from nerf_nav.paths import REPO_ROOT, scenario_path
@@ -48,51 +48,51 @@ def main(argv=None) -> int:
     ap.add_argument("--step-m", type=float, default=0.25, help="resampling step along the path [m]")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "route_breakdown.json")
     args = ap.parse_args(argv)
-    truths: dict[tuple, tuple] = {}
-    groups: dict[str, dict] = {}
+    if not args.step_m > 0:
+        ap.error(f"--step-m must be > 0, got {args.step_m}")
+    sources = []
     for item in args.dirs:
         d, _, label = item.partition("=")
         d = Path(d)
-        runs = d / "runs"
-        if not runs.is_dir():
+        if not (d / "runs").is_dir():
             print(f"{d}: no runs/ directory (give an experiment's results directory)", file=sys.stderr)
             return 2
-        label = label or d.name
-        for run_dir in sorted(runs.iterdir()):
-            s = read_summary(run_dir) if run_dir.is_dir() else None
-            if s is None or s.get("outcome") not in TERMINAL:
-                continue
-            if args.scenarios is not None and s.get("scenario") not in args.scenarios:
-                continue
-            try:
-                path = _scenario_file(s)
-            except ScenarioError as exc:
-                print(f"skipped: {exc}", file=sys.stderr)
-                continue
-            key = (str(path), int(s["seed"]))
-            if key not in truths:
-                gt = World.from_scenario(load_scenario(path, seed=int(s["seed"]))).ground_truth(1.0)
-                truths[key] = (gt, field_distance_m(gt))
-            gt, dist = truths[key]
-            row = run_breakdown(s, gt, args.step_m, dist)
-            name = f"{label}/{s['scenario']}/{s.get('map_hash') or 'n/a'}"
-            groups.setdefault(name, {"dir": str(d.resolve().relative_to(REPO_ROOT)) if d.resolve().is_relative_to(REPO_ROOT) else str(d),
-                                     "label": label, "scenario": s["scenario"], "map_hash": s.get("map_hash"),
-                                     "runs": []})["runs"].append(row)
+        summaries = [s for run_dir in sorted((d / "runs").iterdir()) if run_dir.is_dir()
+                     for s in [read_summary(run_dir)]
+                     if s is not None and s.get("outcome") in TERMINAL
+                     and (args.scenarios is None or s.get("scenario") in args.scenarios)]
+        rel = d.resolve().relative_to(REPO_ROOT) if d.resolve().is_relative_to(REPO_ROOT) else d
+        sources.append((label or d.name, str(rel), summaries))
+    truths: dict[tuple, object] = {}
+
+    def truth(summary: dict):
+        key = (str(_scenario_file(summary)), int(summary["seed"]))
+        if key not in truths:
+            truths[key] = World.from_scenario(load_scenario(key[0], seed=key[1])).ground_truth(1.0)
+        return truths[key]
+
+    def skipped(summary: dict, exc: Exception) -> None:
+        print(f"skipped run {summary.get('run')!r}: {exc}", file=sys.stderr)
+
+    try:
+        groups = breakdown_runs(sources, truth, args.step_m, skipped)
+    except ValueError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     if not groups:
         print("no terminal runs found", file=sys.stderr)
         return 2
     for g in groups.values():
-        g["runs"].sort(key=lambda r: (r["method"], r["seed"]))
-        g["methods"] = summarise(g["runs"])
         for m, v in g["methods"].items():
+            closest = v["median_min_field_distance_m"]
             print(f"{g['label']} {g['scenario']} {m}: n {v['n']}, entered a field {v['entered_field']}, median in field "
                   f"{v['median_field_m']:.1f} m, terrain cost in / out {v['median_terrain_cost_field']:.1f} / "
-                  f"{v['median_terrain_cost_outside']:.1f}, closest {v['median_min_field_distance_m']:.1f} m", flush=True)
+                  f"{v['median_terrain_cost_outside']:.1f}, closest "
+                  + ("n/a (no fields)" if closest is None else f"{closest:.1f} m"), flush=True)
     result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
               "step_m": args.step_m, "groups": groups}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1) + "\n")
+    args.out.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     print(f"wrote {args.out}")
     return 0
 

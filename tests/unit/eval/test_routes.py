@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nerf_nav.eval.routes import field_distance_m, resample_path, route_breakdown, run_breakdown, summarise
+from nerf_nav.eval.routes import (breakdown_runs, field_distance_m, resample_path, route_breakdown, run_breakdown,
+                                  summarise)
 from nerf_nav.sim.world import GroundTruth
 
 
@@ -79,6 +80,34 @@ def test_run_breakdown_keeps_the_residual_against_the_recorded_cost():
         run_breakdown({k: v for k, v in summary.items() if k != "trajectory"}, grid())
     with pytest.raises(ValueError, match="rows"):
         route_breakdown([[0.0, 1.0]], grid())
+    with pytest.raises(ValueError, match="true_cost"):
+        run_breakdown({**summary, "true_cost": float("nan")}, grid())
+
+
+def test_the_rock_that_stops_a_stuck_run_costs_nothing():
+    # sim/rover.py: the hazardous contact counts as a collision and adds no cost
+    summary = {"run": "r", "method": "m", "seed": 0, "outcome": "stuck", "stuck": True, "collisions": 3,
+               "field_collisions": 1, "true_cost": 10.0 + 7.0 + 2.0, "trajectory": traj((0.5, 10.0), (19.5, 10.0))}
+    assert run_breakdown(summary, grid())["true_cost_residual"] == pytest.approx(0.0)
+    assert run_breakdown({**summary, "stuck": False, "outcome": "reached"}, grid())["true_cost_residual"] == \
+        pytest.approx(-1.0)
+
+
+def test_breakdown_runs_skips_a_bad_run_and_keeps_the_rest():
+    good = {"run": "a", "scenario": "s", "map_hash": "h", "method": "m", "seed": 0, "outcome": "reached",
+            "collisions": 0, "true_cost": 9.5, "trajectory": traj((0.5, 2.5), (19.5, 2.5))}
+    bad = [{**good, "run": "nan", "trajectory": [[0.0, float("nan"), 1.0], [2.0, 1.0, 1.0]]},
+           {**good, "run": "flat", "trajectory": [0.0, 1.0]}, {k: v for k, v in good.items() if k != "true_cost"}]
+    calls = []
+    gt = grid()
+    out = breakdown_runs([("x", "d", [good, *bad])], lambda s: gt, skipped=lambda s, e: calls.append(s["run"]))
+    assert list(out) == ["x/s/h"] and [r["run"] for r in out["x/s/h"]["runs"]] == ["a"]
+    assert calls == ["nan", "flat", "a"]
+    assert out["x/s/h"]["methods"]["m"]["max_abs_true_cost_residual"] == pytest.approx(0.0)
+    with pytest.raises(ValueError):
+        breakdown_runs([("x", "d", bad[:1])], lambda s: gt)  # without `skipped`, the error is raised
+    with pytest.raises(ValueError, match="labels"):
+        breakdown_runs([("x", "d", [good]), ("x", "e", [good])], lambda s: gt)
 
 
 def test_summarise_counts_entries_and_takes_medians_per_method():
@@ -129,5 +158,31 @@ def test_the_script_prices_each_run_on_its_own_seeds_ground_truth(tmp_path):
     assert a["terrain_cost_field"] != b["terrain_cost_field"]  # the seed places the rocks: its own truth
     assert g["methods"]["none"]["entered_field"] == 2
     table = render("route_breakdown", tmp_path)
-    assert "| pilot | tiny_small_rocks | h | none | 2 | 1 | 2 |" in table, table
+    assert "| pilot | tiny_small_rocks | h | none | 2 | 1 | 0 | 2 |" in table, table
     assert _load_script().main([str(tmp_path / "nowhere"), "--out", str(out)]) == 2
+    with pytest.raises(SystemExit):
+        _load_script().main([str(tmp_path / "experiment_x"), "--step-m", "0", "--out", str(out)])
+
+
+def test_the_script_on_a_site_without_fields(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from nerf_nav.paths import scenario_path
+
+    site = yaml.safe_load(scenario_path("tiny").read_text())
+    site["rock_fields"] = []
+    yaml_file = tmp_path / "open_ground.yaml"
+    yaml_file.write_text(yaml.safe_dump(site))
+    runs = tmp_path / "experiment_y" / "runs" / "r0"
+    runs.mkdir(parents=True)
+    runs.joinpath("summary.json").write_text(json.dumps(
+        {"run": "r0", "scenario": "tiny", "scenario_file": str(yaml_file), "method": "none", "seed": 0,
+         "map_hash": "h", "outcome": "reached", "true_cost": 5.0, "collisions": 0,
+         "trajectory": traj((25.0, 40.0), (60.0, 40.0))}))
+    out = tmp_path / "route_breakdown.json"
+    assert _load_script().main([str(tmp_path / "experiment_y"), "--out", str(out)]) == 0
+    g = json.loads(out.read_text())["groups"]["experiment_y/tiny/h"]
+    assert g["methods"]["none"]["median_min_field_distance_m"] is None
+    assert "n/a (no fields)" in capsys.readouterr().out

@@ -128,19 +128,21 @@ def route_breakdown(r) -> str:
     def num(v, fmt: str) -> str:
         return "n/a" if v is None else format(v, fmt)
 
-    lines = ["| results | site | map | method | runs | reached | entered a field | true cost | path [m] | "
-             "in a field [m] | terrain cost in fields | terrain cost outside | closest approach to a field [m] | "
-             "residual |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| results | site | map | method | runs | reached | stopped by a field rock | entered a field | "
+             "true cost | path [m] | in a field [m] | terrain cost in fields | terrain cost outside | "
+             "closest approach to a field [m] | residual | largest abs. residual |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for g in r["groups"].values():
         for method, m in g["methods"].items():
             lines.append(f"| {g['label']} | {g['scenario']} | {g['map_hash']} | {method} | {m['n']} | {m['reached']} | "
-                         f"{m['entered_field']} | {num(m['median_true_cost'], '.1f')} | {num(m['median_path_m'], '.0f')} | "
-                         f"{num(m['median_field_m'], '.1f')} | {num(m['median_terrain_cost_field'], '.1f')} | "
-                         f"{num(m['median_terrain_cost_outside'], '.1f')} | "
-                         f"{num(m['median_min_field_distance_m'], '.1f')} | {num(m['median_true_cost_residual'], '+.1f')} |")
-    return ("\n".join(lines) + f"\n\n_Medians over each group's terminal runs; `{r['command']}`. The trajectory is "
-            f"priced along chords between its 2 s poses, every {r['step_m']:g} m; residual = recorded true cost - "
-            "(terrain cost + one contact cost per rock touched)._\n")
+                         f"{m['stuck_on_field_rock']} | {m['entered_field']} | {num(m['median_true_cost'], '.1f')} | "
+                         f"{num(m['median_path_m'], '.0f')} | {num(m['median_field_m'], '.1f')} | "
+                         f"{num(m['median_terrain_cost_field'], '.1f')} | {num(m['median_terrain_cost_outside'], '.1f')} | "
+                         f"{num(m['median_min_field_distance_m'], '.1f')} | {num(m['median_true_cost_residual'], '+.1f')} | "
+                         f"{num(m['max_abs_true_cost_residual'], '.1f')} |")
+    return ("\n".join(lines) + f"\n\n_Counts and medians over each group's terminal runs; `{r['command']}`. The "
+            f"trajectory is priced along chords between its recorded poses, every {r['step_m']:g} m; residual = "
+            "recorded true cost - (terrain cost + one contact cost per passable rock touched)._\n")
 
 
 @_section("docs/results/nerf_metrics.json")

@@ -7,16 +7,18 @@ and what was driven outside, and says how close the route came to a field. So a 
 that avoids a field by a long detour (cost outside, distance up) reads apart from one
 that cuts through it (cost inside, contacts up).
 
-Approximation: the summaries record the pose every sensor period (2 s, up to ~7 m), and
-the path between two poses is taken as their chord, resampled every `step_m`; the
-rover drove an arc. `terrain_cost + contacts` therefore differs a little from the
-recorded `true_cost`; the breakdown keeps that residual so a reader can see how little.
+Approximation: the summaries record the pose once per sensor period (several metres at
+speed), and the path between two poses is taken as their chord, resampled every
+`step_m`; the rover drove an arc. `terrain_cost + contacts` therefore differs from the
+recorded `true_cost`, most where a route crosses a field's edge; the breakdown keeps that
+residual per run, and each group's median and largest, so a reader can see by how much.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy import ndimage
 
+from nerf_nav.errors import NerfNavError
 from nerf_nav.sim.world import GroundTruth, GroundTruthConfig
 
 
@@ -75,18 +77,25 @@ def route_breakdown(trajectory, gt: GroundTruth, step_m: float = 0.25, dist: np.
 
 def run_breakdown(summary: dict, gt: GroundTruth, step_m: float = 0.25, dist: np.ndarray | None = None,
                   contact_cost: float = GroundTruthConfig().rock_contact_cost) -> dict:
-    """`route_breakdown` of one run's summary.json, with its outcome, contacts and the residual
-    of terrain cost + contacts (at `contact_cost` each) against the recorded true cost."""
+    """`route_breakdown` of one run's summary.json, with its outcome, contacts and the residual of
+    terrain cost + contacts against the recorded true cost. A passable rock costs `contact_cost`
+    per contact; the hazardous rock that stops a stuck run counts as a collision and costs
+    nothing (sim/rover.py), so it is left out of the sum."""
     for key in ("trajectory", "true_cost", "collisions", "outcome"):
         if key not in summary:
             raise ValueError(f"run summary {summary.get('run', '?')!r} has no {key!r}")
+    true_cost = float(summary["true_cost"])
+    if not np.isfinite(true_cost):
+        raise ValueError(f"run summary {summary.get('run', '?')!r}: true_cost is {summary['true_cost']!r}")
     b = route_breakdown(summary["trajectory"], gt, step_m, dist)
-    total = b["terrain_cost_field"] + b["terrain_cost_outside"] + contact_cost * float(summary["collisions"])
+    stuck = bool(summary.get("stuck", summary["outcome"] == "stuck"))
+    passable = max(0, int(summary["collisions"]) - int(stuck))
+    total = b["terrain_cost_field"] + b["terrain_cost_outside"] + contact_cost * passable
     return {"run": summary.get("run"), "method": summary.get("method"), "seed": summary.get("seed"),
-            "map_hash": summary.get("map_hash"), "outcome": summary["outcome"],
-            "true_cost": float(summary["true_cost"]), "collisions": int(summary["collisions"]),
+            "map_hash": summary.get("map_hash"), "outcome": summary["outcome"], "stuck": stuck,
+            "true_cost": true_cost, "collisions": int(summary["collisions"]),
             "field_collisions": int(summary.get("field_collisions", 0)), **b,
-            "true_cost_residual": float(summary["true_cost"]) - total}
+            "true_cost_residual": true_cost - total}
 
 
 def _median(values: list) -> float | None:
@@ -104,5 +113,43 @@ def summarise(rows: list[dict]) -> dict:
         mine = [r for r in rows if r["method"] == method]
         out[method] = {"n": len(mine), "entered_field": sum(r["field_m"] > 0 for r in mine),
                        "reached": sum(r["outcome"] == "reached" for r in mine),
+                       "stuck_on_field_rock": sum(r["stuck"] and r["field_collisions"] > 0 for r in mine),
+                       "max_abs_true_cost_residual": max(abs(r["true_cost_residual"]) for r in mine),
                        **{f"median_{k}": _median([r[k] for r in mine]) for k in keys}}
     return out
+
+
+def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: float = 0.25,
+                   skipped=None) -> dict:
+    """Group the terminal runs of several results directories and break each one down.
+
+    sources: (label, directory, run summaries) per results directory; labels must differ.
+    truth(summary) -> GroundTruth of that run's site and seed (the caller caches it).
+    skipped(summary, error): called for a run that cannot be broken down (a bad trajectory, a
+    missing field or site); the run is left out, the rest go on. Groups are keyed
+    '<label>/<site>/<map hash>', each with its runs and `summarise` of them.
+    """
+    labels = [label for label, _, _ in sources]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"results labels must differ, got {labels}")
+    groups: dict[str, dict] = {}
+    dists: dict[int, tuple[GroundTruth, np.ndarray]] = {}  # holds each truth, so its id stays its own
+    for label, directory, summaries in sources:
+        for s in summaries:
+            try:
+                gt = truth(s)
+                if id(gt) not in dists:
+                    dists[id(gt)] = (gt, field_distance_m(gt))
+                row = run_breakdown(s, gt, step_m, dists[id(gt)][1])
+            except (NerfNavError, ValueError, KeyError, TypeError, OSError) as exc:
+                if skipped is None:
+                    raise
+                skipped(s, exc)
+                continue
+            name = f"{label}/{s.get('scenario')}/{s.get('map_hash') or 'n/a'}"
+            groups.setdefault(name, {"dir": directory, "label": label, "scenario": s.get("scenario"),
+                                     "map_hash": s.get("map_hash"), "runs": []})["runs"].append(row)
+    for g in groups.values():
+        g["runs"].sort(key=lambda r: (str(r["method"]), r["seed"] if r["seed"] is not None else -1))
+        g["methods"] = summarise(g["runs"])
+    return groups
