@@ -6,6 +6,7 @@ import signal
 import time
 
 import pytest
+from nav_msgs.msg import OccupancyGrid
 
 from nerf_nav.launch.graph import node_argv
 from nerf_nav.nodes import qos
@@ -31,6 +32,12 @@ def test_idle_nodes_exit_0_on_a_signal(ros_graph, test_node, tmp_path, sig):
     names = {"global_planner", "arc_selector", "sim_node", "recorder"}
     wait_until(lambda: names <= set(test_node.get_node_names()) or (ros_graph.assert_alive() or False), 120,
                test_node.spin, "the nodes")
+    # Idle means built: a node is named before its build ends, and the simulator's build (world,
+    # renderer) can outlast EXIT_WAIT_S on a loaded host. Its last step latches the true costmap.
+    truth = []
+    test_node.create_subscription(OccupancyGrid, "/sim/true_costmap", truth.append, qos.LATCHED)
+    wait_until(lambda: bool(truth) or (ros_graph.assert_alive() or False), 120, test_node.spin,
+               "the simulator's build (its latched /sim/true_costmap)")
     for child in children:
         child.proc.send_signal(sig)
     for child in children:
