@@ -38,15 +38,23 @@ class FakeLogger:
         self.warnings.append(text)
 
 
+class FakeEndpoint:
+    def __init__(self, node_name):
+        self.node_name = node_name
+
+
 class FakeNode:
     def __init__(self):
-        self.pub, self.seen, self.logger = FakePub(), 2, FakeLogger()
+        self.pub, self.seen, self.logger = FakePub(), ["updater", "arc_selector"], FakeLogger()
 
     def create_publisher(self, _msg_type, _topic, _qos):
         return self.pub
 
     def count_subscribers(self, _topic):
-        return self.seen
+        return len(self.seen)
+
+    def get_subscriptions_info_by_topic(self, _topic):
+        return [FakeEndpoint(n) for n in self.seen]
 
     def get_logger(self):
         return self.logger
@@ -105,17 +113,43 @@ def test_a_matched_topic_publishes_at_once(clock):
     assert node.pub.sent == ["frame 0"] and not guard.made.running
 
 
-def test_expected_subscriptions_come_from_the_contract_and_the_started_nodes():
-    from nerf_nav.contract import expected_subscriptions
+def test_an_outside_subscriber_does_not_stand_in_for_an_expected_node(clock):
+    # the launcher and a test node are seen and matched; the recorder is neither yet
+    node, guard = FakeNode(), FakeGuard()
+    node.seen, node.pub.matched = ["launcher", "test_node"], 2
+    pub = runtime.MatchedPublisher(node, guard, object, "/cmd_vel_stamped", None,
+                                   expected=frozenset({"recorder"}))
+    pub.publish("frame 0")
+    assert node.pub.sent == []
+    node.seen = ["launcher", "test_node", "recorder"]  # seen, not matched yet
+    guard.made.fn()
+    assert node.pub.sent == []
+    node.pub.matched = 3
+    guard.made.fn()
+    assert node.pub.sent == ["frame 0"]
+
+
+def test_wanted_subscriptions_are_the_seen_ones_plus_the_unseen_expected_nodes():
+    node = FakeNode()
+    node.seen = ["launcher", "sim_node"]
+    assert runtime.wanted_subscriptions(node, "/cmd_vel_stamped") == 2
+    assert runtime.wanted_subscriptions(node, "/cmd_vel_stamped", frozenset({"sim_node", "recorder"})) == 3
+    node.seen = ["launcher", "sim_node", "sim_node"]  # two subscriptions of one node count twice
+    assert runtime.wanted_subscriptions(node, "/cmd_vel_stamped", frozenset({"sim_node"})) == 3
+
+
+def test_expected_subscribers_come_from_the_contract_and_the_started_nodes():
+    from nerf_nav.contract import expected_subscribers
     from nerf_nav.launch.graph import ALL_NODES, PLANNING_NODES, graph_params, mission_nodes
     from nerf_nav.paths import scenario_path
 
-    assert expected_subscriptions("/odom", ALL_NODES) == 4  # stereo, planner, arc selector + the recorder
-    assert expected_subscriptions("/local_costmap", ALL_NODES) == 4  # updater, arc selector, sim + recorder
-    assert expected_subscriptions("/local_costmap", PLANNING_NODES) == 2  # a re-run: no sim, no recorder
-    assert expected_subscriptions("/cmd_vel_stamped", ALL_NODES) == 2  # the lockstep sim + recorder
-    assert expected_subscriptions("/cmd_vel_stamped", ALL_NODES, lockstep=False) == 1
-    assert expected_subscriptions("/plan", ALL_NODES) == 0  # latched: nothing is lost to a late match
+    assert expected_subscribers("/odom", ALL_NODES) == {"stereo_costmap", "global_planner", "arc_selector", "recorder"}
+    assert expected_subscribers("/local_costmap", ALL_NODES) == {"costmap_updater", "arc_selector", "sim_node",
+                                                                 "recorder"}
+    assert expected_subscribers("/local_costmap", PLANNING_NODES) == {"costmap_updater", "arc_selector"}  # a re-run
+    assert expected_subscribers("/cmd_vel_stamped", ALL_NODES) == {"sim_node", "recorder"}  # lockstep sim + recorder
+    assert expected_subscribers("/cmd_vel_stamped", ALL_NODES, lockstep=False) == {"recorder"}
+    assert expected_subscribers("/plan", ALL_NODES) == set()  # latched: nothing is lost to a late match
     assert "recorder" not in mission_nodes(None) and mission_nodes("bag")[0] == "recorder"
     params = graph_params(scenario_path("tiny.yaml"), scenario_path("tiny.yaml"), "none", True, 0, None)
     assert params["sim_node"]["graph_nodes"] == ",".join(mission_nodes(None))

@@ -57,14 +57,16 @@ SENSOR_TOPICS = ("/clock", "/odom", "/stereo/left/image_rect", "/stereo/right/im
                  "/sim/true_costmap")
 
 
-def expected_subscriptions(name: str, graph_nodes, lockstep: bool = True) -> int:
-    """How many of the graph's nodes subscribe topic `name`: its contract subscribers (and
-    lockstep subscribers) among `graph_nodes`, plus the recorder on a volatile topic (it
-    records every topic). What a publisher waits to be matched with before frame 0."""
+def expected_subscribers(name: str, graph_nodes, lockstep: bool = True) -> frozenset[str]:
+    """The graph's nodes that subscribe topic `name`: its contract subscribers (and lockstep
+    subscribers) among `graph_nodes`, plus the recorder on a volatile topic (it records every
+    topic). The names a publisher waits to be matched with before frame 0."""
     spec = topic(name)
     nodes = set(graph_nodes)
     wanted = set(spec.subscribers) | (set(spec.lockstep_subscribers) if lockstep else set())
-    return len(wanted & nodes) + int("recorder" in nodes and spec.qos != "latched")
+    if "recorder" in nodes and spec.qos != "latched":
+        wanted.add("recorder")
+    return frozenset(wanted & nodes)
 
 
 def topic(name: str) -> TopicSpec:

@@ -39,7 +39,7 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.node import Node
 
-from nerf_nav.contract import expected_subscriptions
+from nerf_nav.contract import expected_subscribers
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import (
     goal_xy, occupancy_to_arrays, occupancy_to_grid, odometry_pose2d, path_to_xy, stamp_key,
@@ -66,7 +66,7 @@ class ArcSelectorNode(Node):
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", qos.RELIABLE)
         self.guard = InputGuard(self)
         # frame 0's command waits until the simulator and the recorder are matched
-        expected = expected_subscriptions("/cmd_vel_stamped", declare_graph_nodes(self), self.lockstep)
+        expected = expected_subscribers("/cmd_vel_stamped", declare_graph_nodes(self), self.lockstep)
         self.stamped_pub = MatchedPublisher(self, self.guard, TwistStamped, "/cmd_vel_stamped", qos.RELIABLE,
                                             expected=expected)
         self.guard.subscription(OccupancyGrid, "/local_costmap", self.on_costmap, qos.LOCAL_COSTMAP_IN,

@@ -217,9 +217,20 @@ MATCH_WAIT_S = 30.0
 def declare_graph_nodes(node) -> tuple[str, ...]:
     """The `graph_nodes` parameter: the node names the launcher started, comma separated
     (empty: unknown, e.g. a node run by hand). A publisher of frame 0 waits to be matched
-    with those of them that subscribe its topic (`contract.expected_subscriptions`)."""
+    with those of them that subscribe its topic (`contract.expected_subscribers`)."""
     text = str(node.declare_parameter("graph_nodes", "").value)
     return tuple(n.strip() for n in text.split(",") if n.strip())
+
+
+def wanted_subscriptions(node, topic: str, expected: frozenset[str] = frozenset()) -> int:
+    """How many subscriptions a publisher on `topic` must be matched with: every one the node
+    sees, plus one per `expected` node it does not see yet. By name, not by count: a
+    subscriber from outside the graph (the launcher's monitor, a test, rqt) must not stand in
+    for a graph node the middleware has not matched yet (a loaded CI run's arc selector
+    counted the launcher and a test node, opened its gate, and the recorder, matched seconds
+    later, missed the first twelve /cmd_vel_stamped)."""
+    seen = [info.node_name for info in node.get_subscriptions_info_by_topic(topic)]
+    return len(seen) + len(set(expected) - set(seen))
 
 
 class MatchedPublisher:
@@ -229,7 +240,8 @@ class MatchedPublisher:
     Why: a subscription shows in the ROS graph before the middleware has matched it to each
     publisher, and a volatile message sent in between is lost to that reader. A node's own
     graph view can lag too (a loaded run's simulator saw no subscriber 2 s after its start):
-    `expected` is the count the launcher's graph says will come. The launcher
+    `expected` names the nodes the launcher's graph says will subscribe
+    (`wanted_subscriptions`). The launcher
     starts a run once every subscription is visible; in a loaded CI run the updater and the
     arc selector still missed frame 0's /local_costmap, so frame 0 went unanswered for the
     simulator's full lockstep timeout. The gate holds only until the topic is first fully
@@ -237,10 +249,11 @@ class MatchedPublisher:
     matches, is not waited for. Messages keep their order. Single-threaded executors only.
     """
 
-    def __init__(self, node, guard: "InputGuard", msg_type, topic: str, qos_profile, expected: int = 0,
+    def __init__(self, node, guard: "InputGuard", msg_type, topic: str, qos_profile,
+                 expected: frozenset[str] = frozenset(),
                  max_wait_s: float = MATCH_WAIT_S, check_period_s: float = 0.02):
         self._node = node
-        self.expected = int(expected)  # subscriptions known to come (the node's own graph view may lag)
+        self.expected = frozenset(expected)  # nodes known to subscribe (the node's own graph view may lag)
         self.pub = node.create_publisher(msg_type, topic, qos_profile)
         self.max_wait_s = float(max_wait_s)
         self._queue: list[Any] = []
@@ -254,9 +267,9 @@ class MatchedPublisher:
         return self.pub.topic_name
 
     def matched(self) -> bool:
-        """Every subscription this node sees on the topic, and at least `expected`, is matched."""
-        wanted = max(self.expected, self._node.count_subscribers(self.pub.topic_name))
-        return self.pub.get_subscription_count() >= wanted
+        """Every subscription this node sees on the topic, and one of each `expected` node, is matched."""
+        return self.pub.get_subscription_count() >= wanted_subscriptions(self._node, self.pub.topic_name,
+                                                                          self.expected)
 
     def publish(self, msg) -> None:
         if self._gate_open or (not self._queue and self.matched()):
@@ -277,7 +290,7 @@ class MatchedPublisher:
                 return
             self._node.get_logger().warning(
                 f"{self.pub.topic_name}: {self._node.count_subscribers(self.pub.topic_name)} subscriptions seen "
-                f"({self.expected} expected), "
+                f"(expected nodes: {', '.join(sorted(self.expected)) or 'none'}), "
                 f"{self.pub.get_subscription_count()} matched after {self.max_wait_s:.0f} s: publishing anyway")
         self._gate_open = True
         self._timer.cancel()

@@ -48,7 +48,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
-from nerf_nav.contract import expected_subscriptions
+from nerf_nav.contract import expected_subscribers
 from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import (
@@ -56,7 +56,7 @@ from nerf_nav.nodes.conversions import (
     rover_status_msg, stamp_from_seconds, stamp_key,
 )
 from nerf_nav.nodes.params import declare_config, describe_config
-from nerf_nav.nodes.runtime import InputGuard, declare_graph_nodes, require_positive, run_node
+from nerf_nav.nodes.runtime import InputGuard, declare_graph_nodes, require_positive, run_node, wanted_subscriptions
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.occupancy import cost_to_occupancy
 from nerf_nav.sim.lockstep import REJECTED_GOAL, TERMINAL_STATES, RunLoop, Step  # noqa: F401 - re-exported
@@ -138,8 +138,8 @@ class SimNode(Node):
         """Every subscription this node sees on a frame topic is matched to its publisher (the
         graph view comes before the match; a frame sent in between is lost to that reader)."""
         pubs = [self.odom_pub, *self.image_pubs.values(), *self.info_pubs.values()]
-        return all(p.get_subscription_count() >= max(expected_subscriptions(p.topic_name, self.graph_nodes),
-                                                     self.count_subscribers(p.topic_name)) for p in pubs)
+        return all(p.get_subscription_count() >= wanted_subscriptions(
+            self, p.topic_name, expected_subscribers(p.topic_name, self.graph_nodes)) for p in pubs)
 
     def on_local_costmap(self, msg: OccupancyGrid) -> None:
         self.local_costmap = occupancy_to_grid(msg, self.lethal_cost)

@@ -26,7 +26,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 
-from nerf_nav.contract import expected_subscriptions
+from nerf_nav.contract import expected_subscribers
 from nerf_nav.errors import NerfNavError
 from nerf_nav.nodes import qos
 from nerf_nav.nodes.conversions import (
@@ -67,7 +67,7 @@ class StereoCostmapNode(Node):
         self.guard = InputGuard(self)
         # frame 0's costmap waits until the updater, arc selector, simulator and recorder are matched
         self.pub = MatchedPublisher(self, self.guard, OccupancyGrid, "/local_costmap", qos.LOCAL_COSTMAP,
-                                    expected=expected_subscriptions("/local_costmap", declare_graph_nodes(self)))
+                                    expected=expected_subscribers("/local_costmap", declare_graph_nodes(self)))
         self.last_pose = (0.0, 0.0, 0.0)  # where an unknown costmap is posed before any good odometry
         self.unknown_frames = 0
         for stream, msg_type, topic, profile in (
