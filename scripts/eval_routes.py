@@ -19,25 +19,20 @@ import json
 import sys
 from pathlib import Path
 
+from nerf_nav.eval.report import terminal_summaries
 from nerf_nav.eval.routes import breakdown_runs
-from nerf_nav.experiment.aggregate import TERMINAL
-from nerf_nav.experiment.runner import read_summary
-from nerf_nav.paths import REPO_ROOT, scenario_path
+from nerf_nav.paths import REPO_ROOT, recorded_scenario
 from nerf_nav.sim.scenario import ScenarioError, load_scenario
 from nerf_nav.sim.world import World
 
 
 def _scenario_file(summary: dict) -> Path:
-    """The run's scenario YAML: its recorded file (relative to the repository), else the shipped name."""
-    rec = summary.get("scenario_file")
-    if rec:
-        p = Path(rec) if Path(rec).is_absolute() else REPO_ROOT / rec
-        if p.is_file():
-            return p
-    p = scenario_path(summary.get("scenario", ""))
+    """The run's scenario YAML (`paths.recorded_scenario`); a clear error where it is gone."""
+    p = recorded_scenario(summary.get("scenario_file"), summary.get("scenario", ""))
     if not p.is_file():
         raise ScenarioError(f"run {summary.get('run')!r}: scenario {summary.get('scenario')!r} not found "
-                            f"(recorded {rec!r}); a generated site's YAML is written by scripts/run_experiment.py")
+                            f"(recorded {summary.get('scenario_file')!r}); a generated site's YAML is written by "
+                            "scripts/run_experiment.py")
     return p
 
 
@@ -57,10 +52,8 @@ def main(argv=None) -> int:
         if not (d / "runs").is_dir():
             print(f"{d}: no runs/ directory (give an experiment's results directory)", file=sys.stderr)
             return 2
-        summaries = [s for run_dir in sorted((d / "runs").iterdir()) if run_dir.is_dir()
-                     for s in [read_summary(run_dir)]
-                     if s is not None and s.get("outcome") in TERMINAL
-                     and (args.scenarios is None or s.get("scenario") in args.scenarios)]
+        summaries = [s for s in terminal_summaries(d / "runs").values()
+                     if args.scenarios is None or s.get("scenario") in args.scenarios]
         rel = d.resolve().relative_to(REPO_ROOT) if d.resolve().is_relative_to(REPO_ROOT) else d
         sources.append((label or d.name, str(rel), summaries))
     truths: dict[tuple, object] = {}

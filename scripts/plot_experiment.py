@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 from nerf_nav.experiment.aggregate import aggregate, read_csv  # noqa: E402
 from nerf_nav.experiment.spec import run_name  # noqa: E402
-from nerf_nav.paths import REPO_ROOT, scenario_path  # noqa: E402
+from nerf_nav.paths import REPO_ROOT, recorded_scenario  # noqa: E402
 
 DEFAULT_RESULTS = REPO_ROOT / "docs" / "results" / "experiment"
 
@@ -36,11 +36,8 @@ COLORS = {"none": "tab:red", "krr_nerf": "tab:green", "naive": "tab:orange", "kr
 
 
 def _scenario_file(rows: list[dict]) -> Path:
-    for row in rows:
-        if row.get("scenario_file"):
-            p = Path(row["scenario_file"])
-            return p if p.is_absolute() else REPO_ROOT / p
-    return scenario_path(rows[0]["scenario"])
+    recorded = next((row["scenario_file"] for row in rows if row.get("scenario_file")), None)
+    return recorded_scenario(recorded, rows[0]["scenario"])
 
 
 def _summaries(results: Path, rows: list[dict]):

@@ -50,6 +50,23 @@ def test_inputs_resolve_to_this_checkout(tmp_path):
     assert rr.candidate_map(info, mine, scenario) == mine
 
 
+def test_a_recorded_scenario_is_that_file_where_it_exists_else_the_shipped_one(tmp_path, monkeypatch):
+    from nerf_nav.paths import REPO_ROOT, recorded_scenario, scenario_path
+
+    mine = tmp_path / "site.yaml"
+    mine.write_text("x")
+    assert recorded_scenario(mine, "tiny") == mine.resolve()  # absolute and present: that file
+    shipped = scenario_path("tiny")
+    rel = shipped.relative_to(REPO_ROOT)
+    monkeypatch.chdir(tmp_path)  # relative to the repository, from any working directory
+    assert recorded_scenario(str(rel)) == shipped.resolve()
+    assert recorded_scenario("site.yaml") == mine.resolve()  # relative to the working directory
+    assert recorded_scenario("/elsewhere/tiny.yaml") == shipped  # gone: the shipped file of its name
+    assert recorded_scenario("/elsewhere/x.yaml", "tiny") == shipped  # ... or of the run's site name
+    assert recorded_scenario(None, "tiny") == shipped
+    assert not recorded_scenario("/elsewhere/generated_9.yaml").exists()  # the caller reports it
+
+
 def test_rerun_of_a_bag_without_run_info_is_exit_2_without_rclpy(tmp_path):
     code = ("import sys; from pathlib import Path; from nerf_nav.bag.rerun import rerun\n"
             f"code = rerun(Path({str(tmp_path)!r}))\n"

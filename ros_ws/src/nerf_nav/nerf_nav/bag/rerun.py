@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from nerf_nav.bag.replay import load_recorded_run
-from nerf_nav.paths import REPO_ROOT, scenario_path
+from nerf_nav.paths import REPO_ROOT, recorded_scenario
 
 #: how the bag was made (written by the launcher beside metadata.yaml)
 RUN_INFO_FILE = "nerf_nav_run.json"
@@ -86,8 +86,7 @@ def load_run_info(bag: Path) -> dict:
 
 def run_scenario_file(info: dict) -> Path:
     """The recorded scenario file, else the scenario of that name in this checkout."""
-    return scenario_path(info["scenario_file"]) if not Path(info["scenario_file"]).exists() \
-        else Path(info["scenario_file"])
+    return recorded_scenario(info["scenario_file"])
 
 
 def candidate_map(info: dict, map_arg: Path | None, scenario_file: Path) -> Path:

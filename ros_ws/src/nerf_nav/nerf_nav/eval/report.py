@@ -578,7 +578,7 @@ def _map_seed_key(value):
     return None if value in (None, "") else int(value)
 
 
-def _terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
+def terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
     """Terminal run summaries under runs_dir by (site, map seed, map hash, method, seed); none if it is
     absent. The map hash is part of the key (as in `experiment.stats.pair_key`), so a section that pairs
     the runs of two directories pairs only runs on the same map build.
@@ -636,7 +636,7 @@ def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     out_dir = root / out_rel
     planned = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
     summaries = {(site, k, method, seed): s for (site, k, _, method, seed), s
-                 in _terminal_summaries(out_dir / "runs").items() if (site, k, method, seed) in planned}
+                 in terminal_summaries(out_dir / "runs").items() if (site, k, method, seed) in planned}
     done = set(summaries)
     methods = list(spec.methods)
     lines = [f"Spec `{spec_rel}`: run seeds with a terminal summary in `{out_rel}/runs/*/summary.json`, "
@@ -695,7 +695,7 @@ def perception_stalls(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     if not (root / runs_rel).is_dir():
         return _missing(str(runs_rel))
     by: dict[tuple[str, str], list[tuple[str, float]]] = {}
-    for (site, _, _, method, _), s in _terminal_summaries(root / runs_rel).items():
+    for (site, _, _, method, _), s in terminal_summaries(root / runs_rel).items():
         by.setdefault((site, method), []).append(
             (s["outcome"], longest_stall_s(s.get("trajectory") or [], STALL_RADIUS_M)))
 
@@ -731,10 +731,10 @@ def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
         from nerf_nav.eval.stalls import checks_fired
 
         base_rel, pilot_rel = f"docs/results/{base_dir}/runs", f"docs/results/{pilot_dir}/runs"
-        pilot = _terminal_summaries(root / pilot_rel)
+        pilot = terminal_summaries(root / pilot_rel)
         if not pilot:
             return _missing(pilot_rel)
-        base = _terminal_summaries(root / base_rel)
+        base = terminal_summaries(root / base_rel)
         lines = [f"Terminal runs of `{pilot_rel}` paired with `{base_rel}` (same site, map, method and seed); the "
                  f"check ({BLOCKED_PILOT_CHECK['radius_m']:g} m in {BLOCKED_PILOT_CHECK['timeout_s']:g} s) replayed on "
                  "each run's committed trajectory.", "",
