@@ -2,7 +2,7 @@
 """Where each run's true cost came from: inside a rock field, or on the way around it.
 
   scripts/eval_routes.py RESULTS_DIR[=LABEL] [...] [--scenarios small_rocks ...]
-                         [--out docs/results/route_breakdown.json]
+                         [--params FILE ...] [--out docs/results/route_breakdown.json]
 
 RESULTS_DIR is an experiment's results directory (docs/results/experiment_<spec>/, its
 runs/*/summary.json are read; terminal runs only). Each run's recorded trajectory is
@@ -10,7 +10,9 @@ priced on its own ground truth (scenario and run seed: the seed places the rocks
 split by nerf_nav.eval.routes into terrain cost inside and outside the rock fields,
 metres driven in a field and the closest approach to one. Groups are (directory,
 site, map hash, method); the JSON keeps every run and each group's medians, and
-`scripts/write_results.py` renders them.
+`scripts/write_results.py` renders them. The true-cost grid's cell and the cost of a rock
+contact are the simulator's (config/sim_node.yaml, then the --params overrides the runs
+were given, if any).
 """
 from __future__ import annotations
 
@@ -20,7 +22,8 @@ import sys
 from pathlib import Path
 
 from nerf_nav.eval.report import terminal_summaries
-from nerf_nav.eval.routes import breakdown_runs
+from nerf_nav.errors import ConfigError
+from nerf_nav.eval.routes import breakdown_runs, sim_pricing
 from nerf_nav.paths import REPO_ROOT, recorded_scenario
 from nerf_nav.sim.scenario import ScenarioError, load_scenario
 from nerf_nav.sim.world import World
@@ -41,10 +44,17 @@ def main(argv=None) -> int:
     ap.add_argument("dirs", nargs="+", help="RESULTS_DIR[=LABEL]")
     ap.add_argument("--scenarios", nargs="*", default=None, help="only these sites (default: all)")
     ap.add_argument("--step-m", type=float, default=0.25, help="resampling step along the path [m]")
+    ap.add_argument("--params", nargs="*", type=Path, default=[],
+                    help="the runs' parameter overrides (YAML, as scripts/launch.py --params): read for sim_node")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "route_breakdown.json")
     args = ap.parse_args(argv)
     if not args.step_m > 0:
         ap.error(f"--step-m must be > 0, got {args.step_m}")
+    try:
+        cell_m, contact_cost = sim_pricing(args.params)
+    except ConfigError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     sources = []
     for item in args.dirs:
         d, _, label = item.partition("=")
@@ -61,14 +71,14 @@ def main(argv=None) -> int:
     def truth(summary: dict):
         key = (str(_scenario_file(summary)), int(summary["seed"]))
         if key not in truths:
-            truths[key] = World.from_scenario(load_scenario(key[0], seed=key[1])).ground_truth(1.0)
+            truths[key] = World.from_scenario(load_scenario(key[0], seed=key[1])).ground_truth(cell_m)
         return truths[key]
 
     def skipped(summary: dict, exc: Exception) -> None:
         print(f"skipped run {summary.get('run')!r}: {exc}", file=sys.stderr)
 
     try:
-        groups = breakdown_runs(sources, truth, args.step_m, skipped)
+        groups = breakdown_runs(sources, truth, args.step_m, skipped, contact_cost)
     except ValueError as exc:
         print(exc, file=sys.stderr)
         return 2
@@ -83,7 +93,7 @@ def main(argv=None) -> int:
                   f"{v['median_terrain_cost_outside']:.1f}, closest "
                   + ("n/a (no fields)" if closest is None else f"{closest:.1f} m"), flush=True)
     result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-              "step_m": args.step_m, "groups": groups}
+              "step_m": args.step_m, "cost_cell_m": cell_m, "rock_contact_cost": contact_cost, "groups": groups}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     print(f"wrote {args.out}")

@@ -4,8 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from nerf_nav.errors import ConfigError
 from nerf_nav.eval.routes import (breakdown_runs, field_distance_m, resample_path, route_breakdown, run_breakdown,
-                                  summarise)
+                                  sim_pricing, summarise)
 from nerf_nav.sim.world import GroundTruth
 
 
@@ -186,3 +187,47 @@ def test_the_script_on_a_site_without_fields(tmp_path, capsys):
     g = json.loads(out.read_text())["groups"]["experiment_y/tiny/h"]
     assert g["methods"]["none"]["median_min_field_distance_m"] is None
     assert "n/a (no fields)" in capsys.readouterr().out
+
+
+def test_pricing_is_the_simulator_config_under_the_run_overrides(tmp_path):
+    import yaml
+
+    from nerf_nav.paths import node_params
+
+    shipped = yaml.safe_load(node_params("sim_node").read_text())["sim_node"]["ros__parameters"]
+    assert sim_pricing() == (shipped["cost_cell_m"], shipped["rover"]["rock_contact_cost"])
+    nested = tmp_path / "nested.yaml"
+    nested.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover": {"rock_contact_cost": 3.0}}},
+                                      "arc_selector": {"ros__parameters": {"v_m_s": 1.0}}}))
+    dotted = tmp_path / "dotted.yaml"
+    dotted.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"cost_cell_m": 0.5}}}))
+    assert sim_pricing([nested]) == (shipped["cost_cell_m"], 3.0)
+    assert sim_pricing([nested, dotted]) == (0.5, 3.0)  # later files win, key by key
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump({"stereo_costmap": {"ros__parameters": {"w_contrast": 6.0}}}))
+    assert sim_pricing([other]) == sim_pricing()  # no sim_node section: the shipped values
+    flat = tmp_path / "flat.yaml"
+    flat.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover.rock_contact_cost": 2.0}}}))
+    assert sim_pricing([flat])[1] == 2.0
+
+
+@pytest.mark.parametrize("text, match", [
+    ("sim_node: {ros__parameters: {cost_cell_m: 0.0}}", "cost_cell_m must be > 0"),
+    ("sim_node: {ros__parameters: {cost_cell_m: .nan}}", "cost_cell_m must be > 0"),
+    ("sim_node: {ros__parameters: {rover: {rock_contact_cost: -1}}}", "rock_contact_cost must be >= 0"),
+    ("sim_node: {ros__parameters: {cost_cell_m: fine}}", "not a number"),
+    ("sim_node: {ros__parameters: [1, 2]}", "not a mapping"),
+    ("sim_node: [1, 2]", "not a mapping"),
+    ("[1, 2]", "not a mapping"),
+    ("sim_node: [", "sim parameters"),
+])
+def test_bad_pricing_overrides_are_a_clear_error(tmp_path, text, match):
+    f = tmp_path / "p.yaml"
+    f.write_text(text)
+    with pytest.raises(ConfigError, match=match):
+        sim_pricing([f])
+
+
+def test_a_missing_overrides_file_is_a_clear_error(tmp_path):
+    with pytest.raises(ConfigError, match="gone.yaml"):
+        sim_pricing([tmp_path / "gone.yaml"])

@@ -12,14 +12,60 @@ speed), and the path between two poses is taken as their chord, resampled every
 `step_m`; the rover drove an arc. `terrain_cost + contacts` therefore differs from the
 recorded `true_cost`, most where a route crosses a field's edge; the breakdown keeps that
 residual per run, and each group's median and largest, so a reader can see by how much.
+
+Pricing: the runs' own simulator parameters (`sim_pricing`: config/sim_node.yaml's
+cost_cell_m and rover.rock_contact_cost, under the overrides a run was given), so a
+sweep with other simulator parameters is priced as it was driven.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy import ndimage
 
-from nerf_nav.errors import NerfNavError
+from nerf_nav.errors import ConfigError, NerfNavError
 from nerf_nav.sim.world import GroundTruth, GroundTruthConfig
+
+
+def _sim_value(params: dict, dotted: str):
+    """A sim_node parameter of a ros__parameters dict, nested (rover: {x: ..}) or dotted ('rover.x')."""
+    if dotted in params:
+        return params[dotted]
+    head, _, rest = dotted.partition(".")
+    return _sim_value(params[head], rest) if rest and isinstance(params.get(head), dict) else None
+
+
+def sim_pricing(param_files=()) -> tuple[float, float]:
+    """(cost_cell_m [m], rock_contact_cost [cost per contact]) the simulator priced runs with:
+    config/sim_node.yaml, then each file of `param_files` (a run's --params overrides) in order.
+    A missing file, a non-mapping or a non-positive value is a ConfigError."""
+    import yaml
+
+    from nerf_nav.paths import node_params
+
+    values = {"cost_cell_m": None, "rover.rock_contact_cost": None}
+    for f in (node_params("sim_node"), *param_files):
+        try:
+            doc = yaml.safe_load(open(f)) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise ConfigError(f"sim parameters {f}: {exc}") from exc
+        node = doc.get("sim_node") or {} if isinstance(doc, dict) else None
+        params = node.get("ros__parameters") or {} if isinstance(node, dict) else None
+        if not isinstance(params, dict):
+            raise ConfigError(f"sim parameters {f}: sim_node.ros__parameters is not a mapping")
+        for key in values:
+            v = _sim_value(params, key)
+            if v is not None:
+                values[key] = v
+    out = []
+    for key in ("cost_cell_m", "rover.rock_contact_cost"):
+        try:
+            v = float(values[key])
+        except (TypeError, ValueError):
+            raise ConfigError(f"sim parameter {key} is {values[key]!r}, not a number") from None
+        if not (np.isfinite(v) and (v > 0 if key == "cost_cell_m" else v >= 0)):
+            raise ConfigError(f"sim parameter {key} must be {'> 0' if key == 'cost_cell_m' else '>= 0'}, got {v}")
+        out.append(v)
+    return out[0], out[1]
 
 
 def field_distance_m(gt: GroundTruth) -> np.ndarray:
@@ -120,13 +166,14 @@ def summarise(rows: list[dict]) -> dict:
 
 
 def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: float = 0.25,
-                   skipped=None) -> dict:
+                   skipped=None, contact_cost: float = GroundTruthConfig().rock_contact_cost) -> dict:
     """Group the terminal runs of several results directories and break each one down.
 
     sources: (label, directory, run summaries) per results directory; labels must differ.
     truth(summary) -> GroundTruth of that run's site and seed (the caller caches it).
     skipped(summary, error): called for a run that cannot be broken down (a bad trajectory, a
-    missing field or site); the run is left out, the rest go on. Groups are keyed
+    missing field or site); the run is left out, the rest go on. contact_cost: the runs' cost per
+    passable-rock contact (`sim_pricing`). Groups are keyed
     '<label>/<site>/<map hash>', each with its runs and `summarise` of them.
     """
     labels = [label for label, _, _ in sources]
@@ -140,7 +187,7 @@ def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: fl
                 gt = truth(s)
                 if id(gt) not in dists:
                     dists[id(gt)] = (gt, field_distance_m(gt))
-                row = run_breakdown(s, gt, step_m, dists[id(gt)][1])
+                row = run_breakdown(s, gt, step_m, dists[id(gt)][1], contact_cost)
             except (NerfNavError, ValueError, KeyError, TypeError, OSError) as exc:
                 if skipped is None:
                     raise
