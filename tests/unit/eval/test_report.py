@@ -401,3 +401,29 @@ def test_isotonic_pilot_sections_pair_the_pilot_within_itself_and_against_the_fu
     assert "| small_rocks | krr_nerf | krr_position | 5 |" in within and "| none |" not in within
     vs_none = render("hazard_isotonic_pilot_vs_none", tmp_path)
     assert "| small_rocks | krr_nerf (profile) | none | 5 | 5 / 5 | 1 | -168.00 [-169.20, -166.80]" in vs_none, vs_none
+
+
+def test_extend_pilot_sections_pair_the_variant_against_the_isotonic_pilots_methods(tmp_path):
+    from nerf_nav.experiment.aggregate import write_csv
+
+    for name in ("hazard_extend_pilot_vs_krr_nerf", "hazard_extend_pilot_vs_none"):
+        assert "no result file" in render(name, tmp_path)
+    results = tmp_path / "docs" / "results"
+
+    def row(method, seed, cost, map_hash="aaaa"):
+        return {"scenario": "small_rocks", "method": method, "seed": seed, "map_seed": 0, "map_hash": map_hash,
+                "reached": 1, "stuck": 0, "outcome": "reached", "true_cost": cost, "distance_m": 400.0, "set": "tune"}
+
+    isotonic = [row(m, k, c + k) for k in range(5) for m, c in (("krr_nerf", 80.0), ("krr_nerf_hazard", 100.0),
+                                                                 ("krr_position", 110.0))]
+    write_csv(isotonic, results / "experiment_hazard_isotonic_pilot" / "runs.csv")
+    # the variant on the same build (seeds 0-4), plus a run on another build that must not pair
+    write_csv([row("krr_nerf_hazard", k, 70.0 + k) for k in range(5)] + [row("krr_nerf_hazard", 0, 1.0, "bbbb")],
+              results / "experiment_hazard_extend_pilot" / "runs.csv")
+    write_csv([row("none", k, 250.0) for k in range(5)], results / "experiment_full" / "runs.csv")
+    for base, delta in (("krr_nerf", "-10.00"), ("krr_position", "-40.00"), ("krr_nerf_hazard", "-30.00")):
+        out = render(f"hazard_extend_pilot_vs_{base}", tmp_path)
+        assert f"| small_rocks | krr_nerf_hazard (extend) | {base} | 5 | 5 / 5 | 1 | {delta} [{delta}, {delta}]" \
+            in out, out
+    assert "| krr_nerf_hazard (extend) | none | 5 | 5 / 5 | 1 | -178.00" in render("hazard_extend_pilot_vs_none",
+                                                                                   tmp_path)

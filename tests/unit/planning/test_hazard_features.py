@@ -127,6 +127,31 @@ def test_isotonic_model_keeps_the_prior_on_ground_rougher_than_any_evidence():
     assert not up._predicted.reshape(field.shape)[15:25, 35:45].any()
 
 
+def test_isotonic_model_extended_beyond_its_support_prices_rougher_ground_as_the_roughest_seen():
+    """'extend': the same open-ground-only evidence; the unseen field costs f's top (what the
+    roughest seen ground cost), not the calibrated prior, and counts as predicted."""
+    rng = np.random.default_rng(4)
+    field, prior, _ = _isotonic_site(rng)
+    cfg = GlobalCostmapConfig(method="krr_nerf_hazard", shared_model="isotonic", min_samples_shared=20,
+                              isotonic_min_support=20, isotonic_beyond_support="extend")
+    up = GlobalCostmapUpdater(cfg, prior, np.zeros(field.shape, np.int64), _rays(*field.shape, field, rng))
+    ii, jj = np.nonzero(np.arange(80)[None, :].repeat(40, 0) < 20)
+    costs = 1.0 + rng.uniform(-0.5, 0.5, ii.size)
+    up.update(prior.cell_centers_map()[ii, jj], costs)
+    c = up.costmap.data
+    top = up.shared_model_["cost_range"][1]
+    np.testing.assert_allclose(c[15:25, 35:45], top, rtol=1e-5)
+    assert top < np.quantile(costs, 0.95) + 0.05  # below what the calibrated prior would have given
+    assert up._predicted.all()
+    # then stereo sees the field's west edge expensive: the rest of the field follows at once
+    kk, ll = np.nonzero(field & (np.arange(80)[None, :] < 34))
+    up.update(prior.cell_centers_map()[kk, ll], 6.0 + rng.normal(0, 0.2, kk.size))
+    c = up.costmap.data
+    assert c[12:28, 40:48].mean() > 4.5 and abs(c[:, 60:].mean() - 1.0) < 0.3
+
+
 def test_shared_model_name_is_checked():
     with pytest.raises(ConfigError, match="shared_model"):
         GlobalCostmapConfig(method="krr_nerf_hazard", shared_model="spline")
+    with pytest.raises(ConfigError, match="isotonic_beyond_support"):
+        GlobalCostmapConfig(method="krr_nerf_hazard", isotonic_beyond_support="clamp")

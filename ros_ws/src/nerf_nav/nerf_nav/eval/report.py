@@ -861,6 +861,12 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
                                                     ("krr_position", "krr_nerf")),
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
                                                            "(profile)"),
+            "hazard_extend_pilot": _table("docs/results/experiment_hazard_extend_pilot/table.md"),
+            **{f"hazard_extend_pilot_vs_{base}": _against_base("experiment_hazard_isotonic_pilot",
+                                                               "experiment_hazard_extend_pilot", "(extend)", base)
+               for base in ("krr_nerf", "krr_position", "krr_nerf_hazard")},
+            "hazard_extend_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_extend_pilot",
+                                                         "(extend)"),
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),

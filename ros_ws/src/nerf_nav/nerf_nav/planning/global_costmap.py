@@ -80,7 +80,10 @@ ground's, a tail a linear fit in z-scores spends one slope on. f is only used up
 the roughness the rover has evidence for (isotonic_min_support observed cells as rough
 or rougher); ground rougher than anything seen keeps the calibrated prior, so an
 unseen field stays priced as unknown until part of it is seen, and then costs what its
-seen part costs.
+seen part costs. With isotonic_beyond_support 'extend' that ground instead costs what the
+roughest seen ground cost (f held at its top): nothing is priced as unknown once the fit
+exists, so the rover heads for an unseen field as if it were the roughest ground it has
+seen, and the field's price rises as soon as stereo's cost in its seen part does.
 
 Methods (the experiment's switch): 'krr_nerf' (the paper: per-cluster KRR on the
 raw ray colour and depth),
@@ -111,6 +114,7 @@ logger = logging.getLogger(__name__)
 
 METHODS = ("krr_nerf", "krr_nerf_hazard", "none", "naive", "krr_position", "oracle")
 SHARED_MODELS = ("linear", "isotonic")
+BEYOND_SUPPORT = ("prior", "extend")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,6 +153,9 @@ class GlobalCostmapConfig:
     isotonic_min_support: int = doc_field(20, "'isotonic': a cell is predicted only where at least this many observed "
                                           "cells are as rough or rougher; rougher ground keeps the calibrated "
                                           "prior [count]")
+    isotonic_beyond_support: str = doc_field("prior", "'isotonic': ground rougher than the support keeps the "
+                                             "calibrated 'prior', or costs f's top, what the roughest seen ground "
+                                             "cost ('extend') [-]")
     prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
                                                   "non-lethal costs [fraction] (higher = warier of unseen terrain)")
     observation_fusion: str = doc_field("newest", "repeated views of a cell: 'newest' (the newest view wins) or 'mean' "
@@ -185,6 +192,8 @@ class GlobalCostmapConfig:
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
         require(self.shared_model in SHARED_MODELS, n, "shared_model", self.shared_model, f"one of {SHARED_MODELS}")
+        require(self.isotonic_beyond_support in BEYOND_SUPPORT, n, "isotonic_beyond_support",
+                self.isotonic_beyond_support, f"one of {BEYOND_SUPPORT}")
         for f in ("min_samples_shared", "max_samples_shared", "isotonic_min_support"):
             require(isinstance(getattr(self, f), int) and getattr(self, f) >= 1, n, f, getattr(self, f), "int >= 1")
         require(isinstance(self.max_samples_per_cluster, int) and self.max_samples_per_cluster >= 1, n,
@@ -459,7 +468,8 @@ class GlobalCostmapUpdater:
         """'isotonic': cost = f(rough_win), f non-decreasing, fitted (scipy.optimize.isotonic_regression,
         tied roughness pooled with its count as weight) on the observed cells; predicts the cells no
         rougher than the isotonic_min_support-th roughest observed cell. Rougher cells have no evidence
-        yet: they keep (or return to) the prior, which calibration prices."""
+        yet: they keep (or return to) the prior, which calibration prices ('prior'), or take f's top
+        ('extend': np.interp holds the last fitted value beyond the roughest observed level)."""
         cfg = self.config
         rough = self._hazard
         ux, inv = np.unique(rough[obs_idx], return_inverse=True)
@@ -469,7 +479,7 @@ class GlobalCostmapUpdater:
         # the isotonic_min_support-th roughest observed cell, from the pooled ties (no second sort)
         k = min(cfg.isotonic_min_support, obs_idx.size)
         top = ux[::-1][int(np.searchsorted(np.cumsum(counts[::-1]), k))]
-        covered = rough <= top
+        covered = rough <= top if cfg.isotonic_beyond_support == "prior" else np.ones(rough.shape, bool)
         self._current[covered] = np.clip(np.interp(rough[covered], ux, fit), 0.0, cfg.max_predicted_cost)
         self._current[~covered] = self.prior.data.ravel()[~covered]  # observed cells are rewritten by update()
         self._predicted[:] = covered
