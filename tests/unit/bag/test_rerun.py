@@ -65,6 +65,8 @@ def test_a_recorded_scenario_is_that_file_where_it_exists_else_the_shipped_one(t
     assert recorded_scenario("/elsewhere/x.yaml", "tiny") == shipped  # ... or of the run's site name
     assert recorded_scenario(None, "tiny") == shipped
     assert not recorded_scenario("/elsewhere/generated_9.yaml").exists()  # the caller reports it
+    (tmp_path / "tiny.yaml").write_text("x")  # a file of that name in the working directory is not it
+    assert recorded_scenario("/elsewhere/tiny.yaml") == shipped
 
 
 def test_rerun_of_a_bag_without_run_info_is_exit_2_without_rclpy(tmp_path):

@@ -427,3 +427,13 @@ def test_extend_pilot_sections_pair_the_variant_against_the_isotonic_pilots_meth
             in out, out
     assert "| krr_nerf_hazard (extend) | none | 5 | 5 / 5 | 1 | -178.00" in render("hazard_extend_pilot_vs_none",
                                                                                    tmp_path)
+
+
+def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):
+    from nerf_nav.eval.report import terminal_summaries
+
+    good = {"scenario": "s", "method": "none", "seed": 1, "map_seed": 0, "map_hash": "h", "outcome": "reached"}
+    for name, s in (("good", good), ("bad", {**good, "seed": None}), ("worse", {**good, "map_seed": "x"})):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "summary.json").write_text(json.dumps(s))
+    assert [v["seed"] for v in terminal_summaries(tmp_path).values()] == [1]

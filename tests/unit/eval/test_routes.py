@@ -199,24 +199,31 @@ def test_pricing_is_the_simulator_config_under_the_run_overrides(tmp_path):
     nested = tmp_path / "nested.yaml"
     nested.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover": {"rock_contact_cost": 3.0}}},
                                       "arc_selector": {"ros__parameters": {"v_m_s": 1.0}}}))
-    dotted = tmp_path / "dotted.yaml"
-    dotted.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"cost_cell_m": 0.5}}}))
+    cell = tmp_path / "cell.yaml"
+    cell.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"cost_cell_m": 0.5}}}))
     assert sim_pricing([nested]) == (shipped["cost_cell_m"], 3.0)
-    assert sim_pricing([nested, dotted]) == (0.5, 3.0)  # later files win, key by key
+    assert sim_pricing([nested, cell]) == (0.5, 3.0)  # later files win, key by key
     other = tmp_path / "other.yaml"
     other.write_text(yaml.safe_dump({"stereo_costmap": {"ros__parameters": {"w_contrast": 6.0}}}))
     assert sim_pricing([other]) == sim_pricing()  # no sim_node section: the shipped values
-    flat = tmp_path / "flat.yaml"
-    flat.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover.rock_contact_cost": 2.0}}}))
-    assert sim_pricing([flat])[1] == 2.0
+    dotted = tmp_path / "dotted.yaml"
+    dotted.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover.rock_contact_cost": 2.0}}}))
+    assert sim_pricing([dotted])[1] == 2.0
+    # a wildcard section applies too, under the file's node section
+    wild = tmp_path / "wild.yaml"
+    wild.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"cost_cell_m": 2.0, "rover.rock_contact_cost": 4.0}},
+                                    "sim_node": {"ros__parameters": {"cost_cell_m": 0.25}}}))
+    assert sim_pricing([wild]) == (0.25, 4.0)
+    assert sim_pricing([wild, cell]) == (0.5, 4.0)
 
 
 @pytest.mark.parametrize("text, match", [
-    ("sim_node: {ros__parameters: {cost_cell_m: 0.0}}", "cost_cell_m must be > 0"),
-    ("sim_node: {ros__parameters: {cost_cell_m: .nan}}", "cost_cell_m must be > 0"),
-    ("sim_node: {ros__parameters: {rover: {rock_contact_cost: -1}}}", "rock_contact_cost must be >= 0"),
+    ("sim_node: {ros__parameters: {cost_cell_m: 0.0}}", "cost_cell_m .* must be > 0"),
+    ("sim_node: {ros__parameters: {cost_cell_m: .nan}}", "cost_cell_m .* must be > 0"),
+    ("sim_node: {ros__parameters: {rover: {rock_contact_cost: -1}}}", "rock_contact_cost .* must be >= 0"),
     ("sim_node: {ros__parameters: {cost_cell_m: fine}}", "not a number"),
     ("sim_node: {ros__parameters: [1, 2]}", "not a mapping"),
+    ("/**: {ros__parameters: {cost_cell_m: -2}}", "cost_cell_m .* must be > 0"),
     ("sim_node: [1, 2]", "not a mapping"),
     ("[1, 2]", "not a mapping"),
     ("sim_node: [", "sim parameters"),
@@ -224,8 +231,9 @@ def test_pricing_is_the_simulator_config_under_the_run_overrides(tmp_path):
 def test_bad_pricing_overrides_are_a_clear_error(tmp_path, text, match):
     f = tmp_path / "p.yaml"
     f.write_text(text)
-    with pytest.raises(ConfigError, match=match):
+    with pytest.raises(ConfigError, match=match) as err:
         sim_pricing([f])
+    assert "p.yaml" in str(err.value)  # the error names the file the bad value came from
 
 
 def test_a_missing_overrides_file_is_a_clear_error(tmp_path):

@@ -129,6 +129,11 @@ def test_an_outside_subscriber_does_not_stand_in_for_an_expected_node(clock):
     assert node.pub.sent == ["frame 0"]
 
 
+def test_expected_nodes_are_a_set_of_names_not_a_string():
+    with pytest.raises(TypeError, match="set of node names"):
+        runtime.MatchedPublisher(FakeNode(), FakeGuard(), object, "/cmd_vel_stamped", None, expected="recorder")
+
+
 def test_wanted_subscriptions_are_the_seen_ones_plus_the_unseen_expected_nodes():
     node = FakeNode()
     node.seen = ["launcher", "sim_node"]

@@ -40,7 +40,7 @@ costmap_updater:
     shared_model: linear
     # 'isotonic': a cell is predicted only where at least this many observed cells are as rough or rougher; rougher ground keeps the calibrated prior [count]
     isotonic_min_support: 20
-    # 'isotonic': ground rougher than the support keeps the calibrated 'prior', or costs f's top, what the roughest seen ground cost ('extend') [-]
+    # 'isotonic': ground rougher than the support keeps the calibrated 'prior', or costs f's top, what the roughest seen ground cost ('extend': isotonic_min_support then does not apply) [-]
     isotonic_beyond_support: prior
     # 'offset' lifts the prior to this quantile of the observed non-lethal costs [fraction] (higher = warier of unseen terrain)
     prior_calibration_quantile: 0.95

@@ -27,15 +27,16 @@ def scenario_path(name_or_path: str | Path) -> Path:
 
 def recorded_scenario(recorded: str | Path | None, name: str = "") -> Path:
     """The scenario YAML a run recorded: that file where it exists here (an absolute path, or
-    one relative to the repository or to the working directory), else the shipped scenario of
-    `name` or of the recorded file's name. The result may not exist (a generated site whose
-    YAML is gone): the caller says so."""
+    one relative to the repository or to the working directory), else the shipped scenario
+    (config/scenarios/) of `name` or of the recorded file's name. The result may not exist
+    (a generated site whose YAML is gone): the caller says so."""
     if recorded:
         p = Path(recorded)
         for candidate in ((p,) if p.is_absolute() else (REPO_ROOT / p, p)):
             if candidate.is_file():
                 return candidate.resolve()
-    return scenario_path(name or Path(recorded or "").name)
+    shipped = Path(name or Path(recorded or "").name)
+    return config_dir() / "scenarios" / (shipped.name if shipped.suffix else f"{shipped.name}.yaml")
 
 
 def node_params(node_name: str) -> Path:

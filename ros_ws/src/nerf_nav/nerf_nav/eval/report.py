@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import json
+import logging
 import math
 import re
 from pathlib import Path
@@ -600,8 +601,13 @@ def _parse_summaries(runs_dir: Path, signature: tuple) -> tuple:
     for run_dir in sorted(Path(f).parent for f, _, _ in signature):
         s = read_summary(run_dir)
         if s is not None and s.get("outcome") in TERMINAL:
-            key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("map_hash") or "", s.get("method"),
-                   int(s.get("seed", -1)))
+            try:
+                key = (s.get("scenario"), _map_seed_key(s.get("map_seed")), s.get("map_hash") or "", s.get("method"),
+                       int(s.get("seed", -1)))
+            except (TypeError, ValueError):  # a summary without a usable seed or map seed: left out, named
+                logging.getLogger(__name__).warning("%s: summary without an integer seed / map seed, left out",
+                                                    run_dir)
+                continue
             out[key] = s
     return tuple(out.items())
 

@@ -19,6 +19,8 @@ sweep with other simulator parameters is priced as it was driven.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from scipy import ndimage
 
@@ -34,36 +36,46 @@ def _sim_value(params: dict, dotted: str):
     return _sim_value(params[head], rest) if rest and isinstance(params.get(head), dict) else None
 
 
+#: the sections of a ROS parameter file that apply to the simulator, in increasing precedence
+SIM_SECTIONS = ("/**", "sim_node", "/sim_node")
+
+
 def sim_pricing(param_files=()) -> tuple[float, float]:
     """(cost_cell_m [m], rock_contact_cost [cost per contact]) the simulator priced runs with:
-    config/sim_node.yaml, then each file of `param_files` (a run's --params overrides) in order.
-    A missing file, a non-mapping or a non-positive value is a ConfigError."""
+    config/sim_node.yaml, then each file of `param_files` (a run's --params overrides) in order,
+    each file's wildcard section ('/**') before its node sections. A missing file, a
+    non-mapping or a non-positive value is a ConfigError naming the file it came from."""
     import yaml
 
     from nerf_nav.paths import node_params
 
-    values = {"cost_cell_m": None, "rover.rock_contact_cost": None}
+    values: dict[str, tuple] = {}  # key -> (value, file)
     for f in (node_params("sim_node"), *param_files):
         try:
-            doc = yaml.safe_load(open(f)) or {}
+            doc = yaml.safe_load(Path(f).read_text()) or {}
         except (OSError, yaml.YAMLError) as exc:
             raise ConfigError(f"sim parameters {f}: {exc}") from exc
-        node = doc.get("sim_node") or {} if isinstance(doc, dict) else None
-        params = node.get("ros__parameters") or {} if isinstance(node, dict) else None
-        if not isinstance(params, dict):
-            raise ConfigError(f"sim parameters {f}: sim_node.ros__parameters is not a mapping")
-        for key in values:
-            v = _sim_value(params, key)
-            if v is not None:
-                values[key] = v
+        if not isinstance(doc, dict):
+            raise ConfigError(f"sim parameters {f}: not a mapping of node sections")
+        for section in SIM_SECTIONS:
+            node = doc.get(section) or {}
+            params = node.get("ros__parameters") or {} if isinstance(node, dict) else None
+            if not isinstance(params, dict):
+                raise ConfigError(f"sim parameters {f}: {section}.ros__parameters is not a mapping")
+            for key in ("cost_cell_m", "rover.rock_contact_cost"):
+                v = _sim_value(params, key)
+                if v is not None:
+                    values[key] = (v, f)
     out = []
     for key in ("cost_cell_m", "rover.rock_contact_cost"):
+        raw, f = values.get(key, (None, node_params("sim_node")))
         try:
-            v = float(values[key])
+            v = float(raw)
         except (TypeError, ValueError):
-            raise ConfigError(f"sim parameter {key} is {values[key]!r}, not a number") from None
+            raise ConfigError(f"sim parameter {key} ({f}) is {raw!r}, not a number") from None
         if not (np.isfinite(v) and (v > 0 if key == "cost_cell_m" else v >= 0)):
-            raise ConfigError(f"sim parameter {key} must be {'> 0' if key == 'cost_cell_m' else '>= 0'}, got {v}")
+            raise ConfigError(f"sim parameter {key} ({f}) must be {'> 0' if key == 'cost_cell_m' else '>= 0'}, "
+                              f"got {v}")
         out.append(v)
     return out[0], out[1]
 

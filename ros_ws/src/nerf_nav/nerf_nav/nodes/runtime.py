@@ -253,6 +253,8 @@ class MatchedPublisher:
                  expected: frozenset[str] = frozenset(),
                  max_wait_s: float = MATCH_WAIT_S, check_period_s: float = 0.02):
         self._node = node
+        if isinstance(expected, str):
+            raise TypeError(f"expected: a set of node names, got the string {expected!r}")
         self.expected = frozenset(expected)  # nodes known to subscribe (the node's own graph view may lag)
         self.pub = node.create_publisher(msg_type, topic, qos_profile)
         self.max_wait_s = float(max_wait_s)

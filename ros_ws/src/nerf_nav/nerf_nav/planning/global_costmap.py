@@ -83,7 +83,10 @@ unseen field stays priced as unknown until part of it is seen, and then costs wh
 seen part costs. With isotonic_beyond_support 'extend' that ground instead costs what the
 roughest seen ground cost (f held at its top): nothing is priced as unknown once the fit
 exists, so the rover heads for an unseen field as if it were the roughest ground it has
-seen, and the field's price rises as soon as stereo's cost in its seen part does.
+seen, and the field's price rises as soon as stereo's cost in its seen part does. The
+support rule then does not apply: f's top rests on the roughest observed cells, however
+few (a lone lethal observation there prices all rougher ground at max_predicted_cost, a
+lone cheap one prices it low).
 
 Methods (the experiment's switch): 'krr_nerf' (the paper: per-cluster KRR on the
 raw ray colour and depth),
@@ -155,7 +158,7 @@ class GlobalCostmapConfig:
                                           "prior [count]")
     isotonic_beyond_support: str = doc_field("prior", "'isotonic': ground rougher than the support keeps the "
                                              "calibrated 'prior', or costs f's top, what the roughest seen ground "
-                                             "cost ('extend') [-]")
+                                             "cost ('extend': isotonic_min_support then does not apply) [-]")
     prior_calibration_quantile: float = doc_field(0.95, "'offset' lifts the prior to this quantile of the observed "
                                                   "non-lethal costs [fraction] (higher = warier of unseen terrain)")
     observation_fusion: str = doc_field("newest", "repeated views of a cell: 'newest' (the newest view wins) or 'mean' "
