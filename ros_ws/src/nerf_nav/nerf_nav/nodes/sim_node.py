@@ -96,6 +96,9 @@ class SimNode(Node):
                            for side in ("left", "right")}
         self.info_pubs = {side: self.create_publisher(CameraInfo, f"/stereo/{side}/camera_info", qos.SENSOR_OUT)
                           for side in ("left", "right")}
+        # the frame publishers and the graph nodes each must be matched with before frame 0
+        self.frame_pubs = [(p, expected_subscribers(p.topic_name, self.graph_nodes))
+                           for p in (self.odom_pub, *self.image_pubs.values(), *self.info_pubs.values())]
         self.status_pub = self.create_publisher(RoverStatus, "/rover/status", qos.RELIABLE)
         self.truth_pub = self.create_publisher(OccupancyGrid, "/sim/true_costmap", qos.LATCHED)
         self.guard = InputGuard(self)
@@ -137,9 +140,8 @@ class SimNode(Node):
     def frame_subscribers_matched(self) -> bool:
         """Every subscription this node sees on a frame topic is matched to its publisher (the
         graph view comes before the match; a frame sent in between is lost to that reader)."""
-        pubs = [self.odom_pub, *self.image_pubs.values(), *self.info_pubs.values()]
-        return all(p.get_subscription_count() >= wanted_subscriptions(
-            self, p.topic_name, expected_subscribers(p.topic_name, self.graph_nodes)) for p in pubs)
+        return all(p.get_subscription_count() >= wanted_subscriptions(self, p.topic_name, expected)
+                   for p, expected in self.frame_pubs)
 
     def on_local_costmap(self, msg: OccupancyGrid) -> None:
         self.local_costmap = occupancy_to_grid(msg, self.lethal_cost)
