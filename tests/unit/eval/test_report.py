@@ -89,8 +89,16 @@ def test_experiment_targets_compare_krr_nerf_with_none_and_the_oracle_per_paired
         w.writerows(rows)
     text = render("experiment_targets", tmp_path)
     # mean cost 80 vs 200: -60 %; distance 110 vs 100: +10 %; median collisions 1.5 -> "2", in fields 0.5 -> "0"
-    # (round half to even); the oracle's 1 / 0; cost ratio over seed 0, the one both reached: 100 / 40
-    assert "| site | 2 | 1 / 2 | -60 % | +10 % | 2 / 0; 1 / 0 | 2.500 (1) |" in text, text
+    # (round half to even); the oracle's 1 / 0 and its own cost 50 vs 200 (-75 %) at distance 100 vs 100 (+0 %);
+    # cost ratio over seed 0, the one both reached: 100 / 40
+    assert "| site | 2 | 1 / 2 | -60 %; -75 % | +10 %; +0 % | 2 / 0; 1 / 0 | 2.500 (1) |" in text, text
+    rows_no_oracle = [r for r in rows if r[1] != "oracle"]
+    with open(out / "runs.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        w.writerows(rows_no_oracle)
+    text = render("experiment_targets", tmp_path)
+    assert "| site | 2 | 1 / 2 | -60 %; n/a | +10 %; n/a | 2 / 0; n/a | n/a |" in text, text
 
 
 def test_throughput_section_lists_each_sweeps_timing(tmp_path):

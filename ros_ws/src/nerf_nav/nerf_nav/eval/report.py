@@ -248,8 +248,8 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         rows = [r for r in rows if r["method"] != "oracle"]
         rows += [{**r, "wall_s": math.nan} for r in read_csv(root / oracle_rel)
                  if r["method"] == "oracle" and r["scenario"] in sites]  # their wall times: another sweep's
-    lines = ["| site | paired runs | reached: krr_nerf / none | true cost vs none (target <= -70 %) | distance vs none "
-             "(target <= +15 %) | median collisions (target 0): all rocks / rock-field rocks; oracle's | "
+    lines = ["| site | paired runs | reached: krr_nerf / none | true cost vs none (target <= -70 %); oracle's | "
+             "distance vs none (target <= +15 %); oracle's | median collisions (target 0): all rocks / rock-field rocks; oracle's | "
              "true cost / oracle's, seeds both reached (target <= 1.2) | wall time per run, median / max [s] |",
              "|---|---|---|---|---|---|---|---|"]
     for site in sorted({r["scenario"] for r in rows}):
@@ -264,6 +264,14 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         cost = 100.0 * (mean(ours, "true_cost") / mean(base, "true_cost") - 1.0)
         dist = 100.0 * (mean(ours, "distance_m") / mean(base, "distance_m") - 1.0)
         oracle = [by[("oracle", k)] for k in seeds if ("oracle", k) in by]
+        # what a perfect map gives on the same paired seeds: where the oracle misses a target, no map meets it
+        o_seeds = [k for k in seeds if ("oracle", k) in by]
+        if o_seeds:
+            o_base = [by[("none", k)] for k in o_seeds]
+            o_cost = f"{100.0 * (mean(oracle, 'true_cost') / mean(o_base, 'true_cost') - 1.0):+.0f} %"
+            o_dist = f"{100.0 * (mean(oracle, 'distance_m') / mean(o_base, 'distance_m') - 1.0):+.0f} %"
+        else:
+            o_cost = o_dist = "n/a"
         # over the seeds both reached: a run stuck early drove less, and so cost less
         both = [k for k in seeds
                 if ("oracle", k) in by and by[("krr_nerf", k)]["reached"] and by[("oracle", k)]["reached"]]
@@ -279,7 +287,7 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
             field_txt = f"{float(np.median(field)):.0f}" if rs and all(np.isfinite(field)) else "n/a"
             return f"{float(np.median([r['collisions'] for r in rs])):.0f} / {field_txt}" if rs else "n/a"
         lines.append(f"| {site} | {len(seeds)} | {sum(r['reached'] for r in ours)} / {sum(r['reached'] for r in base)} | "
-                     f"{cost:+.0f} % | {dist:+.0f} % | {collisions(ours)}; {collisions(oracle)} | "
+                     f"{cost:+.0f} %; {o_cost} | {dist:+.0f} %; {o_dist} | {collisions(ours)}; {collisions(oracle)} | "
                      f"{ratio} | {float(np.median(walls)):.0f} / {max(walls):.0f} |")
     return "\n".join(lines) + "\n"
 
@@ -863,6 +871,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_perception_progress": experiment_progress,
             "experiment_full_progress": functools.partial(experiment_progress, spec_rel=FULL_SPEC),
             "experiment_full": _table("docs/results/experiment_full/table.md"),
+            "experiment_full_targets": _targets("docs/results/experiment_full/runs.csv"),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
                                                     ("krr_position", "krr_nerf")),
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
