@@ -882,6 +882,11 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
                for base in ("krr_nerf", "krr_position", "krr_nerf_hazard")},
             "hazard_extend_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_extend_pilot",
                                                          "(extend)"),
+            "hazard_isotonic_medium_pilot": _table_against(
+                "docs/results/experiment_hazard_isotonic_medium_pilot/runs.csv", ("krr_position", "krr_nerf")),
+            **{f"hazard_isotonic_medium_heldout_vs_{base}": _against_base(
+                "experiment_rock_model_medium_base", "experiment_hazard_isotonic_medium_heldout", "(isotonic)", base)
+               for base in ("krr_nerf", "krr_position")},
             "perception_stalls": perception_stalls, "blocked_pilot_outcomes": _blocked_outcomes("experiment_blocked_pilot"),
             "blocked_wide_pilot_outcomes": _blocked_outcomes("experiment_blocked_wide_pilot"),
             "stall_pilot_outcomes": _blocked_outcomes("experiment_stall_pilot"),
