@@ -83,21 +83,20 @@ def test_experiment_targets_compare_krr_nerf_with_none_and_the_oracle_per_paired
             ("site", "krr_nerf", 1, 0, 1, 60.0, 3, 1, 100.0, 60.0),
             ("site", "oracle", 0, 1, 0, 40.0, 0, 0, 100.0, 20.0), ("site", "oracle", 1, 1, 0, 60.0, 2, 0, 100.0, 20.0),
             ("site", "krr_nerf", 2, 1, 0, 1.0, 0, 0, 1.0, 1.0)]  # seed 2 has no baseline: not paired, left out
-    with open(out / "runs.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        w.writerows(rows)
-    text = render("experiment_targets", tmp_path)
+
+    def targets_of(rs):
+        with open(out / "runs.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(cols)
+            w.writerows(rs)
+        return render("experiment_targets", tmp_path)
+
+    text = targets_of(rows)
     # mean cost 80 vs 200: -60 %; distance 110 vs 100: +10 %; median collisions 1.5 -> "2", in fields 0.5 -> "0"
     # (round half to even); the oracle's 1 / 0 and its own cost 50 vs 200 (-75 %) at distance 100 vs 100 (+0 %);
     # cost ratio over seed 0, the one both reached: 100 / 40
     assert "| site | 2 | 1 / 2 | -60 %; -75 % | +10 %; +0 % | 2 / 0; 1 / 0 | 2.500 (1) |" in text, text
-    rows_no_oracle = [r for r in rows if r[1] != "oracle"]
-    with open(out / "runs.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(cols)
-        w.writerows(rows_no_oracle)
-    text = render("experiment_targets", tmp_path)
+    text = targets_of([r for r in rows if r[1] != "oracle"])  # no oracle runs: said, not invented
     assert "| site | 2 | 1 / 2 | -60 %; n/a | +10 %; n/a | 2 / 0; n/a | n/a |" in text, text
 
 
