@@ -74,6 +74,9 @@ def _run_mission(tmp_path, monkeypatch, domain_id, die=None):
         def stop_all(self, grace_s):
             return {name: (-9 if name == die else 0) for name in self.started}
 
+        def cpu_seconds(self):
+            return {name: 0.5 for name in self.started if name != die}
+
     class Monitor(monitor_module.RunMonitor):
         spins = 0
 
@@ -114,6 +117,8 @@ def test_run_mission_reached_writes_summary_and_exits_0(ros_graph, tmp_path, mon
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["outcome"] == "reached" and summary["bag"] is None
     assert summary["node_failures"] == [] and summary["exit_failures"] == {} and len(summary["exit_codes"]) == 6
+    cpu = summary["node_cpu_s"]  # each node's CPU seconds at the mission's end, and the launcher's own
+    assert set(cpu) == set(summary["exit_codes"]) | {"launch"} and cpu["launch"] > 0, cpu
     out = capsys.readouterr().out
     assert "[launch] graph ready: sending the goal" in out and "[launch] REACHED: time" in out
 

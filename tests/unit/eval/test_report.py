@@ -444,3 +444,28 @@ def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):
         (tmp_path / name).mkdir()
         (tmp_path / name / "summary.json").write_text(json.dumps(s))
     assert [v["seed"] for v in terminal_summaries(tmp_path).values()] == [1]
+
+
+def test_run_cpu_section_gives_each_processs_median_and_share(tmp_path):
+    from nerf_nav.eval.report import run_cpu
+
+    runs = tmp_path / "docs" / "results" / "exp" / "runs"
+    assert "records its CPU seconds per process yet" in run_cpu(tmp_path, "docs/results/exp/runs")
+
+    def summary(name, seed, cpu, outcome="reached", wall=20.0):
+        d = runs / name
+        d.mkdir(parents=True)
+        s = {"scenario": "site", "method": "krr_nerf", "seed": seed, "map_seed": 0, "map_hash": "h",
+             "outcome": outcome, "wall_s": wall}
+        if cpu is not None:
+            s["node_cpu_s"] = cpu
+        (d / "summary.json").write_text(json.dumps(s))
+
+    summary("a", 0, {"sim_node": 6.0, "global_planner": 2.0, "launch": 2.0})
+    summary("b", 1, {"sim_node": 8.0, "global_planner": 4.0, "launch": 2.0}, wall=30.0)
+    summary("c", 2, None)  # an older run without the figures: left out
+    summary("d", 3, {"sim_node": 99.0, "launch": 1.0}, outcome="running")  # not terminal: left out
+    out = run_cpu(tmp_path, "docs/results/exp/runs")
+    assert "| site | runs | sim_node [s] | global_planner [s] | launch [s] | total CPU [s] | mission wall [s] |" in out
+    # medians 7 / 3 / 2 of a median total 12 (totals 10 and 14)
+    assert "| site | 2 | 7.0 (58 %) | 3.0 (25 %) | 2.0 (17 %) | 12.0 | 25.0 |" in out, out

@@ -180,7 +180,8 @@ def test_summary_keys_and_run_info(tmp_path):
                                     failed=[], result={"outcome": "reached", "time_s": 1.0})
     assert list(summary) == ["run", "scenario", "scenario_file", "method", "seed", "lockstep", "map", "map_hash",
                              "map_train_seed", "map_build", "bag", "exit_codes", "exit_failures", "node_failures",
-                             "outcome", "time_s"]
+                             "node_cpu_s", "outcome", "time_s"]
+    assert summary["node_cpu_s"] == {}  # none given
     path = mission.write_summary(tmp_path, summary)
     assert json.loads(path.read_text()) == summary and path == tmp_path / "summary.json"
     mission.write_run_info(bag, summary, ident, "tiny", params)
@@ -256,3 +257,42 @@ def test_bounded_teardown_works_when_sys_stderr_has_no_file_descriptor(monkeypat
     calls = []
     mission.bounded_teardown([lambda: calls.append(1), lambda: calls.append(2)], timeout_s=5.0)
     assert calls == [1, 2]
+
+
+def test_process_group_cpu_seconds_counts_running_children_only(tmp_path):
+    from nerf_nav.launch.processes import ProcessGroup
+
+    group = ProcessGroup(domain_id=0, log_dir=tmp_path)
+    burn = ("import time\nt = time.process_time()\nwhile time.process_time() - t < 0.4:\n    pass\n"
+            "print('burnt', flush=True)\ntime.sleep(60)\n")
+    busy = group.start_python("busy", ["-c", burn])
+    idle = group.start_python("idle", ["-c", "import time; print('up', flush=True); time.sleep(60)"])
+    done = group.start_python("done", ["-c", "pass"])
+    try:
+        deadline = time.monotonic() + 20.0
+        while time.monotonic() < deadline and ("burnt" not in busy.log_path.read_text(errors="replace")
+                                               or "up" not in idle.log_path.read_text(errors="replace")
+                                               or done.alive):
+            time.sleep(0.05)
+        assert not done.alive, "the short child did not exit in 20 s"
+        cpu = group.cpu_seconds()
+        assert set(cpu) == {"busy", "idle"}  # an exited child is left out
+        assert cpu["busy"] >= 0.35 and cpu["busy"] > cpu["idle"], cpu
+    finally:
+        group.stop_all(grace_s=2.0)
+    assert group.cpu_seconds() == {}
+
+
+def test_process_cpu_seconds_adds_the_launcher_and_never_raises(capsys):
+    class Broken:
+        def cpu_seconds(self):
+            raise OSError("no /proc")
+
+    class Fine:
+        def cpu_seconds(self):
+            return {"sim_node": 1.25}
+
+    cpu = mission.process_cpu_seconds(Fine())
+    assert cpu["sim_node"] == 1.25 and cpu["launch"] > 0
+    cpu = mission.process_cpu_seconds(Broken())  # a figure is missing, the run is not lost
+    assert list(cpu) == ["launch"] and "CPU times unknown: no /proc" in capsys.readouterr().err

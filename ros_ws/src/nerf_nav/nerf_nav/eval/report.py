@@ -768,6 +768,49 @@ def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
 
 
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
+#: the processes of a run in graph order (launch: the launcher with its monitor)
+CPU_PROCESSES = ("sim_node", "stereo_costmap", "nerf_server", "costmap_updater", "global_planner", "arc_selector",
+                 "recorder", "launch")
+
+
+def _run_cpu(rel: str):
+    def render_run_cpu(root: Path) -> str:
+        return run_cpu(root, rel)
+    return render_run_cpu
+
+
+def run_cpu(root: Path, rel: str) -> str:
+    """Where a run's CPU goes: per site, the median CPU seconds of each process over the terminal runs
+    under `rel` that record them (summary.json's node_cpu_s, read by the launcher just before it stops
+    the nodes), its share of the median run's total, and the median mission wall time."""
+    import numpy as np
+
+    runs = [s for s in terminal_summaries(root / rel).values() if isinstance(s.get("node_cpu_s"), dict)
+            and s["node_cpu_s"]]
+    if not runs:
+        return f"_(no run under `{rel}` records its CPU seconds per process yet)_\n"
+    names = [n for n in CPU_PROCESSES if any(n in s["node_cpu_s"] for s in runs)]
+    names += sorted({n for s in runs for n in s["node_cpu_s"]} - set(names))
+    lines = ["| site | runs | " + " | ".join(f"{n} [s]" for n in names) + " | total CPU [s] | mission wall [s] |",
+             "|---|---|" + "---|" * (len(names) + 2)]
+    for site in sorted({s.get("scenario") for s in runs}):
+        rs = [s for s in runs if s.get("scenario") == site]
+        total = float(np.median([sum(float(v) for v in s["node_cpu_s"].values()) for s in rs]))
+        cells = []
+        for n in names:
+            vals = [float(s["node_cpu_s"][n]) for s in rs if n in s["node_cpu_s"]]
+            med = float(np.median(vals)) if vals else math.nan
+            cells.append("-" if not vals else f"{med:.1f} ({100.0 * med / total:.0f} %)" if total > 0 else f"{med:.1f}")
+        wall = [float(s["wall_s"]) for s in rs if isinstance(s.get("wall_s"), (int, float))]
+        lines.append(f"| {site} | {len(rs)} | " + " | ".join(cells) + f" | {total:.1f} | "
+                     + (f"{float(np.median(wall)):.1f}" if wall else "n/a") + " |")
+    lines += ["", f"_Medians over the terminal runs under `{rel}` that record `node_cpu_s`; in brackets each "
+              "process's median as a share of the median run's total. CPU seconds are user + system time of "
+              "every thread, from the node's start to the mission's end (start-up included, shutdown not); "
+              "mission wall = `wall_s`, from the goal to the end._"]
+    return "\n".join(lines) + "\n"
+
+
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium",
                "experiment_full")
 
@@ -872,6 +915,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_full_progress": functools.partial(experiment_progress, spec_rel=FULL_SPEC),
             "experiment_full": _table("docs/results/experiment_full/table.md"),
             "experiment_full_targets": _targets("docs/results/experiment_full/runs.csv"),
+            "experiment_full_cpu": _run_cpu("docs/results/experiment_full/runs"),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
                                                     ("krr_position", "krr_nerf")),
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",

@@ -196,13 +196,14 @@ def map_identity_or_unknown(map_path: Path) -> dict:
 
 def build_summary(*, run_name: str, scenario_name: str, scenario_file: Path, method: str, seed: int | None,
                   lockstep: bool, map_path: Path, ident: dict, bag_path: Path | None, codes: dict,
-                  exit_failures: dict, failed: list[str], result: dict) -> dict:
-    """The content of summary.json (`result`: RunResult.as_dict())."""
+                  exit_failures: dict, failed: list[str], result: dict, node_cpu_s: dict | None = None) -> dict:
+    """The content of summary.json (`result`: RunResult.as_dict(); `node_cpu_s`: CPU seconds per
+    process at the mission's end, before the children were stopped, the launcher as 'launch')."""
     return {"run": run_name, "scenario": scenario_name, "scenario_file": str(scenario_file),
             "method": method, "seed": seed, "lockstep": lockstep, "map": str(map_path),
             "map_hash": ident["map_hash"], "map_train_seed": ident["train_seed"], "map_build": ident["build"],
             "bag": str(bag_path) if bag_path else None, "exit_codes": codes, "exit_failures": exit_failures,
-            "node_failures": failed,
+            "node_failures": failed, "node_cpu_s": node_cpu_s or {},
             **result}
 
 
@@ -377,12 +378,12 @@ def run_mission(args) -> int:
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
     failed: list[str] = []  # non-critical nodes that died
     try:
-        status, result, codes, exit_failures = _run_graph(args, setup, group, monitor, spin, stop, failed)
+        status, result, codes, exit_failures, cpu = _run_graph(args, setup, group, monitor, spin, stop, failed)
         ident = map_identity_or_unknown(map_path)
         summary = build_summary(run_name=run_name, scenario_name=scenario.name, scenario_file=scenario_file,
                                 method=args.method, seed=args.seed, lockstep=args.lockstep, map_path=map_path,
                                 ident=ident, bag_path=bag_path, codes=codes, exit_failures=exit_failures,
-                                failed=failed, result=result.as_dict())
+                                failed=failed, result=result.as_dict(), node_cpu_s=cpu)
         summary_path = write_summary(run_dir, summary)
         write_run_info(bag_path, summary, ident, args.map_preset or maps.default_preset(scenario.name), args.params)
         print(summary_line(result, summary_path), flush=True)
@@ -393,7 +394,8 @@ def run_mission(args) -> int:
 
 def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[str]):
     """Start the nodes, wait until ready, follow the mission, stop the children by pid:
-    (status, the monitor's result, {node: exit code}, the nodes that did not exit 0)."""
+    (status, the monitor's result, {node: exit code}, the nodes that did not exit 0,
+    {process: CPU seconds} read just before the children were stopped)."""
     names, per_node, run_dir = setup.names, setup.per_node, setup.run_dir
     status = EXIT_OK
     outcome = None
@@ -423,7 +425,24 @@ def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[s
         outcome, status = "interrupted", EXIT_INTERRUPTED
     finally:
         StopFlag.ignore()  # the clean-up runs to its end
+        cpu = process_cpu_seconds(group)
         codes = group.stop_all(grace_s=8.0)
         result = monitor.finalize(outcome)
         status, exit_failures = account_failures(result, status, failed, codes)
-    return status, result, codes, exit_failures
+    return status, result, codes, exit_failures, cpu
+
+
+def process_cpu_seconds(group) -> dict[str, float]:
+    """Where a run's CPU went: each running node's CPU seconds (`ProcessGroup.cpu_seconds`) and the
+    launcher's own ('launch': this process, its monitor included). Never raises: a run is not lost
+    for want of a figure."""
+    import resource
+
+    try:
+        cpu = group.cpu_seconds()
+    except Exception as exc:  # noqa: BLE001 - a figure, not the run
+        print(f"[launch] CPU times unknown: {exc}", file=sys.stderr)
+        cpu = {}
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    cpu["launch"] = round(own.ru_utime + own.ru_stime, 3)
+    return cpu

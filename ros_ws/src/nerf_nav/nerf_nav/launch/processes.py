@@ -131,6 +131,23 @@ class ProcessGroup:
     def stop(self, child: Child, grace_s: float = 5.0) -> int | None:
         return stop_process(child.proc, grace_s)
 
+    def cpu_seconds(self) -> dict[str, float]:
+        """CPU time [s] (user + system, every thread) each running child has used so far, by name.
+        A child that has exited, or whose process cannot be read, is left out; a respawned child
+        counts its current process only."""
+        import psutil
+
+        out = {}
+        for child in self.children:
+            if not child.alive:
+                continue
+            try:
+                t = psutil.Process(child.proc.pid).cpu_times()
+            except psutil.Error:
+                continue
+            out[child.name] = round(t.user + t.system, 3)
+        return out
+
     def stop_all(self, grace_s: float = 5.0, last: tuple[str, ...] = ("recorder",)) -> dict[str, int | None]:
         """Stop every child: first all but those named in `last` (SIGINT together, each
         waited for up to grace_s), then those in `last`, so a recorder still takes every
