@@ -96,6 +96,13 @@ def test_experiment_targets_compare_krr_nerf_with_none_and_the_oracle_per_paired
     # (round half to even); the oracle's 1 / 0 and its own cost 50 vs 200 (-75 %) at distance 100 vs 100 (+0 %);
     # cost ratio over seed 0, the one both reached: 100 / 40
     assert "| site | 2 | 1 / 2 | -60 %; -75 % | +10 %; +0 % | 2 / 0; 1 / 0 | 2.500 (1) |" in text, text
+    # the oracle on seed 1 only, none's costs differing per seed: its figures pair with none's seed 1 (cost 300,
+    # distance 150) and say on how many paired runs they rest
+    uneven = [("site", "none", 0, 1, 0, 200.0, 10, 8, 100.0, 30.0), ("site", "none", 1, 1, 0, 300.0, 10, 8, 150.0, 40.0),
+              ("site", "krr_nerf", 0, 1, 0, 100.0, 0, 0, 120.0, 50.0), ("site", "krr_nerf", 1, 1, 0, 150.0, 0, 0, 180.0, 60.0),
+              ("site", "oracle", 1, 1, 0, 60.0, 0, 0, 120.0, 20.0)]
+    text = targets_of(uneven)
+    assert "| site | 2 | 2 / 2 | -50 %; -80 % (1) | +20 %; -20 % (1) |" in text, text
     text = targets_of([r for r in rows if r[1] != "oracle"])  # no oracle runs: said, not invented
     assert "| site | 2 | 1 / 2 | -60 %; n/a | +10 %; n/a | 2 / 0; n/a | n/a |" in text, text
 
@@ -465,7 +472,14 @@ def test_run_cpu_section_gives_each_processs_median_and_share(tmp_path):
     summary("b", 1, {"sim_node": 8.0, "global_planner": 4.0, "launch": 2.0}, wall=30.0)
     summary("c", 2, None)  # an older run without the figures: left out
     summary("d", 3, {"sim_node": 99.0, "launch": 1.0}, outcome="running")  # not terminal: left out
+    # bad entries are dropped, not fatal: this run counts with its launcher figure only
+    summary("e", 4, {"sim_node": None, "global_planner": "x", "recorder": float("nan"), "launch": 2.0}, wall=math.nan)
     out = run_cpu(tmp_path, "docs/results/exp/runs")
-    assert "| site | runs | sim_node [s] | global_planner [s] | launch [s] | total CPU [s] | mission wall [s] |" in out
-    # medians 7 / 3 / 2 of a median total 12 (totals 10 and 14)
-    assert "| site | 2 | 7.0 (58 %) | 3.0 (25 %) | 2.0 (17 %) | 12.0 | 25.0 |" in out, out
+    assert ("| site | method | runs | sim_node [s] | global_planner [s] | launch [s] | total CPU [s] | "
+            "mission wall [s] |") in out, out
+    # medians 7 / 3 over the two runs that have them, 2 over all three, of a median total 10 (totals 10, 14, 2)
+    assert "| site | krr_nerf | 3 | 7.0 (70 %), n 2 | 3.0 (30 %), n 2 | 2.0 (20 %) | 10.0 | 25.0 |" in out, out
+    summary("f", 0, {"launch": 0.0})  # another method's own row; a zero total gives no shares
+    (runs / "f" / "summary.json").write_text((runs / "f" / "summary.json").read_text().replace("krr_nerf", "none"))
+    out = run_cpu(tmp_path, "docs/results/exp/runs")
+    assert "| site | none | 1 | - | - | 0.0 | 0.0 | 20.0 |" in out, out

@@ -233,8 +233,9 @@ def _targets(rel: str, oracle_rel: str | None = None):
 
 def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv",
                        oracle_rel: str | None = None) -> str:
-    """The method's targets, computed from an experiment's runs.csv (per site: krr_nerf against
-    none, krr_position and the oracle; medians over the paired (map, seed) runs, wall time per run).
+    """The method's targets, computed from an experiment's runs.csv (per site: krr_nerf against none
+    and the oracle, and the oracle's own true cost and distance against none on the paired runs it has;
+    medians over the paired (map, seed) runs, wall time per run).
     oracle_rel: the oracle's runs come from that runs.csv (an experiment without them)."""
     import numpy as np
 
@@ -264,12 +265,14 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         cost = 100.0 * (mean(ours, "true_cost") / mean(base, "true_cost") - 1.0)
         dist = 100.0 * (mean(ours, "distance_m") / mean(base, "distance_m") - 1.0)
         oracle = [by[("oracle", k)] for k in seeds if ("oracle", k) in by]
-        # what a perfect map gives on the same paired seeds: where the oracle misses a target, no map meets it
+        # the oracle (the true map, same controller) on the same paired seeds: where it misses a target, the
+        # target measures the controller as much as the map
         o_seeds = [k for k in seeds if ("oracle", k) in by]
         if o_seeds:
             o_base = [by[("none", k)] for k in o_seeds]
-            o_cost = f"{100.0 * (mean(oracle, 'true_cost') / mean(o_base, 'true_cost') - 1.0):+.0f} %"
-            o_dist = f"{100.0 * (mean(oracle, 'distance_m') / mean(o_base, 'distance_m') - 1.0):+.0f} %"
+            n = f" ({len(o_seeds)})" if len(o_seeds) < len(seeds) else ""  # on fewer paired runs: say so
+            o_cost = f"{100.0 * (mean(oracle, 'true_cost') / mean(o_base, 'true_cost') - 1.0):+.0f} %{n}"
+            o_dist = f"{100.0 * (mean(oracle, 'distance_m') / mean(o_base, 'distance_m') - 1.0):+.0f} %{n}"
         else:
             o_cost = o_dist = "n/a"
         # over the seeds both reached: a run stuck early drove less, and so cost less
@@ -767,10 +770,11 @@ def _blocked_outcomes(pilot_dir: str, base_dir: str = "experiment_perception"):
     return render_outcomes
 
 
-#: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
-#: the processes of a run in graph order (launch: the launcher with its monitor)
-CPU_PROCESSES = ("sim_node", "stereo_costmap", "nerf_server", "costmap_updater", "global_planner", "arc_selector",
-                 "recorder", "launch")
+def _cpu_processes() -> tuple[str, ...]:
+    """The processes of a run as the launcher names them (launch: the launcher with its monitor)."""
+    from nerf_nav.launch.graph import MODULES
+
+    return (*MODULES, "launch")
 
 
 def _run_cpu(rel: str):
@@ -779,38 +783,57 @@ def _run_cpu(rel: str):
     return render_run_cpu
 
 
+def _cpu_values(summary: dict) -> dict[str, float]:
+    """A summary's node_cpu_s, keeping only finite, non-negative numbers (bad entries are left out)."""
+    raw = summary.get("node_cpu_s")
+    if not isinstance(raw, dict):
+        return {}
+    return {str(k): float(v) for k, v in raw.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0}
+
+
 def run_cpu(root: Path, rel: str) -> str:
-    """Where a run's CPU goes: per site, the median CPU seconds of each process over the terminal runs
-    under `rel` that record them (summary.json's node_cpu_s, read by the launcher just before it stops
-    the nodes), its share of the median run's total, and the median mission wall time."""
+    """Where a run's CPU goes: per site and method, the median CPU seconds of each process over the
+    terminal runs under `rel` that record them (summary.json's node_cpu_s, read by the launcher just
+    before it stops the nodes), its share of the median run's total, and the median mission wall time.
+    A process some runs lack (no recorder, a node that died) has its count beside its median."""
     import numpy as np
 
-    runs = [s for s in terminal_summaries(root / rel).values() if isinstance(s.get("node_cpu_s"), dict)
-            and s["node_cpu_s"]]
+    runs = [(s, cpu) for s in terminal_summaries(root / rel).values() for cpu in [_cpu_values(s)] if cpu]
     if not runs:
         return f"_(no run under `{rel}` records its CPU seconds per process yet)_\n"
-    names = [n for n in CPU_PROCESSES if any(n in s["node_cpu_s"] for s in runs)]
-    names += sorted({n for s in runs for n in s["node_cpu_s"]} - set(names))
-    lines = ["| site | runs | " + " | ".join(f"{n} [s]" for n in names) + " | total CPU [s] | mission wall [s] |",
-             "|---|---|" + "---|" * (len(names) + 2)]
-    for site in sorted({s.get("scenario") for s in runs}):
-        rs = [s for s in runs if s.get("scenario") == site]
-        total = float(np.median([sum(float(v) for v in s["node_cpu_s"].values()) for s in rs]))
+    order = _cpu_processes()
+    seen = {n for _, cpu in runs for n in cpu}
+    names = [n for n in order if n in seen] + sorted(seen - set(order))
+    lines = ["| site | method | runs | " + " | ".join(f"{n} [s]" for n in names)
+             + " | total CPU [s] | mission wall [s] |", "|---|---|---|" + "---|" * (len(names) + 2)]
+    groups = sorted({(str(s.get("scenario")), str(s.get("method"))) for s, _ in runs})
+    for site, method in groups:
+        rs = [(s, cpu) for s, cpu in runs if (str(s.get("scenario")), str(s.get("method"))) == (site, method)]
+        total = float(np.median([sum(cpu.values()) for _, cpu in rs]))
         cells = []
         for n in names:
-            vals = [float(s["node_cpu_s"][n]) for s in rs if n in s["node_cpu_s"]]
-            med = float(np.median(vals)) if vals else math.nan
-            cells.append("-" if not vals else f"{med:.1f} ({100.0 * med / total:.0f} %)" if total > 0 else f"{med:.1f}")
-        wall = [float(s["wall_s"]) for s in rs if isinstance(s.get("wall_s"), (int, float))]
-        lines.append(f"| {site} | {len(rs)} | " + " | ".join(cells) + f" | {total:.1f} | "
+            vals = [cpu[n] for _, cpu in rs if n in cpu]
+            if not vals:
+                cells.append("-")
+                continue
+            med = float(np.median(vals))
+            share = f" ({100.0 * med / total:.0f} %)" if total > 0 else ""
+            count = f", n {len(vals)}" if len(vals) < len(rs) else ""
+            cells.append(f"{med:.1f}{share}{count}")
+        wall = [float(s["wall_s"]) for s, _ in rs
+                if isinstance(s.get("wall_s"), (int, float)) and math.isfinite(s["wall_s"])]
+        lines.append(f"| {site} | {method} | {len(rs)} | " + " | ".join(cells) + f" | {total:.1f} | "
                      + (f"{float(np.median(wall)):.1f}" if wall else "n/a") + " |")
     lines += ["", f"_Medians over the terminal runs under `{rel}` that record `node_cpu_s`; in brackets each "
               "process's median as a share of the median run's total. CPU seconds are user + system time of "
-              "every thread, from the node's start to the mission's end (start-up included, shutdown not); "
-              "mission wall = `wall_s`, from the goal to the end._"]
+              "every thread, from the process's start to the mission's end (start-up included, shutdown not; a "
+              "node that died is missing, a respawned one counts its last process only); mission wall = `wall_s`, "
+              "from the goal to the end, so CPU over wall overstates the load during the mission._"]
     return "\n".join(lines) + "\n"
 
 
+#: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium",
                "experiment_full")
 

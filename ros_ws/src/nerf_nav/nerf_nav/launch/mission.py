@@ -196,7 +196,8 @@ def map_identity_or_unknown(map_path: Path) -> dict:
 
 def build_summary(*, run_name: str, scenario_name: str, scenario_file: Path, method: str, seed: int | None,
                   lockstep: bool, map_path: Path, ident: dict, bag_path: Path | None, codes: dict,
-                  exit_failures: dict, failed: list[str], result: dict, node_cpu_s: dict | None = None) -> dict:
+                  exit_failures: dict, failed: list[str], result: dict,
+                  node_cpu_s: dict[str, float] | None = None) -> dict:
     """The content of summary.json (`result`: RunResult.as_dict(); `node_cpu_s`: CPU seconds per
     process at the mission's end, before the children were stopped, the launcher as 'launch')."""
     return {"run": run_name, "scenario": scenario_name, "scenario_file": str(scenario_file),
