@@ -264,10 +264,10 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         mean = lambda rs, key: float(np.mean([r[key] for r in rs]))  # noqa: E731
         cost = 100.0 * (mean(ours, "true_cost") / mean(base, "true_cost") - 1.0)
         dist = 100.0 * (mean(ours, "distance_m") / mean(base, "distance_m") - 1.0)
-        oracle = [by[("oracle", k)] for k in seeds if ("oracle", k) in by]
         # the oracle (the true map, same controller) on the same paired seeds: where it misses a target, the
         # target measures the controller as much as the map
         o_seeds = [k for k in seeds if ("oracle", k) in by]
+        oracle = [by[("oracle", k)] for k in o_seeds]
         if o_seeds:
             o_base = [by[("none", k)] for k in o_seeds]
             n = f" ({len(o_seeds)})" if len(o_seeds) < len(seeds) else ""  # on fewer paired runs: say so
@@ -276,8 +276,7 @@ def experiment_targets(root: Path, rel: str = "docs/results/experiment/runs.csv"
         else:
             o_cost = o_dist = "n/a"
         # over the seeds both reached: a run stuck early drove less, and so cost less
-        both = [k for k in seeds
-                if ("oracle", k) in by and by[("krr_nerf", k)]["reached"] and by[("oracle", k)]["reached"]]
+        both = [k for k in o_seeds if by[("krr_nerf", k)]["reached"] and by[("oracle", k)]["reached"]]
         if both:
             ours_both = mean([by[("krr_nerf", k)] for k in both], "true_cost")
             ratio = f"{ours_both / mean([by[('oracle', k)] for k in both], 'true_cost'):.3f} ({len(both)})"
@@ -777,12 +776,6 @@ def _cpu_processes() -> tuple[str, ...]:
     return (*MODULES, "launch")
 
 
-def _run_cpu(rel: str):
-    def render_run_cpu(root: Path) -> str:
-        return run_cpu(root, rel)
-    return render_run_cpu
-
-
 def _cpu_values(summary: dict) -> dict[str, float]:
     """A summary's node_cpu_s, keeping only finite, non-negative numbers (bad entries are left out)."""
     raw = summary.get("node_cpu_s")
@@ -807,9 +800,10 @@ def run_cpu(root: Path, rel: str) -> str:
     names = [n for n in order if n in seen] + sorted(seen - set(order))
     lines = ["| site | method | runs | " + " | ".join(f"{n} [s]" for n in names)
              + " | total CPU [s] | mission wall [s] |", "|---|---|---|" + "---|" * (len(names) + 2)]
-    groups = sorted({(str(s.get("scenario")), str(s.get("method"))) for s, _ in runs})
-    for site, method in groups:
-        rs = [(s, cpu) for s, cpu in runs if (str(s.get("scenario")), str(s.get("method"))) == (site, method)]
+    groups: dict[tuple[str, str], list] = {}
+    for s, cpu in runs:
+        groups.setdefault((str(s.get("scenario")), str(s.get("method"))), []).append((s, cpu))
+    for (site, method), rs in sorted(groups.items()):
         total = float(np.median([sum(cpu.values()) for _, cpu in rs]))
         cells = []
         for n in names:
@@ -938,7 +932,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_full_progress": functools.partial(experiment_progress, spec_rel=FULL_SPEC),
             "experiment_full": _table("docs/results/experiment_full/table.md"),
             "experiment_full_targets": _targets("docs/results/experiment_full/runs.csv"),
-            "experiment_full_cpu": _run_cpu("docs/results/experiment_full/runs"),
+            "experiment_full_cpu": functools.partial(run_cpu, rel="docs/results/experiment_full/runs"),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
                                                     ("krr_position", "krr_nerf")),
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
