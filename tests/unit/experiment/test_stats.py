@@ -58,8 +58,13 @@ def test_paired_bootstrap_uses_the_pairing():
 
 
 def test_paired_bootstrap_edge_cases():
-    r = stats.paired_bootstrap([3.0, 4.0, 5.0], [1.0, 2.0, 3.0])  # every difference is 2
+    r = stats.paired_bootstrap([3.0, 4.0, 5.0, 6.0, 7.0], [1.0, 2.0, 3.0, 4.0, 5.0])  # every difference is 2
     assert (r["mean"], r["low"], r["high"]) == (2.0, 2.0, 2.0)
+    # below MIN_PAIRS_INTERVAL the mean comes alone, however clear the sign: no interval, not significant
+    few = stats.MIN_PAIRS_INTERVAL - 1
+    r = stats.paired_bootstrap([10.0 + i for i in range(few)], [0.0] * few)
+    assert r["n"] == few and r["mean"] == 11.5 and math.isnan(r["low"]) and math.isnan(r["high"])
+    assert not stats.excludes_zero(r)
     r = stats.paired_bootstrap([1.0, math.nan], [0.0, 1.0])  # one finite pair: no interval
     assert r["n"] == 1 and r["mean"] == 1.0 and math.isnan(r["low"])
     assert math.isnan(stats.paired_bootstrap([], [])["mean"])
@@ -128,6 +133,9 @@ def test_table_shows_intervals_p_values_and_significance():
     assert "| a | krr_nerf | 12 | 92% | 8% | 65-99% | 1 | 1 |" in md
     assert "| b | krr_nerf | none | 12 | 12 / 12 | 1 | -9.50 [" in md
     assert f"| a | krr_nerf | none | 12 | 11 / 2 | {2 / 2**9:.3g} |" in md
+    # both reached on 2 pairs in a: the mean and its count, no interval; in b on all 12, with the count
+    assert "| -0.50 (n=2) | reached |" in md
+    assert "| -9.50 [" in md.split("| b | krr_nerf | none |")[1] and "(n=12) | true_cost" in md
 
 
 def test_every_method_against_both_baselines_once():

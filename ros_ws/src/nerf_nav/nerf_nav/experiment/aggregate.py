@@ -158,12 +158,15 @@ def _pct(x: float) -> str:
     return "n/a" if not math.isfinite(x) else f"{100 * x:.0f}%"
 
 
-def _diff(d: dict, digits: int) -> str:
+def _diff(d: dict, digits: int, count: bool = False) -> str:
+    """A paired difference: mean [interval]; with its pair count when there is no interval
+    (fewer than stats.MIN_PAIRS_INTERVAL pairs) or when `count` (a subset of the pairs)."""
     if not math.isfinite(d["mean"]):
         return "n/a"
     if not math.isfinite(d["low"]):
         return f"{d['mean']:+.{digits}f} (n={d['n']})"
-    return f"{d['mean']:+.{digits}f} [{d['low']:+.{digits}f}, {d['high']:+.{digits}f}]"
+    n = f" (n={d['n']})" if count else ""
+    return f"{d['mean']:+.{digits}f} [{d['low']:+.{digits}f}, {d['high']:+.{digits}f}]{n}"
 
 
 def markdown_table(table: list[dict], comparisons: list[dict] | None = None) -> str:
@@ -191,7 +194,9 @@ def comparison_markdown(comparisons: list[dict]) -> str:
     """Paired differences (method - baseline) over the same (site, map, seed) pairs."""
     lines = [f"Paired comparisons (method - baseline over the same site, map and seed): reached counts with "
              f"McNemar's exact p; mean differences with {100 * stats.CONFIDENCE:.0f}% paired bootstrap intervals "
-             f"(BCa, {stats.N_RESAMPLES} resamples, seeded); significant = p < {stats.ALPHA} or an interval "
+             f"(BCa, {stats.N_RESAMPLES} resamples, seeded; with fewer than {stats.MIN_PAIRS_INTERVAL} pairs the "
+             f"mean alone, with its count n); \"both reached\" = over the n pairs where both runs reached the goal; "
+             f"significant = p < {stats.ALPHA} or an interval "
              f"without 0, per comparison (no correction for the number of comparisons).", "",
              "| group | method | vs | pairs | reached (method / vs) | McNemar p | Δ true cost | Δ distance [m] | "
              "Δ true cost, both reached | significant |", "|" + "---|" * 10]
@@ -199,7 +204,7 @@ def comparison_markdown(comparisons: list[dict]) -> str:
         lines.append(f"| {c['group']} | {c['method']} | {c['baseline']} | {c['n_pairs']} | "
                      f"{c['reached_method']} / {c['reached_baseline']} | {c['reached_p']:.3g} | "
                      f"{_diff(c['true_cost'], 2)} | {_diff(c['distance_m'], 1)} | "
-                     f"{_diff(c['true_cost_reached'], 2)} | {', '.join(c['significant']) or '-'} |")
+                     f"{_diff(c['true_cost_reached'], 2, count=True)} | {', '.join(c['significant']) or '-'} |")
     return "\n".join(lines) + "\n"
 
 

@@ -7,6 +7,8 @@
   - true cost and distance: the mean paired difference (method - baseline) with a seeded
     BCa bootstrap interval (`scipy.stats.bootstrap(..., paired=True)`), so each resample
     keeps a run together with its partner;
+  An interval needs at least MIN_PAIRS_INTERVAL pairs (see there); fewer pairs give the
+  mean alone;
 * a difference is significant when its p < alpha (reached) or its interval excludes 0.
 No correction for the number of comparisons is applied; the table says so.
 """
@@ -24,6 +26,11 @@ ALPHA = 0.05
 N_RESAMPLES = 9999
 #: Seed of every bootstrap, so the table is reproducible from runs.csv.
 BOOTSTRAP_SEED = 20261215
+#: The fewest pairs a bootstrap interval is computed from. n pairs resample to C(2n-1, n)
+#: distinct means: 3, 10 and 35 for n = 2-4, too few for 2.5 % tails that are not simply
+#: the extreme resamples (the interval would be about the sample's range and read as
+#: significant); 126 at n = 5.
+MIN_PAIRS_INTERVAL = 5
 #: Paired metrics: (row key, label). `*_reached` = only the pairs where both runs reached the goal.
 DIFF_METRICS = ("true_cost", "distance_m")
 
@@ -72,8 +79,8 @@ def paired_bootstrap(x: list[float], y: list[float], confidence: float = CONFIDE
                      n_resamples: int = N_RESAMPLES, seed: int = BOOTSTRAP_SEED) -> dict:
     """Mean of x - y over pairs and its bootstrap interval (pairs resampled together).
 
-    Pairs with a non-finite value are dropped. n < 2: interval nan. All differences
-    equal: the interval is that value (the bootstrap distribution is a point).
+    Pairs with a non-finite value are dropped. n < MIN_PAIRS_INTERVAL: the mean only (interval
+    nan). All differences equal: the interval is that value (the bootstrap distribution is a point).
     """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -87,7 +94,7 @@ def paired_bootstrap(x: list[float], y: list[float], confidence: float = CONFIDE
         return out
     d = x - y
     out["mean"] = float(d.mean())
-    if n < 2:
+    if n < MIN_PAIRS_INTERVAL:
         return out
     if np.ptp(d) == 0.0:
         out["low"] = out["high"] = float(d[0])
