@@ -11,8 +11,11 @@ split by nerf_nav.eval.routes into terrain cost inside and outside the rock fiel
 metres driven in a field and the closest approach to one. Groups are (directory,
 site, map hash, method); the JSON keeps every run and each group's medians, and
 `scripts/write_results.py` renders them. The true-cost grid's cell and the cost of a rock
-contact are the simulator's (config/sim_node.yaml, then the --params overrides the runs
-were given, if any).
+contact are the simulator's: config/sim_node.yaml under the parameter file each run was
+given, which its summary names by sha256 and which is looked up among the experiment
+parameter files (config/experiments/*.yaml) and the --params files. A run whose file is
+not found is an error (exit 2). Runs older than that record are priced with the --params
+files, in order.
 """
 from __future__ import annotations
 
@@ -23,8 +26,9 @@ from pathlib import Path
 
 from nerf_nav.eval.report import terminal_summaries
 from nerf_nav.errors import ConfigError
-from nerf_nav.eval.routes import breakdown_runs, sim_pricing
-from nerf_nav.paths import REPO_ROOT, recorded_scenario
+from nerf_nav.eval.routes import breakdown_runs, run_param_files, sim_pricing
+from nerf_nav.experiment.runner import file_sha256
+from nerf_nav.paths import REPO_ROOT, config_dir, recorded_scenario
 from nerf_nav.sim.scenario import ScenarioError, load_scenario
 from nerf_nav.sim.world import World
 
@@ -39,17 +43,36 @@ def _scenario_file(summary: dict) -> Path:
     return p
 
 
+def _rel(path: Path) -> str:
+    p = Path(path).resolve()
+    return str(p.relative_to(REPO_ROOT)) if p.is_relative_to(REPO_ROOT) else str(path)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("dirs", nargs="+", help="RESULTS_DIR[=LABEL]")
     ap.add_argument("--scenarios", nargs="*", default=None, help="only these sites (default: all)")
     ap.add_argument("--step-m", type=float, default=0.25, help="resampling step along the path [m]")
     ap.add_argument("--params", nargs="*", type=Path, default=[],
-                    help="the runs' parameter overrides (YAML, as scripts/launch.py --params): read for sim_node")
+                    help="parameter override files (YAML, as scripts/launch.py --params) the runs may name by sha256, "
+                         "besides config/experiments/*.yaml; runs that name none are priced with these, in order")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "route_breakdown.json")
     args = ap.parse_args(argv)
     if not args.step_m > 0:
         ap.error(f"--step-m must be > 0, got {args.step_m}")
+    try:
+        known = {file_sha256(p): p for p in [*sorted((config_dir() / "experiments").glob("*.yaml")), *args.params]}
+    except OSError as exc:
+        print(f"parameter file: {exc}", file=sys.stderr)
+        return 2
+    prices: dict[tuple, tuple[float, float]] = {}
+
+    def price(summary: dict) -> tuple[float, float]:
+        files = run_param_files(summary, known, tuple(args.params))
+        if files not in prices:
+            prices[files] = sim_pricing(files)
+        return prices[files]
+
     try:
         cell_m, contact_cost = sim_pricing(args.params)
     except ConfigError as exc:
@@ -66,19 +89,25 @@ def main(argv=None) -> int:
                      if args.scenarios is None or s.get("scenario") in args.scenarios]
         rel = d.resolve().relative_to(REPO_ROOT) if d.resolve().is_relative_to(REPO_ROOT) else d
         sources.append((label or d.name, str(rel), summaries))
+        for s in summaries:  # every run's pricing before any work: an unknown parameter file stops here
+            try:
+                price(s)
+            except ConfigError as exc:
+                print(f"{d}: {exc}", file=sys.stderr)
+                return 2
     truths: dict[tuple, object] = {}
 
     def truth(summary: dict):
-        key = (str(_scenario_file(summary)), int(summary["seed"]))
+        key = (str(_scenario_file(summary)), int(summary["seed"]), price(summary)[0])
         if key not in truths:
-            truths[key] = World.from_scenario(load_scenario(key[0], seed=key[1])).ground_truth(cell_m)
+            truths[key] = World.from_scenario(load_scenario(key[0], seed=key[1])).ground_truth(key[2])
         return truths[key]
 
     def skipped(summary: dict, exc: Exception) -> None:
         print(f"skipped run {summary.get('run')!r}: {exc}", file=sys.stderr)
 
     try:
-        groups = breakdown_runs(sources, truth, args.step_m, skipped, contact_cost)
+        groups = breakdown_runs(sources, truth, args.step_m, skipped, lambda summary: price(summary)[1])
     except ValueError as exc:
         print(exc, file=sys.stderr)
         return 2
@@ -93,7 +122,10 @@ def main(argv=None) -> int:
                   f"{v['median_terrain_cost_outside']:.1f}, closest "
                   + ("n/a (no fields)" if closest is None else f"{closest:.1f} m"), flush=True)
     result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-              "step_m": args.step_m, "cost_cell_m": cell_m, "rock_contact_cost": contact_cost, "groups": groups}
+              "step_m": args.step_m, "cost_cell_m": cell_m, "rock_contact_cost": contact_cost,
+              "pricing": [{"param_files": [_rel(f) for f in files], "cost_cell_m": c, "rock_contact_cost": k}
+                          for files, (c, k) in sorted(prices.items(), key=lambda kv: [str(f) for f in kv[0]])],
+              "groups": groups}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     print(f"wrote {args.out}")

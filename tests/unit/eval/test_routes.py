@@ -6,6 +6,7 @@ import pytest
 
 from nerf_nav.errors import ConfigError
 from nerf_nav.eval.routes import (breakdown_runs, field_distance_m, resample_path, route_breakdown, run_breakdown,
+                                  run_param_files,
                                   sim_pricing, summarise)
 from nerf_nav.sim.world import GroundTruth
 
@@ -109,6 +110,30 @@ def test_breakdown_runs_skips_a_bad_run_and_keeps_the_rest():
         breakdown_runs([("x", "d", bad[:1])], lambda s: gt)  # without `skipped`, the error is raised
     with pytest.raises(ValueError, match="labels"):
         breakdown_runs([("x", "d", [good]), ("x", "e", [good])], lambda s: gt)
+
+
+def test_each_run_is_priced_with_its_own_contact_cost():
+    base = {"run": "a", "scenario": "s", "map_hash": "h", "method": "m", "seed": 0, "outcome": "reached",
+            "collisions": 2, "trajectory": traj((0.5, 2.5), (19.5, 2.5))}
+    cheap = {**base, "true_cost": 9.5 + 2 * 1.0, "params_sha256": None}
+    dear = {**base, "run": "b", "seed": 1, "true_cost": 9.5 + 2 * 5.0, "params_sha256": "f" * 64}
+    gt = grid()
+    out = breakdown_runs([("x", "d", [cheap, dear])], lambda s: gt,
+                         contact_cost=lambda s: 1.0 if s["params_sha256"] is None else 5.0)
+    assert [r["true_cost_residual"] for r in out["x/s/h"]["runs"]] == pytest.approx([0.0, 0.0])
+    # one cost for both: the dearer run's contacts are mispriced by 2 x 4
+    out = breakdown_runs([("x", "d", [cheap, dear])], lambda s: gt, contact_cost=1.0)
+    assert [r["true_cost_residual"] for r in out["x/s/h"]["runs"]] == pytest.approx([0.0, 8.0])
+
+
+def test_run_param_files_finds_a_run_s_file_by_its_hash(tmp_path):
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    known = {"1" * 64: a, "2" * 64: b}
+    assert run_param_files({"params_sha256": "2" * 64}, known) == (b,)
+    assert run_param_files({"params_sha256": None}, known, default=(a,)) == ()  # the run had no override file
+    assert run_param_files({"run": "old"}, known, default=(a,)) == (a,)  # written before runs recorded the hash
+    with pytest.raises(ConfigError, match="'r7'.*sha256 3333"):
+        run_param_files({"run": "r7", "params_sha256": "3" * 64}, known)
 
 
 def test_summarise_counts_entries_and_takes_medians_per_method():

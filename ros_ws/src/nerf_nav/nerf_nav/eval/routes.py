@@ -15,10 +15,13 @@ residual per run, and each group's median and largest, so a reader can see by ho
 
 Pricing: the runs' own simulator parameters (`sim_pricing`: config/sim_node.yaml's
 cost_cell_m and rover.rock_contact_cost, under the overrides a run was given), so a
-sweep with other simulator parameters is priced as it was driven.
+sweep with other simulator parameters is priced as it was driven. A run names its
+override file by the sha256 its summary records (`params_sha256`); `run_param_files`
+finds that file among the ones the caller knows.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -133,6 +136,22 @@ def route_breakdown(trajectory, gt: GroundTruth, step_m: float = 0.25, dist: np.
             "off_grid_m": float(ds[~on].sum())}
 
 
+def run_param_files(summary: dict, known: Mapping[str, Path], default: tuple[Path, ...] = ()) -> tuple[Path, ...]:
+    """The parameter override files a run was given: found by the sha256 its summary records
+    (`params_sha256`; None = no override file, so ()) among `known` (sha256 -> file). A summary
+    written before runs recorded the hash gets `default`. A hash no known file has is a
+    ConfigError that names the run, so its runs are never priced with another file's values."""
+    if "params_sha256" not in summary:
+        return tuple(default)
+    sha = summary["params_sha256"]
+    if sha is None:
+        return ()
+    if sha not in known:
+        raise ConfigError(f"run {summary.get('run', '?')!r} was given a parameter file with sha256 {str(sha)[:16]}..., "
+                          "which none of the known files has (pass that file with --params)")
+    return (Path(known[sha]),)
+
+
 def run_breakdown(summary: dict, gt: GroundTruth, step_m: float = 0.25, dist: np.ndarray | None = None,
                   contact_cost: float = GroundTruthConfig().rock_contact_cost) -> dict:
     """`route_breakdown` of one run's summary.json, with its outcome, contacts and the residual of
@@ -177,15 +196,15 @@ def summarise(rows: list[dict]) -> dict:
     return out
 
 
-def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: float = 0.25,
-                   skipped=None, contact_cost: float = GroundTruthConfig().rock_contact_cost) -> dict:
+def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: float = 0.25, skipped=None,
+                   contact_cost: float | Callable[[dict], float] = GroundTruthConfig().rock_contact_cost) -> dict:
     """Group the terminal runs of several results directories and break each one down.
 
     sources: (label, directory, run summaries) per results directory; labels must differ.
     truth(summary) -> GroundTruth of that run's site and seed (the caller caches it).
     skipped(summary, error): called for a run that cannot be broken down (a bad trajectory, a
     missing field or site); the run is left out, the rest go on. contact_cost: the runs' cost per
-    passable-rock contact (`sim_pricing`). Groups are keyed
+    passable-rock contact (`sim_pricing`), or a function of a run's summary that gives its own. Groups are keyed
     '<label>/<site>/<map hash>', each with its runs and `summarise` of them.
     """
     labels = [label for label, _, _ in sources]
@@ -199,7 +218,8 @@ def breakdown_runs(sources: list[tuple[str, str, list[dict]]], truth, step_m: fl
                 gt = truth(s)
                 if id(gt) not in dists:
                     dists[id(gt)] = (gt, field_distance_m(gt))
-                row = run_breakdown(s, gt, step_m, dists[id(gt)][1], contact_cost)
+                row = run_breakdown(s, gt, step_m, dists[id(gt)][1],
+                                    contact_cost(s) if callable(contact_cost) else contact_cost)
             except (NerfNavError, ValueError, KeyError, TypeError, OSError) as exc:
                 if skipped is None:
                     raise
