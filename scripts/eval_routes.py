@@ -13,9 +13,11 @@ site, map hash, method); the JSON keeps every run and each group's medians, and
 `scripts/write_results.py` renders them. The true-cost grid's cell and the cost of a rock
 contact are the simulator's: config/sim_node.yaml under the parameter file each run was
 given, which its summary names by sha256 and which is looked up among the experiment
-parameter files (config/experiments/*.yaml) and the --params files. A run whose file is
-not found is an error (exit 2). Runs older than that record are priced with the --params
-files, in order.
+parameter files (config/experiments/*.yaml) and the --params files. Runs whose file is not
+found that way (a summary older than the record, or a file edited since the run) are priced
+with the --params files, in order (the shipped values without any), with a warning; the
+JSON's `pricing` lists every pricing used, with its run count and whether it came from
+the runs' own files.
 """
 from __future__ import annotations
 
@@ -55,7 +57,8 @@ def main(argv=None) -> int:
     ap.add_argument("--step-m", type=float, default=0.25, help="resampling step along the path [m]")
     ap.add_argument("--params", nargs="*", type=Path, default=[],
                     help="parameter override files (YAML, as scripts/launch.py --params) the runs may name by sha256, "
-                         "besides config/experiments/*.yaml; runs that name none are priced with these, in order")
+                         "besides config/experiments/*.yaml; also the pricing, in order, of runs whose file is not "
+                         "found by its hash")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "route_breakdown.json")
     args = ap.parse_args(argv)
     if not args.step_m > 0:
@@ -65,19 +68,25 @@ def main(argv=None) -> int:
     except OSError as exc:
         print(f"parameter file: {exc}", file=sys.stderr)
         return 2
-    prices: dict[tuple, tuple[float, float]] = {}
+    prices: dict[tuple, tuple[float, float]] = {}  # (files, found by hash) -> (cost_cell_m, rock_contact_cost)
+    used: dict[tuple, set] = {}  # the same key -> the runs priced so
 
     def price(summary: dict) -> tuple[float, float]:
-        files = run_param_files(summary, known, tuple(args.params))
-        if files not in prices:
-            prices[files] = sim_pricing(files)
-        return prices[files]
+        files = run_param_files(summary, known)
+        key = (files, True) if files is not None else (tuple(args.params), False)
+        if key not in prices:
+            prices[key] = sim_pricing(key[0])
+        used.setdefault(key, set()).add(str(summary.get("run")))
+        return prices[key]
 
     try:
-        cell_m, contact_cost = sim_pricing(args.params)
+        price({"params_sha256": None})  # the shipped values, and a bad --params file fails here
+        if args.params:
+            price({})
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2
+    used.clear()
     sources = []
     for item in args.dirs:
         d, _, label = item.partition("=")
@@ -89,12 +98,12 @@ def main(argv=None) -> int:
                      if args.scenarios is None or s.get("scenario") in args.scenarios]
         rel = d.resolve().relative_to(REPO_ROOT) if d.resolve().is_relative_to(REPO_ROOT) else d
         sources.append((label or d.name, str(rel), summaries))
-        for s in summaries:  # every run's pricing before any work: an unknown parameter file stops here
-            try:
-                price(s)
-            except ConfigError as exc:
-                print(f"{d}: {exc}", file=sys.stderr)
-                return 2
+        unresolved = sorted({str(s["params_sha256"])[:16] for s in summaries
+                             if s.get("params_sha256") and run_param_files(s, known) is None})
+        if unresolved:
+            print(f"warning: {d}: runs name parameter files that no known file matches (sha256 "
+                  f"{', '.join(unresolved)}...; edited since the run?): priced with "
+                  f"{', '.join(map(str, args.params)) or 'the shipped values'}", file=sys.stderr)
     truths: dict[tuple, object] = {}
 
     def truth(summary: dict):
@@ -122,9 +131,11 @@ def main(argv=None) -> int:
                   f"{v['median_terrain_cost_outside']:.1f}, closest "
                   + ("n/a (no fields)" if closest is None else f"{closest:.1f} m"), flush=True)
     result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-              "step_m": args.step_m, "cost_cell_m": cell_m, "rock_contact_cost": contact_cost,
-              "pricing": [{"param_files": [_rel(f) for f in files], "cost_cell_m": c, "rock_contact_cost": k}
-                          for files, (c, k) in sorted(prices.items(), key=lambda kv: [str(f) for f in kv[0]])],
+              "step_m": args.step_m,
+              "pricing": [{"param_files": [_rel(f) for f in files], "found_by_hash": found, "runs": len(used[key]),
+                           "cost_cell_m": prices[key][0], "rock_contact_cost": prices[key][1]}
+                          for key in sorted(used, key=lambda k: ([str(f) for f in k[0]], k[1]))
+                          for files, found in [key]],
               "groups": groups}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")

@@ -130,10 +130,9 @@ def test_run_param_files_finds_a_run_s_file_by_its_hash(tmp_path):
     a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
     known = {"1" * 64: a, "2" * 64: b}
     assert run_param_files({"params_sha256": "2" * 64}, known) == (b,)
-    assert run_param_files({"params_sha256": None}, known, default=(a,)) == ()  # the run had no override file
-    assert run_param_files({"run": "old"}, known, default=(a,)) == (a,)  # written before runs recorded the hash
-    with pytest.raises(ConfigError, match="'r7'.*sha256 3333"):
-        run_param_files({"run": "r7", "params_sha256": "3" * 64}, known)
+    assert run_param_files({"params_sha256": None}, known) == ()  # the run had no override file
+    assert run_param_files({"run": "old"}, known) is None  # written before runs recorded the hash
+    assert run_param_files({"run": "r7", "params_sha256": "3" * 64}, known) is None  # edited or removed since
 
 
 def test_summarise_counts_entries_and_takes_medians_per_method():
@@ -188,6 +187,40 @@ def test_the_script_prices_each_run_on_its_own_seeds_ground_truth(tmp_path):
     assert _load_script().main([str(tmp_path / "nowhere"), "--out", str(out)]) == 2
     with pytest.raises(SystemExit):
         _load_script().main([str(tmp_path / "experiment_x"), "--step-m", "0", "--out", str(out)])
+
+
+def test_the_script_prices_each_run_with_the_parameter_file_it_names(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from nerf_nav.experiment.runner import file_sha256
+
+    dear = tmp_path / "dear.yaml"
+    dear.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"rover": {"rock_contact_cost": 7.0}}}}))
+    runs = tmp_path / "experiment_x" / "runs"
+    line = traj(*[(x, 40.0) for x in np.linspace(25.0, 95.0, 15)])
+    named = {"shipped": None, "dear": file_sha256(dear), "edited": "9" * 64}
+    for name, sha in named.items():
+        (runs / name).mkdir(parents=True)
+        (runs / name / "summary.json").write_text(json.dumps(
+            {"run": name, "scenario": "tiny_small_rocks", "method": name, "seed": 0, "map_hash": "h",
+             "outcome": "reached", "true_cost": 50.0, "collisions": 3, "trajectory": line, "params_sha256": sha}))
+    out = tmp_path / "rb.json"
+    assert _load_script().main([str(tmp_path / "experiment_x"), "--params", str(dear), "--out", str(out)]) == 0
+    assert "edited since the run" in capsys.readouterr().err
+    r = json.loads(out.read_text())
+    rows = {row["run"]: row for row in r["groups"]["experiment_x/tiny_small_rocks/h"]["runs"]}
+    # same path and contacts: the residuals differ by the 3 contacts' price, 7 for the file it named, 1 shipped
+    assert rows["shipped"]["true_cost_residual"] - rows["dear"]["true_cost_residual"] == pytest.approx(3 * 6.0)
+    # the unknown hash falls back to --params, and the JSON says it was not found by hash
+    assert rows["edited"]["true_cost_residual"] == pytest.approx(rows["dear"]["true_cost_residual"])
+    pricing = {(tuple(p["param_files"]), p["found_by_hash"]): (p["runs"], p["rock_contact_cost"]) for p in r["pricing"]}
+    assert pricing == {((), True): (1, 1.0), ((str(dear),), True): (1, 7.0), ((str(dear),), False): (1, 7.0)}
+    # without --params the edited run is priced with the shipped values
+    assert _load_script().main([str(tmp_path / "experiment_x"), "--out", str(out)]) == 0
+    rows = {row["run"]: row for row in json.loads(out.read_text())["groups"]["experiment_x/tiny_small_rocks/h"]["runs"]}
+    assert rows["edited"]["true_cost_residual"] == pytest.approx(rows["shipped"]["true_cost_residual"])
 
 
 def test_the_script_on_a_site_without_fields(tmp_path, capsys):

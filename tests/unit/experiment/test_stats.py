@@ -63,7 +63,7 @@ def test_paired_bootstrap_edge_cases():
     # below MIN_PAIRS_INTERVAL the mean comes alone, however clear the sign: no interval, not significant
     few = stats.MIN_PAIRS_INTERVAL - 1
     r = stats.paired_bootstrap([10.0 + i for i in range(few)], [0.0] * few)
-    assert r["n"] == few and r["mean"] == 11.5 and math.isnan(r["low"]) and math.isnan(r["high"])
+    assert r["n"] == few and r["mean"] == pytest.approx(10.0 + (few - 1) / 2) and math.isnan(r["low"]) and math.isnan(r["high"])
     assert not stats.excludes_zero(r)
     r = stats.paired_bootstrap([1.0, math.nan], [0.0, 1.0])  # one finite pair: no interval
     assert r["n"] == 1 and r["mean"] == 1.0 and math.isnan(r["low"])

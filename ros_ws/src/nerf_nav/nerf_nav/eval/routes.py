@@ -17,7 +17,8 @@ Pricing: the runs' own simulator parameters (`sim_pricing`: config/sim_node.yaml
 cost_cell_m and rover.rock_contact_cost, under the overrides a run was given), so a
 sweep with other simulator parameters is priced as it was driven. A run names its
 override file by the sha256 its summary records (`params_sha256`); `run_param_files`
-finds that file among the ones the caller knows.
+finds that file among the ones the caller knows (a file edited since the run has
+another hash: the caller then falls back, and says so).
 """
 from __future__ import annotations
 
@@ -136,20 +137,17 @@ def route_breakdown(trajectory, gt: GroundTruth, step_m: float = 0.25, dist: np.
             "off_grid_m": float(ds[~on].sum())}
 
 
-def run_param_files(summary: dict, known: Mapping[str, Path], default: tuple[Path, ...] = ()) -> tuple[Path, ...]:
-    """The parameter override files a run was given: found by the sha256 its summary records
-    (`params_sha256`; None = no override file, so ()) among `known` (sha256 -> file). A summary
-    written before runs recorded the hash gets `default`. A hash no known file has is a
-    ConfigError that names the run, so its runs are never priced with another file's values."""
+def run_param_files(summary: dict, known: Mapping[str, Path]) -> tuple[Path, ...] | None:
+    """The parameter override files a run was given, found by the sha256 its summary records
+    (`params_sha256`) among `known` (sha256 -> file): () when it had none (None recorded), None
+    when that is not known: the summary predates the record, or no known file has the hash (the
+    file was edited or removed since). The caller decides how to price those."""
     if "params_sha256" not in summary:
-        return tuple(default)
+        return None
     sha = summary["params_sha256"]
     if sha is None:
         return ()
-    if sha not in known:
-        raise ConfigError(f"run {summary.get('run', '?')!r} was given a parameter file with sha256 {str(sha)[:16]}..., "
-                          "which none of the known files has (pass that file with --params)")
-    return (Path(known[sha]),)
+    return (Path(known[sha]),) if sha in known else None
 
 
 def run_breakdown(summary: dict, gt: GroundTruth, step_m: float = 0.25, dist: np.ndarray | None = None,

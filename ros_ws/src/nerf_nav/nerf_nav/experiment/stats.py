@@ -26,10 +26,10 @@ ALPHA = 0.05
 N_RESAMPLES = 9999
 #: Seed of every bootstrap, so the table is reproducible from runs.csv.
 BOOTSTRAP_SEED = 20261215
-#: The fewest pairs a bootstrap interval is computed from. n pairs resample to C(2n-1, n)
-#: distinct means: 3, 10 and 35 for n = 2-4, too few for 2.5 % tails that are not simply
-#: the extreme resamples (the interval would be about the sample's range and read as
-#: significant); 126 at n = 5.
+#: The fewest pairs a bootstrap interval is computed from. n pairs have C(2n-1, n) distinct
+#: resamples (so at most that many distinct means): 3, 10 and 35 for n = 2-4, too few for
+#: 2.5 % tails that are not simply the extreme resamples (the interval would be about the
+#: sample's range and read as significant); 126 at n = 5.
 MIN_PAIRS_INTERVAL = 5
 #: Paired metrics: (row key, label). `*_reached` = only the pairs where both runs reached the goal.
 DIFF_METRICS = ("true_cost", "distance_m")
