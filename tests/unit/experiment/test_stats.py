@@ -131,6 +131,9 @@ def test_table_shows_intervals_p_values_and_significance():
     assert "true_cost" in cb["significant"] and "reached" not in cb["significant"] and cb["reached_p"] == 1.0
     md = markdown_table(table, comps)
     assert "| a | krr_nerf | 12 | 92% | 8% | 65-99% | 1 | 1 |" in md
+    # a method that never reached the goal has n/a, not nan, in the "reached" columns
+    never = markdown_table(aggregate([_row("c", 0, s, "none", 0, 10.0) for s in range(3)]))
+    assert never.rstrip().endswith("| n/a | n/a | n/a | n/a |") and "nan" not in never
     assert "| b | krr_nerf | none | 12 | 12 / 12 | 1 | -9.50 [" in md
     assert f"| a | krr_nerf | none | 12 | 11 / 2 | {2 / 2**9:.3g} |" in md
     # both reached on 2 pairs in a: the mean and its count, no interval; in b on all 12, with the count

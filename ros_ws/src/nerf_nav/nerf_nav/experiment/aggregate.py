@@ -177,8 +177,9 @@ def markdown_table(table: list[dict], comparisons: list[dict] | None = None) -> 
             "true cost, reached | collisions, reached | field collisions, reached | distance, reached [m] |")
     lines = [head, "|" + "---|" * 20]
     for e in table:
-        def ms(metric, digits=1):
-            return f"{e[metric + '_mean']:.{digits}f} ± {e[metric + '_std']:.{digits}f}"
+        def ms(metric, digits=1):  # n/a: no run has the value (e.g. "reached" columns when none reached)
+            mean, std = e[metric + '_mean'], e[metric + '_std']
+            return "n/a" if not math.isfinite(mean) else f"{mean:.{digits}f} ± {std:.{digits}f}"
         ci = "n/a" if not e["n"] else f"{100 * e['success_ci_low']:.0f}-{100 * e['success_ci_high']:.0f}%"
         lines.append(f"| {e['scenario']} | {e['method']} | {e['n']} | {_pct(e['success_rate'])} | "
                      f"{_pct(e['stuck_rate'])} | {ci} | {e['maps']} | {e['failed']} | {ms('true_cost', 2)} | "
