@@ -306,7 +306,7 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
     summary("medium_rocks_m0_none_s9", scenario="medium_rocks", map_seed=0, method="none", seed=9,
             outcome="reached")  # not in the plan: not counted
     summary("generated_101_small_m1_none_s2", scenario="generated_101_small", map_seed=1, method="none", seed=2,
-            outcome="timeout")
+            outcome="timeout", task_wall_s=3600.0)
     (runs / "medium_rocks_m1_none_s0").mkdir()
     (runs / "medium_rocks_m1_none_s0" / "summary.json").write_text('{"scenario": "medi')  # half-written
     out = render("experiment_perception_progress", tmp_path)
@@ -314,10 +314,12 @@ def test_perception_progress_lists_seeds_with_terminal_summaries_against_the_pla
     assert "| medium_rocks | tune | 0 | 0 | 0-1, 3 | 4 / 8 | 1.50 | aaaa (AMD EPYC), hash n/a (CPU n/a) |" in out, out
     assert "| medium_rocks | tune | 1 | - | - | 0 / 8 | 0.00 | - |" in out, out
     assert "| generated_101_small | report | 0 | - | - | 0 / 8 | 0.00 | - |" in out, out
-    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 | 0.00 | hash n/a (CPU n/a) |" in out, out
-    # 3 timed runs took 1.5 core-hours: 0.5 each, so the 27 runs not done need about 13.5 more
-    assert ("In all 5 of 32 planned runs are done. Their run tasks took 1.50 core-hours (3 with a task time), "
-            "so the other 27 runs need about 13.5 more at that rate, plus their map builds.") in out, out
+    assert "| generated_101_small | report | 1 | 2 | - | 1 / 8 | 1.00 | hash n/a (CPU n/a) |" in out, out
+    # medium_rocks: 3 timed runs at 0.5 core-h each, 12 to do -> 6; generated_101_small: 1 run at 1.0 core-h,
+    # 15 to do -> 15 (at the pooled 2.5 / 4 both would come to 16.9)
+    assert ("In all 5 of 32 planned runs are done. Their run tasks took 2.50 core-hours (4 with a task time), "
+            "so the other 27 runs need about 21.0 more at each site's own rate so far (the overall rate at a site "
+            "without one), plus their map builds.") in out, out
     assert render("experiment_perception_progress", tmp_path) == out  # deterministic
 
 
