@@ -80,13 +80,10 @@ def main(argv=None) -> int:
         return prices[key]
 
     try:
-        price({"params_sha256": None})  # the shipped values, and a bad --params file fails here
-        if args.params:
-            price({})
+        sim_pricing(args.params)  # a bad --params file fails here, before any work
     except ConfigError as exc:
         print(exc, file=sys.stderr)
         return 2
-    used.clear()
     sources = []
     for item in args.dirs:
         d, _, label = item.partition("=")
@@ -96,8 +93,7 @@ def main(argv=None) -> int:
             return 2
         summaries = [s for s in terminal_summaries(d / "runs").values()
                      if args.scenarios is None or s.get("scenario") in args.scenarios]
-        rel = d.resolve().relative_to(REPO_ROOT) if d.resolve().is_relative_to(REPO_ROOT) else d
-        sources.append((label or d.name, str(rel), summaries))
+        sources.append((label or d.name, _rel(d), summaries))
         unresolved = sorted({str(s["params_sha256"])[:16] for s in summaries
                              if s.get("params_sha256") and run_param_files(s, known) is None})
         if unresolved:
@@ -132,10 +128,10 @@ def main(argv=None) -> int:
                   + ("n/a (no fields)" if closest is None else f"{closest:.1f} m"), flush=True)
     result = {"command": "python scripts/eval_routes.py " + " ".join(argv if argv is not None else sys.argv[1:]),
               "step_m": args.step_m,
-              "pricing": [{"param_files": [_rel(f) for f in files], "found_by_hash": found, "runs": len(used[key]),
-                           "cost_cell_m": prices[key][0], "rock_contact_cost": prices[key][1]}
-                          for key in sorted(used, key=lambda k: ([str(f) for f in k[0]], k[1]))
-                          for files, found in [key]],
+              "pricing": [{"param_files": [_rel(f) for f in files], "found_by_hash": found, "runs": len(runs),
+                           "cost_cell_m": prices[files, found][0], "rock_contact_cost": prices[files, found][1]}
+                          for (files, found), runs in sorted(used.items(), key=lambda kv: (list(map(str, kv[0][0])),
+                                                                                             kv[0][1]))],
               "groups": groups}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
