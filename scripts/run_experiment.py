@@ -39,6 +39,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from nerf_nav.eval.report import terminal_summaries
 from nerf_nav.experiment import domains, sweep
 from nerf_nav.experiment.aggregate import markdown_table, read_csv
 from nerf_nav.experiment.runner import finished_here  # noqa: F401  (re-exported for tests and tools)
@@ -151,12 +152,22 @@ def main(argv=None) -> int:
               f"{len(spec.runs())} runs ({len(todo)} to do, {len(kept)} kept) -> {spec.out}")
         for m in maps:
             print(f"  build {m.path.relative_to(REPO_ROOT)} ({m.preset}, seed {m.map_seed}, threads {m.threads})")
+        rate, timing_file = None, None
         for timing_file in (spec.out / "timing.json", REPO_ROOT / "docs" / "results" / "experiment" / "timing.json"):
             rate = sweep.measured_rate(json.loads(timing_file.read_text())) if timing_file.exists() else None
             if rate:
-                print(f"  runs: {len(todo) / rate:.1f} core-hours at {rate:.1f} runs per core-hour "
-                      f"(measured: {timing_file.relative_to(REPO_ROOT)}), plus the map builds")
                 break
+        task_s = sweep.task_seconds_by_site(terminal_summaries(spec.out / "runs").values())
+        hours = sweep.projected_core_hours([j.site for j in todo], task_s, 3600.0 / rate if rate else None)
+        if hours is not None and todo:
+            sites = sorted({j.site for j in todo})
+            own, other = [s for s in sites if s in task_s], [s for s in sites if s not in task_s]
+            whose = "its" if len(own) == 1 else "each one's"
+            parts = [f"{', '.join(own)} at the mean task time of {whose} finished runs"] if own else []
+            if other:
+                parts.append(f"{', '.join(other)} at {rate:.1f} runs per core-hour "
+                             f"(measured: {timing_file.relative_to(REPO_ROOT)})")
+            print(f"  runs: {hours:.1f} core-hours ({'; '.join(parts)}), plus the map builds")
         return 0
 
     bar = None

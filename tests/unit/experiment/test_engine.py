@@ -32,17 +32,57 @@ def fake_build(job):
     return dict(fake_map_info(job.path), built=True, build_s=0.01, host="here")
 
 
-def fake_run(job, info):
-    """Lease a domain like runner.run_one, then write a summary; some seeds kill the worker."""
+def _alone_on_my_worker() -> bool:
+    """Whether the scheduler holds this task, and no other, on this worker.
+
+    A worker's death is charged to every task the scheduler thinks it holds: one queued
+    behind this task, or the task before it whose "finished" report the worker had not
+    sent yet when it died (both seen on a loaded host: a seed that never dies ran twice)."""
+    from distributed import get_client, get_worker
+
+    worker = get_worker()
+
+    def held(dask_scheduler=None, addr=worker.address):
+        ws = dask_scheduler.workers.get(addr)
+        return sorted(str(ts.key) for ts in ws.processing) if ws is not None else []
+
+    return get_client().run_on_scheduler(held) == [str(worker.get_current_task())]
+
+
+def _die_alone(job, ready=lambda: True, before=lambda: None):
+    """SIGKILL this worker, as a run that crashes it would, once `ready()` holds and the
+    death is charged to this run alone; until then hand the run back to the scheduler
+    (a Reschedule is no failure), which frees the worker for whatever waits on it."""
+    from distributed import Reschedule
+
+    if not (ready() and _alone_on_my_worker()):
+        time.sleep(0.2)
+        raise Reschedule()
+    _count_attempt(job)
+    before()
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _count_attempt(job) -> int:
     job.run_dir.mkdir(parents=True, exist_ok=True)
-    attempts = int((job.run_dir / "attempts").read_text()) + 1 if (job.run_dir / "attempts").exists() else 1
-    (job.run_dir / "attempts").write_text(str(attempts))
-    marker = job.run_dir / "killed_once"
-    if job.method == "krr_nerf" and job.seed == 1 and not marker.exists():
-        marker.write_text("1")
-        os.kill(os.getpid(), signal.SIGKILL)  # the worker dies mid-run: retried on a fresh worker
+    path = job.run_dir / "attempts"
+    attempts = int(path.read_text()) + 1 if path.exists() else 1
+    path.write_text(str(attempts))
+    return attempts
+
+
+def fake_run(job, info):
+    """Lease a domain like runner.run_one, then write a summary. Two runs kill their worker:
+    krr_nerf seed 1 once (retried on a fresh worker, where it reaches) and krr_nerf seed 2
+    every time (reported as failed), the latter only once seed 1 has reached: a death
+    while the other worker restarts would be charged to the run moved onto this one too."""
+    once = job.run_dir / "killed_once"
+    if job.method == "krr_nerf" and job.seed == 1 and not once.exists():
+        _die_alone(job, before=lambda: once.write_text("1"))
     if job.method == "krr_nerf" and job.seed == 2:
-        os.kill(os.getpid(), signal.SIGKILL)  # dies every time: reported as failed
+        seed1 = job.run_dir.with_name(job.run_dir.name.replace("_s2", "_s1")) / "summary.json"
+        _die_alone(job, ready=seed1.exists)
+    attempts = _count_attempt(job)
     from distributed import get_worker
 
     name = str(get_worker().name)
@@ -83,6 +123,8 @@ def test_sweep_on_a_local_cluster_retries_killed_runs_once_and_reports_failures(
     assert good[("krr_nerf", 1)]["outcome"] == "reached" and good[("krr_nerf", 1)]["attempts"] == 2
     assert good[("krr_nerf", 2)]["outcome"] == "failed" and good[("krr_nerf", 2)]["attempts"] == 2
     assert "worker died twice" in good[("krr_nerf", 2)]["message"]
+    # a run that did not kill its worker ran once: no task is charged for another's death
+    assert all(r["attempts"] == 1 for k, r in good.items() if k not in (("krr_nerf", 1), ("krr_nerf", 2)))
     assert all(good[(m, s)]["outcome"] in ("reached", "stuck") for m in ("none", "krr_nerf") for s in (0, 3))
     assert all(r["map_hash"] == "hash-good_seed0" and r["set"] == "report" and r["map_seed"] == 0
                for k, r in good.items() if r["outcome"] != "failed")

@@ -160,6 +160,28 @@ def test_run_experiment_dry_run_prints_the_plan(capsys, tmp_path):
     assert f"{len(spec.runs())} runs" in out and f"{len(spec.maps())} maps" in out
     assert run_experiment.main(["--spec", "no_such_spec", "--dry-run"]) == 2
 
+    # the runs to do are priced at their own site's mean task time so far, not one pooled rate
+    site = spec.sites[0].name
+    for seed, wall in ((0, 300.0), (1, 420.0)):
+        run_dir = tmp_path / "runs" / f"{site}_m0_none_s{seed}"
+        run_dir.mkdir(parents=True)
+        (run_dir / "summary.json").write_text(json.dumps(
+            {"scenario": site, "map_seed": 0, "method": "none", "seed": seed, "outcome": "reached",
+             "task_wall_s": wall}))
+    assert run_experiment.main(["--spec", "full", "--scenarios", site, "--dry-run", "--out", str(tmp_path)]) == 0
+    n_todo = sum(1 for j in spec.runs() if j.site == site)
+    assert f"runs: {n_todo * 360.0 / 3600.0:.1f} core-hours ({site} at the mean task time of its finished runs)" \
+        in capsys.readouterr().out
+
+
+def test_projected_core_hours_prices_each_site_at_its_own_rate():
+    task_s = sweep.task_seconds_by_site([{"scenario": "a", "task_wall_s": 100.0}, {"scenario": "a", "task_wall_s": 300.0},
+                                         {"scenario": "b"}])
+    assert task_s == {"a": [100.0, 300.0]}
+    assert sweep.projected_core_hours(["a", "a", "b"], task_s, 36.0) == pytest.approx((200.0 * 2 + 36.0) / 3600.0)
+    assert sweep.projected_core_hours(["b"], task_s, None) is None
+    assert sweep.projected_core_hours([], task_s, None) == 0.0
+
 
 def test_spec_narrowed_by_sites_methods_and_map_seeds():
     import run_experiment

@@ -644,6 +644,7 @@ def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     map seed, method and seed)."""
     from nerf_nav.experiment.aggregate import TERMINAL, read_csv
     from nerf_nav.experiment.spec import load_spec
+    from nerf_nav.experiment.sweep import projected_core_hours, task_seconds_by_site
 
     if not (root / spec_rel).is_file():
         return _missing(spec_rel)
@@ -678,12 +679,8 @@ def experiment_progress(root: Path, spec_rel: str = PERCEPTION_SPEC) -> str:
     lines += ["", f"In all {len(done)} of {len(planned)} planned runs are done{csv_note}."]
     hours, timed = _task_hours(summaries.values())
     if timed and len(done) < len(planned):
-        # each site's runs at that site's own rate so far (its missions differ in length), else the overall one
-        need = 0.0
-        for site in spec.sites:
-            h, n = _task_hours(s for key, s in summaries.items() if key[0] == site.name)
-            missing = sum(1 for key in planned - done if key[0] == site.name)
-            need += missing * (h / n if n else hours / timed)
+        need = projected_core_hours([key[0] for key in planned - done], task_seconds_by_site(summaries.values()),
+                                    hours * 3600.0 / timed)
         lines[-1] += (f" Their run tasks took {hours:.2f} core-hours ({timed} with a task time), so the other "
                       f"{len(planned) - len(done)} runs need about {need:.1f} more at each site's own rate so far "
                       "(the overall rate at a site without one), plus their map builds.")

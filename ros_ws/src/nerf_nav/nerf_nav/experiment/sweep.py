@@ -217,6 +217,29 @@ def measured_rate(timing: dict) -> float | None:
     return None
 
 
+def projected_core_hours(todo_sites, task_s: dict, fallback_s_per_run: float | None) -> float | None:
+    """Core-hours of the runs still to do, each named by its site: a run at its site's mean task
+    time so far (`task_s`: site -> task seconds of its finished runs; a site's missions differ in
+    length), at `fallback_s_per_run` where its site has none yet; None if that is needed and None."""
+    total = 0.0
+    for site in todo_sites:
+        walls = task_s.get(site)
+        per_run = sum(walls) / len(walls) if walls else fallback_s_per_run
+        if per_run is None:
+            return None
+        total += per_run
+    return total / 3600.0
+
+
+def task_seconds_by_site(summaries) -> dict[str, list[float]]:
+    """site -> `task_wall_s` of each run summary that records one."""
+    out: dict[str, list[float]] = {}
+    for s in summaries:
+        if s.get("task_wall_s") is not None:
+            out.setdefault(str(s.get("scenario")), []).append(float(s["task_wall_s"]))
+    return out
+
+
 def collect(spec: Spec) -> tuple[list[dict], list[RunJob]]:
     """(rows of the planned runs whose run directory holds a final summary, planned runs
     without one): the whole spec's table from summaries written by several narrowed or
