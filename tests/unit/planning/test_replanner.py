@@ -136,3 +136,69 @@ def test_a_goal_in_a_pocket_walled_off_from_the_rover_is_unreachable():
 def test_step_without_a_goal_is_an_error():
     with pytest.raises(ConfigError, match="set_goal"):
         core().step(grid(), (2.5, 10.5), 1.0)
+
+
+def boxed_in(ring_radius: int = 3, h: int = 20, w: int = 30) -> Grid2D:
+    """A ring of lethal cells ring_radius cells round the rover at (5.5, 10.5): its own map
+    shuts it in (the goal at (25.5, 10.5) is open ground beyond)."""
+    data = np.zeros((h, w), np.float32)
+    i, j = np.mgrid[0:h, 0:w]
+    d = np.maximum(abs(i - 10), abs(j - 5))
+    data[d == ring_radius] = LETHAL
+    return Grid2D(data, 1.0)
+
+
+def test_clearing_around_the_rover_lets_it_out_of_a_ring_of_its_own_lethal_cells():
+    off = core(unreachable_after_replans=2)
+    off.set_goal((25.5, 10.5))
+    outs = [off.step(boxed_in(), (5.5, 10.5), float(t)) for t in (1, 2)]
+    assert outs[0].path is None and outs[1].unreachable  # without the recovery: declared unreachable
+
+    r = core(unreachable_after_replans=2, clear_radius_m=4.0)
+    r.set_goal((25.5, 10.5))
+    outs = [r.step(boxed_in(), (5.5, 10.5), float(t)) for t in (1, 2, 3)]
+    assert all(o.path is not None and not o.failure and not o.unreachable for o in outs)
+    assert "the 20 lethal cells within 4 m of the rover cleared to 9.9" in outs[0].cleared  # not the 4 corners at 4.2 m
+    assert r.clear_events == 3 and "clear #1" in outs[0].cleared
+
+    cells = outs[0].path.cells
+    crossed = boxed_in().data[cells[:, 0], cells[:, 1]] >= LETHAL
+    assert crossed.sum() == 1  # the way out crosses the ring once, at its cheapest, then goes to the goal
+    assert r.step(grid(), (5.5, 10.5), 4.0).cleared == ""  # an open map needs no clearing
+
+
+def test_clearing_does_not_reach_a_wall_beyond_its_radius_nor_hide_a_real_proof():
+    r = core(unreachable_after_replans=2, clear_radius_m=2.0)  # the ring is 3 cells away: out of reach
+    r.set_goal((25.5, 10.5))
+    outs = [r.step(boxed_in(), (5.5, 10.5), float(t)) for t in (1, 2)]
+    assert outs[0].path is None and outs[0].cleared == "" and outs[1].unreachable
+    far = core(unreachable_after_replans=2, clear_radius_m=4.0)  # a wall far from the rover stays a wall
+    far.set_goal((25.5, 10.5))
+    outs = [far.step(grid(wall_col=15), (2.5, 10.5), float(t)) for t in (1, 2)]
+    assert all(o.path is None and o.cleared == "" for o in outs) and outs[1].unreachable
+    near = core(unreachable_after_replans=2, clear_radius_m=4.0)  # a wall within reach, the goal cut off anyway
+    data = grid(wall_col=4).data
+    data[:, 15] = LETHAL
+    near.set_goal((25.5, 10.5))
+    outs = [near.step(Grid2D(data, 1.0), (2.5, 10.5), float(t)) for t in (1, 2)]
+    assert "no path then either (NoPathFoundError)" in outs[0].cleared and outs[1].unreachable
+
+
+def test_clearing_gets_a_rover_standing_in_a_lethal_cell_moving_but_not_over_a_spent_budget():
+    r = core(clear_radius_m=1.5)
+    r.set_goal((25.5, 10.5))
+    out = r.step(grid(wall_col=15), (15.5, 10.5), 1.0)  # in the wall: StartOccupied, the wall cleared near it
+    assert out.path is not None and "StartOccupiedError" in out.cleared
+    budget = Replanner(AStarConfig(lethal_cost=LETHAL, max_expansions=3), NO_INFLATION,
+                       ReplannerConfig(clear_radius_m=4.0))
+    budget.set_goal((25.5, 10.5))
+    out = budget.step(boxed_in(), (5.5, 10.5), 1.0)
+    assert "SearchBudgetError" in out.failure and out.cleared == ""
+
+
+def test_clear_cost_must_be_passable():
+    with pytest.raises(ConfigError, match="clear_cost"):
+        core(clear_radius_m=3.0, clear_cost=LETHAL)
+    core(clear_cost=LETHAL)  # irrelevant while the recovery is off
+    with pytest.raises(ConfigError, match="clear_radius_m"):
+        core(clear_radius_m=-1.0)

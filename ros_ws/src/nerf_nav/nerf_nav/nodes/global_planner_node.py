@@ -124,6 +124,8 @@ class GlobalPlannerNode(Node):
             self.get_logger().warning(f"no plan: {out.failure}", throttle_duration_sec=5.0)
         if out.blocked:
             self.get_logger().warning(out.blocked)
+        if out.cleared:
+            self.get_logger().warning(out.cleared, throttle_duration_sec=5.0)
         if out.changed:
             self.get_logger().info(f"new plan #{self.core.replans}: {out.path.length_m:.0f} m, cost {out.path.cost:.1f}")
         if out.unreachable:

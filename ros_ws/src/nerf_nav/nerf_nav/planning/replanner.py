@@ -36,6 +36,15 @@ goal is unreachable (docs/method.md sections 6 and 9).
   them close and the next plan goes around the field, not to the next gap in its edge.
   The test is made at every replan, so cells seen later near the stall count too. The
   blocks and the stall points are dropped together.
+* clear around the rover (off by default, `clear_radius_m` 0; Nav2's
+  ClearCostmapAroundRobot recovery): a frame with no path that proves nothing is
+  reachable, or whose rover stands in a lethal cell, is planned once more with the
+  lethal cells within `clear_radius_m` of the rover at `clear_cost`, just passable. A
+  map whose lethal marks (often false ones from stereo) shut the rover in then gets
+  a way out through the fewest of them, the arc selector still refuses what stereo
+  sees lethal now, and the frame's failure counts toward an unreachable goal only if
+  the cleared map has no path either. The map itself is not changed: every frame that
+  needs it clears again, around where the rover is then.
 """
 from __future__ import annotations
 
@@ -48,7 +57,7 @@ import numpy as np
 from nerf_nav.config_utils import doc_field
 
 from nerf_nav.errors import (
-    ConfigError, GoalOccupiedError, NerfNavError, NoPathFoundError, SearchBudgetError,
+    ConfigError, GoalOccupiedError, NerfNavError, NoPathFoundError, SearchBudgetError, StartOccupiedError,
 )
 from nerf_nav.planning import astar
 from nerf_nav.planning.grid import Grid2D
@@ -67,6 +76,7 @@ class ReplanOutcome:
         failure: why A* found no path on this frame ("" when it found one or did not run).
         unreachable: set once, on the frame the goal is declared unreachable: the reason.
         blocked: on a frame whose no-progress check fired, or whose blocks were dropped: what happened.
+        cleared: on a frame planned with the lethal cells around the rover cleared: what happened.
     """
 
     path: astar.PlanResult | None
@@ -75,6 +85,7 @@ class ReplanOutcome:
     failure: str = ""
     unreachable: str = ""
     blocked: str = ""
+    cleared: str = ""
 
 
 @dataclass(frozen=True)
@@ -98,6 +109,11 @@ class ReplannerConfig:
         "cost is >= stall_lethal_cost; 0 = off [m]")
     stall_lethal_cost: float = doc_field(
         9.9, "near a stall, cells with at least this cost (stereo's capped lethal cells) are lethal [cost units]")
+    clear_radius_m: float = doc_field(
+        0.0, "no path: plan the frame again with the lethal cells within this distance of the rover at clear_cost "
+        "before the failure counts (clear-around-robot recovery); 0 = off [m]")
+    clear_cost: float = doc_field(
+        9.9, "cost of a lethal cell cleared around the rover; below A*'s lethal_cost [cost units]")
 
     def __post_init__(self):
         if not (math.isfinite(self.max_rate_hz) and self.max_rate_hz > 0):
@@ -110,7 +126,7 @@ class ReplannerConfig:
         if isinstance(n, bool) or int(n) != n or n < 0:
             raise ConfigError(f"parameter unreachable_after_replans={n!r}: must be an integer >= 0")
         for f in ("progress_timeout_s", "progress_radius_m", "blocked_start_m", "blocked_length_m",
-                  "blocked_radius_m", "stall_lethal_radius_m", "stall_lethal_cost"):
+                  "blocked_radius_m", "stall_lethal_radius_m", "stall_lethal_cost", "clear_radius_m", "clear_cost"):
             v = getattr(self, f)
             if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"parameter {f}={v!r}: must be a finite number >= 0")
@@ -119,6 +135,9 @@ class ReplannerConfig:
 class Replanner:
     def __init__(self, config: astar.AStarConfig, inflation: InflationConfig, policy: ReplannerConfig | None = None):
         policy = policy or ReplannerConfig()
+        if policy.clear_radius_m > 0 and not policy.clear_cost < config.lethal_cost:
+            raise ConfigError(f"parameter clear_cost={policy.clear_cost!r}: must be below lethal_cost "
+                              f"{config.lethal_cost!r} (a cleared cell must be passable)")
         self.config = config
         self.inflation = inflation
         self.max_rate_hz = float(policy.max_rate_hz)
@@ -130,6 +149,7 @@ class Replanner:
         self.blocked: np.ndarray | None = None  # (H, W) cells the no-progress check shut, for this goal
         self.stalls: list[tuple[float, float]] = []  # where the check fired, for this goal (stall_lethal_radius_m)
         self.blocked_events = 0  # how many times it fired (all goals)
+        self.clear_events = 0  # frames planned with the lethal cells around the rover cleared (all goals)
         self.goal_xy: tuple[float, float] | None = None
         self.current: astar.PlanResult | None = None
         self.costmap: Grid2D | None = None  # the inflated map of the latest replan
@@ -163,20 +183,27 @@ class Replanner:
                 and 0.0 < now_s - self.last_plan_time_s < 1.0 / self.max_rate_hz):
             return ReplanOutcome(self.current, replanned=False)
         self.last_plan_time_s = now_s
+        cleared = ""
         try:
             new = self._plan(raw_costmap, pose_xy)
         except NerfNavError as exc:
-            if self.blocked is None and not self.stalls:
-                return self._failed(exc, pose_xy)
-            # the blocks walled the rover in: drop them and plan this frame without them
-            self._drop_blocks()
-            note = (note + "; " if note else "") + f"no path with the blocked way ({type(exc).__name__}): blocks dropped"
-            try:
-                new = self._plan(raw_costmap, pose_xy)
-            except NerfNavError as exc2:
-                return dataclasses.replace(self._failed(exc2, pose_xy), blocked=note)
+            if self.blocked is not None or self.stalls:
+                # the blocks walled the rover in: drop them and plan this frame without them
+                self._drop_blocks()
+                note = (note + "; " if note else "") + f"no path with the blocked way ({type(exc).__name__}): blocks dropped"
+                try:
+                    new = self._plan(raw_costmap, pose_xy)
+                except NerfNavError as exc2:
+                    exc = exc2
+                    new = None
+            else:
+                new = None
+            if new is None:
+                new, exc, cleared = self._plan_cleared(raw_costmap, pose_xy, exc)
+            if new is None:
+                return dataclasses.replace(self._failed(exc, pose_xy), blocked=note, cleared=cleared)
         self.proven_failures = 0
-        if self.current is not None and not note:
+        if self.current is not None and not note and not cleared:
             remaining = self.remaining_cells(self.current.cells, pose_xy)
             old_cost = astar.path_cost(self.costmap, remaining, self.config)
             if not astar.should_replace_path(old_cost, new.cost, self.replace_margin):
@@ -184,7 +211,30 @@ class Replanner:
         changed = self.current is None or not np.array_equal(new.cells, self.current.cells)
         self.replans += int(changed)
         self.current = new
-        return ReplanOutcome(new, replanned=True, changed=changed, blocked=note)
+        return ReplanOutcome(new, replanned=True, changed=changed, blocked=note, cleared=cleared)
+
+    def _plan_cleared(self, raw_costmap: Grid2D, pose_xy, exc: NerfNavError):
+        """(path or None, the frame's last error, what was done): the clear-around-the-rover
+        recovery of a frame with no path, when it proves the goal region cut off or the rover
+        stands in a lethal cell (a spent search budget, or a lethal goal cell next to passable
+        ground, is no reason to drive over lethal cells)."""
+        r = self.policy.clear_radius_m
+        if r <= 0 or not (isinstance(exc, StartOccupiedError) or self._proves(exc, pose_xy)):
+            return None, exc, ""
+        lethal = (raw_costmap.data >= self.config.lethal_cost) & near(raw_costmap, pose_xy, r)
+        n = int(lethal.sum())
+        if n == 0:
+            return None, exc, ""
+        data = raw_costmap.data.copy()
+        data[lethal] = self.policy.clear_cost
+        what = f"no path ({type(exc).__name__}): the {n} lethal cells within {r:g} m of the rover cleared to " \
+               f"{self.policy.clear_cost:g}"
+        try:
+            new = self._plan(raw_costmap.with_data(data), pose_xy)
+        except NerfNavError as exc2:
+            return None, exc2, what + f"; no path then either ({type(exc2).__name__})"
+        self.clear_events += 1
+        return new, exc, what + f" (clear #{self.clear_events})"
 
     def _drop_blocks(self) -> None:
         self.blocked = None
@@ -239,11 +289,15 @@ class Replanner:
                 f"({pose_xy[0]:.1f}, {pose_xy[1]:.1f}); {int(way.sum())} cells of the path ahead blocked"
                 f"{stall} (block #{self.blocked_events})")
 
+    def _proves(self, exc: NerfNavError, pose_xy) -> bool:
+        """Whether a failed plan on self.costmap proves the goal unreachable from the rover."""
+        return (isinstance(exc, (GoalOccupiedError, NoPathFoundError)) and not isinstance(exc, SearchBudgetError)
+                and not astar.goal_region_reachable(self.costmap, pose_xy, self.goal_xy, self.goal_tolerance_m,
+                                                    self.config))
+
     def _failed(self, exc: NerfNavError, pose_xy) -> ReplanOutcome:
         failure = f"{type(exc).__name__}: {exc}"
-        proof = (isinstance(exc, (GoalOccupiedError, NoPathFoundError)) and not isinstance(exc, SearchBudgetError)
-                 and not astar.goal_region_reachable(self.costmap, pose_xy, self.goal_xy, self.goal_tolerance_m,
-                                                     self.config))
+        proof = self._proves(exc, pose_xy)
         self.proven_failures = self.proven_failures + 1 if proof else 0
         declare = (proof and not self.unreachable and self.unreachable_after_replans > 0
                    and self.proven_failures >= self.unreachable_after_replans)
