@@ -157,7 +157,7 @@ def test_clearing_around_the_rover_lets_it_out_of_a_ring_of_its_own_lethal_cells
     r = core(unreachable_after_replans=2, clear_radius_m=4.0)
     r.set_goal((25.5, 10.5))
     outs = [r.step(boxed_in(), (5.5, 10.5), float(t)) for t in (1, 2, 3)]
-    assert all(o.path is not None and not o.failure and not o.unreachable for o in outs)
+    assert all(o.replanned and o.path is not None and not o.failure and not o.unreachable for o in outs)
     assert "the 20 lethal cells within 4 m of the rover cleared to 9.9" in outs[0].cleared  # not the 4 corners at 4.2 m
     assert r.clear_events == 3 and "clear #1" in outs[0].cleared
 
@@ -194,6 +194,45 @@ def test_clearing_gets_a_rover_standing_in_a_lethal_cell_moving_but_not_over_a_s
     budget.set_goal((25.5, 10.5))
     out = budget.step(boxed_in(), (5.5, 10.5), 1.0)
     assert "SearchBudgetError" in out.failure and out.cleared == ""
+
+
+def test_a_cleared_search_that_spends_its_budget_leaves_the_uncleared_proof_standing():
+    data = boxed_in().data
+    data[:, 20] = LETHAL  # and a wall across the map in front of the goal
+    walled = Grid2D(data, 1.0)
+    for r in (0.0, 4.0):
+        p = Replanner(AStarConfig(lethal_cost=LETHAL, max_expansions=60), NO_INFLATION,
+                      ReplannerConfig(unreachable_after_replans=2, clear_radius_m=r))
+        p.set_goal((25.5, 10.5))
+        outs = [p.step(walled, (5.5, 10.5), float(t)) for t in (1, 2)]
+        assert outs[0].path is None and not outs[0].unreachable and outs[1].unreachable, r
+        assert ("SearchBudgetError" in outs[0].cleared) == (r > 0)
+
+
+def test_a_lethal_goal_next_to_passable_ground_clears_nothing():
+    r = core(unreachable_after_replans=1, clear_radius_m=30.0)
+    r.set_goal((15.5, 10.5))
+    out = r.step(grid(wall_col=15), (2.5, 10.5), 1.0)
+    assert "GoalOccupiedError" in out.failure and out.cleared == "" and out.path is None and not out.unreachable
+
+
+def test_clearing_reaches_past_the_footprint_inflation_and_keeps_hysteresis():
+    inflation = InflationConfig(radius_m=1.2, decay_radius_m=0.0, decay_cost=0.0, halo_slope_per_m=0.0,
+                                halo_radius_m=0.0)
+    ring = boxed_in(ring_radius=5)
+    r = Replanner(AStarConfig(lethal_cost=LETHAL), inflation, ReplannerConfig(clear_radius_m=5.0))
+    r.set_goal((25.5, 10.5))
+    first = r.step(ring, (5.5, 10.5), 1.0)
+    assert first.path is not None and "within 6.2 m" in first.cleared  # the ring's grown cells do not close it
+    kept = r.step(ring, (5.5, 10.5), 2.0)  # the same frame again: cleared again, near-equal, the path kept
+    assert kept.replanned and kept.cleared and kept.path is first.path and not kept.changed
+
+
+@pytest.mark.parametrize("field", ["clear_radius_m", "clear_cost"])
+@pytest.mark.parametrize("bad", [-1.0, float("nan"), True])
+def test_bad_clear_parameters_are_config_errors_naming_the_field(field, bad):
+    with pytest.raises(ConfigError, match=field):
+        ReplannerConfig(**{field: bad})
 
 
 def test_clear_cost_must_be_passable():

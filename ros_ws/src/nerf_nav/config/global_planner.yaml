@@ -23,7 +23,7 @@ global_planner:
     stall_lethal_radius_m: 0.0
     # near a stall, cells with at least this cost (stereo's capped lethal cells) are lethal [cost units]
     stall_lethal_cost: 9.9
-    # no path: plan the frame again with the lethal cells within this distance of the rover at clear_cost before the failure counts (clear-around-robot recovery); 0 = off [m]
+    # no path: plan the frame again with the lethal cells within this distance of the rover (plus the footprint inflation radius) at clear_cost before the failure counts (clear-around-robot recovery); 0 = off [m]
     clear_radius_m: 0.0
     # cost of a lethal cell cleared around the rover; below A*'s lethal_cost [cost units]
     clear_cost: 9.9

@@ -16,9 +16,11 @@ goal is unreachable (docs/method.md sections 6 and 9).
   cell (`astar.goal_region_reachable`), since the goal counts as reached within that
   tolerance. A lethal goal cell next to passable ground, a lethal start (the rover
   inside a grown obstacle) or a spent search budget proves nothing and does not count;
-  such a frame is answered with no path, as before. One map update can wall the goal
-  region off for a frame or two and open again when the rover sees more, hence several
-  in a row; 0 never declares it.
+  such a frame is answered with no path, as before (with the clear-around-the-rover
+  recovery on, a lethal start is cleared instead, and the frame counts if the cleared
+  map proves the goal cut off). One map update can wall the goal region off for a frame
+  or two and open again when the rover sees more, hence several in a row; 0 never
+  declares it.
 * no progress (off by default, `progress_timeout_s` 0): when the rover stays within
   `progress_radius_m` for `progress_timeout_s` of sim time (`planning.progress`), the
   stretch of the current path from `blocked_start_m` to `blocked_start_m +
@@ -39,12 +41,16 @@ goal is unreachable (docs/method.md sections 6 and 9).
 * clear around the rover (off by default, `clear_radius_m` 0; Nav2's
   ClearCostmapAroundRobot recovery): a frame with no path that proves nothing is
   reachable, or whose rover stands in a lethal cell, is planned once more with the
-  lethal cells within `clear_radius_m` of the rover at `clear_cost`, just passable. A
+  lethal cells within `clear_radius_m` of the rover at `clear_cost`, just passable
+  (those within `clear_radius_m` plus the footprint inflation radius, so that lethal
+  cells just outside do not grow back over the cleared ones). A
   map whose lethal marks (often false ones from stereo) shut the rover in then gets
   a way out through the fewest of them, the arc selector still refuses what stereo
   sees lethal now, and the frame's failure counts toward an unreachable goal only if
   the cleared map has no path either. The map itself is not changed: every frame that
-  needs it clears again, around where the rover is then.
+  needs it clears again, around where the rover is then. A cleared plan that fails
+  proves the goal cut off only if the goal region is cut off on the cleared map too;
+  one that spends the search budget leaves the uncleared map's proof standing.
 """
 from __future__ import annotations
 
@@ -110,8 +116,9 @@ class ReplannerConfig:
     stall_lethal_cost: float = doc_field(
         9.9, "near a stall, cells with at least this cost (stereo's capped lethal cells) are lethal [cost units]")
     clear_radius_m: float = doc_field(
-        0.0, "no path: plan the frame again with the lethal cells within this distance of the rover at clear_cost "
-        "before the failure counts (clear-around-robot recovery); 0 = off [m]")
+        0.0, "no path: plan the frame again with the lethal cells within this distance of the rover (plus the "
+        "footprint inflation radius) at clear_cost before the failure counts (clear-around-robot recovery); "
+        "0 = off [m]")
     clear_cost: float = doc_field(
         9.9, "cost of a lethal cell cleared around the rover; below A*'s lethal_cost [cost units]")
 
@@ -203,11 +210,11 @@ class Replanner:
             if new is None:
                 return dataclasses.replace(self._failed(exc, pose_xy), blocked=note, cleared=cleared)
         self.proven_failures = 0
-        if self.current is not None and not note and not cleared:
+        if self.current is not None and not note:  # a cleared frame compares on the cleared map
             remaining = self.remaining_cells(self.current.cells, pose_xy)
             old_cost = astar.path_cost(self.costmap, remaining, self.config)
             if not astar.should_replace_path(old_cost, new.cost, self.replace_margin):
-                return ReplanOutcome(self.current, replanned=True)
+                return ReplanOutcome(self.current, replanned=True, cleared=cleared)
         changed = self.current is None or not np.array_equal(new.cells, self.current.cells)
         self.replans += int(changed)
         self.current = new
@@ -221,18 +228,24 @@ class Replanner:
         r = self.policy.clear_radius_m
         if r <= 0 or not (isinstance(exc, StartOccupiedError) or self._proves(exc, pose_xy)):
             return None, exc, ""
-        lethal = (raw_costmap.data >= self.config.lethal_cost) & near(raw_costmap, pose_xy, r)
+        reach = r + self.inflation.radius_m  # lethal cells just outside would grow back over the cleared ones
+        lethal = (raw_costmap.data >= self.config.lethal_cost) & near(raw_costmap, pose_xy, reach)
         n = int(lethal.sum())
         if n == 0:
             return None, exc, ""
         data = raw_costmap.data.copy()
         data[lethal] = self.policy.clear_cost
-        what = f"no path ({type(exc).__name__}): the {n} lethal cells within {r:g} m of the rover cleared to " \
+        what = f"no path ({type(exc).__name__}): the {n} lethal cells within {reach:g} m of the rover cleared to " \
                f"{self.policy.clear_cost:g}"
+        plain = self.costmap
         try:
             new = self._plan(raw_costmap.with_data(data), pose_xy)
         except NerfNavError as exc2:
-            return None, exc2, what + f"; no path then either ({type(exc2).__name__})"
+            what += f"; no path then either ({type(exc2).__name__})"
+            if self._proves(exc2, pose_xy):
+                return None, exc2, what  # cut off on the cleared map too: that counts
+            self.costmap = plain  # inconclusive (a spent budget): the uncleared map's failure stands
+            return None, exc, what
         self.clear_events += 1
         return new, exc, what + f" (clear #{self.clear_events})"
 
