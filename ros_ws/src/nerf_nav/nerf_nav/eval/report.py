@@ -331,6 +331,7 @@ ACROSS_SECTIONS = {
                                          "(rock classifier)"),
     "rock_model_medium_vs_base": ("experiment_rock_model_medium_base", "experiment_rock_model_medium",
                                   "(rock classifier)"),
+    "clear_pilot_vs_full": ("experiment_full", "experiment_clear_pilot", "(clear around)"),
 }
 
 
