@@ -278,17 +278,20 @@ def test_pilots_pair_with_the_pooled_pilot_they_extend(tmp_path, section, pilot_
     assert f"| site | krr_nerf {label} | krr_nerf | 5 | 5 / 3 |" in out, out
 
 
-def test_the_clear_pilot_pairs_with_the_full_spec(tmp_path):
+@pytest.mark.parametrize("section, pilot_dir, label", [
+    ("clear_pilot_vs_full", "experiment_clear_pilot", "(clear around)"),
+    ("full_recheck_vs_full", "experiment_full_recheck", "(recheck)")])
+def test_runs_read_against_the_full_spec_pair_by_site_map_method_and_seed(tmp_path, section, pilot_dir, label):
     results = tmp_path / "docs" / "results"
     full = [("small_rocks", m, s, 2, "rejected_goal" if s == 1 else "reached", int(s != 1), 0, 120.0, 560.0)
             for m in ("krr_nerf", "krr_position") for s in range(5)]
     _write_runs_csv(results / "experiment_full" / "runs.csv", full)
-    assert "no result file `docs/results/experiment_clear_pilot/runs.csv`" in render("clear_pilot_vs_full", tmp_path)
+    assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(section, tmp_path)
     pilot = [("small_rocks", "krr_nerf", s, 2, "reached", 1, 0, 110.0, 550.0) for s in range(5)]
-    _write_runs_csv(results / "experiment_clear_pilot" / "runs.csv", pilot)
-    out = render("clear_pilot_vs_full", tmp_path)
-    assert "| small_rocks | krr_nerf (clear around) | krr_nerf | 5 | 5 / 4 |" in out, out
-    assert "krr_position (clear around)" not in out
+    _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
+    out = render(section, tmp_path)
+    assert f"| small_rocks | krr_nerf {label} | krr_nerf | 5 | 5 / 4 |" in out, out
+    assert f"krr_position {label}" not in out
 
 
 def _perception_spec(tmp_path, section: str, body: str):
