@@ -280,6 +280,7 @@ def test_pilots_pair_with_the_pooled_pilot_they_extend(tmp_path, section, pilot_
 
 @pytest.mark.parametrize("section, pilot_dir, label", [
     ("clear_pilot_vs_full", "experiment_clear_pilot", "(clear around)"),
+    ("clear_heldout_vs_full", "experiment_clear_heldout", "(clear around)"),
     ("full_recheck_vs_full", "experiment_full_recheck", "(recheck)")])
 def test_runs_read_against_the_full_spec_pair_by_site_map_method_and_seed(tmp_path, section, pilot_dir, label):
     results = tmp_path / "docs" / "results"

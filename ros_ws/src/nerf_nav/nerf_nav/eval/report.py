@@ -332,6 +332,7 @@ ACROSS_SECTIONS = {
     "rock_model_medium_vs_base": ("experiment_rock_model_medium_base", "experiment_rock_model_medium",
                                   "(rock classifier)"),
     "clear_pilot_vs_full": ("experiment_full", "experiment_clear_pilot", "(clear around)"),
+    "clear_heldout_vs_full": ("experiment_full", "experiment_clear_heldout", "(clear around)"),
     "full_recheck_vs_full": ("experiment_full", "experiment_full_recheck", "(recheck)"),
 }
 
