@@ -4,7 +4,7 @@
   scripts/eval_clusters.py [--maps tiny small_rocks_seed0 medium_rocks] [--out docs/results/cluster_iou.json]
 
 For each built map (data/maps/<name>.nerfmap; the site is <name> without a _seed<k>
-suffix): the top-down render
+suffix, a shipped scenario or a generated one in data/scenarios): the top-down render
 and feature raster of the NeRF over the region at 1 m, the clusters exactly as the
 costmap_updater makes them (config/costmap_updater.yaml's clusters.*), and the IoU
 of the best-matching cluster with the simulator's rock-field mask (target >= 0.7).
@@ -33,12 +33,19 @@ def cluster_config() -> ClusterConfig:
     return from_mapping(ClusterConfig, params.get("clusters", {}))
 
 
+def site_scenario(site: str) -> Path:
+    """The scenario file of a site: a shipped one, else a generated one in data/scenarios
+    (scripts/make_scenario.py writes those, the experiment's held-out report sites)."""
+    generated = REPO_ROOT / "data" / "scenarios" / f"{site}.yaml"
+    return generated if generated.is_file() else scenario_path(site)
+
+
 def evaluate(name: str, config: ClusterConfig) -> dict | None:
     map_path = REPO_ROOT / "data" / "maps" / f"{name}.nerfmap"
     if not map_path.exists():
         print(f"{name}: no map at {map_path} (scripts/build_map.py builds it); skipped")
         return None
-    scenario = load_scenario(scenario_path(re.sub(r"_seed\d+$", "", name)))
+    scenario = load_scenario(site_scenario(re.sub(r"_seed\d+$", "", name)))
     truth = World.from_scenario(scenario).ground_truth(1.0)
     nerf = NerfMap.load(map_path)
     r = scenario.region
