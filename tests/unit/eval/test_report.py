@@ -263,36 +263,28 @@ def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, se
     assert f"none {label}" not in out  # a method the pilot did not run is not compared
 
 
-@pytest.mark.parametrize("section, pilot_dir, label", [
-    ("backup_pilot_vs_pooled", "experiment_pooled_backup_pilot", "(pooled + back-up)"),
-    ("prior_pilot_vs_pooled", "experiment_pooled_prior_pilot", "(pooled, prior q0.975)")])
-def test_pilots_pair_with_the_pooled_pilot_they_extend(tmp_path, section, pilot_dir, label):
+_POOLED_BASE = ("experiment_pooled_pilot", [("site", "krr_nerf", s, 1, "timeout" if s < 2 else "reached", int(s >= 2),
+                                              0, 150.0, 540.0) for s in range(5)])
+_FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 else "reached", int(s != 1), 0, 120.0,
+                                   560.0) for m in ("krr_nerf", "krr_position") for s in range(5)])
+
+
+@pytest.mark.parametrize("section, base, pilot_dir, label, counts", [
+    ("backup_pilot_vs_pooled", _POOLED_BASE, "experiment_pooled_backup_pilot", "(pooled + back-up)", "5 / 3"),
+    ("prior_pilot_vs_pooled", _POOLED_BASE, "experiment_pooled_prior_pilot", "(pooled, prior q0.975)", "5 / 3"),
+    ("clear_pilot_vs_full", _FULL_BASE, "experiment_clear_pilot", "(clear around)", "5 / 4"),
+    ("clear_heldout_vs_full", _FULL_BASE, "experiment_clear_heldout", "(clear around)", "5 / 4"),
+    ("full_recheck_vs_full", _FULL_BASE, "experiment_full_recheck", "(recheck)", "5 / 4")])
+def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
+                                                                                 label, counts):
     results = tmp_path / "docs" / "results"
-    pooled = [("site", "krr_nerf", s, 1, "timeout" if s < 2 else "reached", int(s >= 2), 0, 150.0, 540.0)
-              for s in range(5)]
-    _write_runs_csv(results / "experiment_pooled_pilot" / "runs.csv", pooled)
+    _write_runs_csv(results / base[0] / "runs.csv", base[1])
     assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(section, tmp_path)
     pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 100.0, 520.0) for s in range(5)]
     _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
     out = render(section, tmp_path)
-    assert f"| site | krr_nerf {label} | krr_nerf | 5 | 5 / 3 |" in out, out
-
-
-@pytest.mark.parametrize("section, pilot_dir, label", [
-    ("clear_pilot_vs_full", "experiment_clear_pilot", "(clear around)"),
-    ("clear_heldout_vs_full", "experiment_clear_heldout", "(clear around)"),
-    ("full_recheck_vs_full", "experiment_full_recheck", "(recheck)")])
-def test_runs_read_against_the_full_spec_pair_by_site_map_method_and_seed(tmp_path, section, pilot_dir, label):
-    results = tmp_path / "docs" / "results"
-    full = [("small_rocks", m, s, 2, "rejected_goal" if s == 1 else "reached", int(s != 1), 0, 120.0, 560.0)
-            for m in ("krr_nerf", "krr_position") for s in range(5)]
-    _write_runs_csv(results / "experiment_full" / "runs.csv", full)
-    assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(section, tmp_path)
-    pilot = [("small_rocks", "krr_nerf", s, 2, "reached", 1, 0, 110.0, 550.0) for s in range(5)]
-    _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
-    out = render(section, tmp_path)
-    assert f"| small_rocks | krr_nerf {label} | krr_nerf | 5 | 5 / 4 |" in out, out
-    assert f"krr_position {label}" not in out
+    assert f"| site | krr_nerf {label} | krr_nerf | 5 | {counts} |" in out, out
+    assert f"krr_position {label}" not in out  # a method the pilot did not run is not compared
 
 
 def _perception_spec(tmp_path, section: str, body: str):
