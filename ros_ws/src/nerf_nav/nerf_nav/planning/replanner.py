@@ -194,6 +194,7 @@ class Replanner:
         try:
             new = self._plan(raw_costmap, pose_xy)
         except NerfNavError as exc:
+            new = None
             if self.blocked is not None or self.stalls:
                 # the blocks walled the rover in: drop them and plan this frame without them
                 self._drop_blocks()
@@ -202,9 +203,6 @@ class Replanner:
                     new = self._plan(raw_costmap, pose_xy)
                 except NerfNavError as exc2:
                     exc = exc2
-                    new = None
-            else:
-                new = None
             if new is None:
                 new, exc, cleared = self._plan_cleared(raw_costmap, pose_xy, exc)
             if new is None:
