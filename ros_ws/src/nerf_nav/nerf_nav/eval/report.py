@@ -334,6 +334,7 @@ ACROSS_SECTIONS = {
     "clear_pilot_vs_full": ("experiment_full", "experiment_clear_pilot", "(clear around)"),
     "clear_heldout_vs_full": ("experiment_full", "experiment_clear_heldout", "(clear around)"),
     "full_recheck_vs_full": ("experiment_full", "experiment_full_recheck", "(recheck)"),
+    "perception_heldout_vs_full": ("experiment_full", "experiment_perception_heldout", "(perception)"),
 }
 
 
@@ -570,6 +571,7 @@ def perception_fusion(r) -> str:
 
 PERCEPTION_SPEC = "ros_ws/src/nerf_nav/config/experiments/perception.yaml"
 FULL_SPEC = "ros_ws/src/nerf_nav/config/experiments/full.yaml"
+PERCEPTION_HELDOUT_SPEC = "ros_ws/src/nerf_nav/config/experiments/perception_heldout.yaml"
 
 
 def _seed_ranges(seeds) -> str:
@@ -835,7 +837,7 @@ def run_cpu(root: Path, rel: str) -> str:
 
 #: results directories whose sweeps wrote a timing.json (the throughput section lists those present)
 TIMING_DIRS = ("experiment_quick", "experiment", "experiment_perception", "experiment_pilot", "experiment_pilot_medium",
-               "experiment_full")
+               "experiment_full", "experiment_perception_heldout")
 
 
 def throughput(root: Path) -> str:
@@ -939,6 +941,10 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_full": _table("docs/results/experiment_full/table.md"),
             "experiment_full_targets": _targets("docs/results/experiment_full/runs.csv"),
             "experiment_full_cpu": functools.partial(run_cpu, rel="docs/results/experiment_full/runs"),
+            "experiment_perception_heldout_progress": functools.partial(experiment_progress,
+                                                                        spec_rel=PERCEPTION_HELDOUT_SPEC),
+            "experiment_perception_heldout": _table_against(
+                "docs/results/experiment_perception_heldout/runs.csv", ("krr_position",)),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
                                                     ("krr_position", "krr_nerf")),
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
