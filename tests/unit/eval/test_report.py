@@ -274,7 +274,8 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("prior_pilot_vs_pooled", _POOLED_BASE, "experiment_pooled_prior_pilot", "(pooled, prior q0.975)", "5 / 3"),
     ("clear_pilot_vs_full", _FULL_BASE, "experiment_clear_pilot", "(clear around)", "5 / 4"),
     ("clear_heldout_vs_full", _FULL_BASE, "experiment_clear_heldout", "(clear around)", "5 / 4"),
-    ("full_recheck_vs_full", _FULL_BASE, "experiment_full_recheck", "(recheck)", "5 / 4")])
+    ("full_recheck_vs_full", _FULL_BASE, "experiment_full_recheck", "(recheck)", "5 / 4"),
+    ("perception_heldout_vs_full", _FULL_BASE, "experiment_perception_heldout", "(perception)", "5 / 4")])
 def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
                                                                                  label, counts):
     results = tmp_path / "docs" / "results"
@@ -426,6 +427,26 @@ def test_isotonic_pilot_sections_pair_the_pilot_within_itself_and_against_the_fu
     assert "| small_rocks | krr_nerf | krr_position | 5 |" in within and "| none |" not in within
     vs_none = render("hazard_isotonic_pilot_vs_none", tmp_path)
     assert "| small_rocks | krr_nerf (profile) | none | 5 | 5 / 5 | 1 | -168.00 [-169.20, -166.80]" in vs_none, vs_none
+
+
+def test_perception_heldout_table_pairs_the_nerf_method_against_its_position_only_control(tmp_path):
+    from nerf_nav.experiment.aggregate import write_csv
+
+    assert "no result file" in render("experiment_perception_heldout", tmp_path)
+
+    def row(method, seed, reached, cost, site="generated_102_medium"):
+        return {"scenario": site, "method": method, "seed": seed, "map_seed": 0, "map_hash": "aaaa",
+                "reached": int(reached), "stuck": 0, "outcome": "reached" if reached else "timeout",
+                "true_cost": cost, "distance_m": 500.0, "set": "report"}
+
+    runs = [row("krr_nerf", k, True, 90.0 + k) for k in range(6)]
+    runs += [row("krr_position", k, k % 2 == 0, 100.0 + k) for k in range(6)]
+    runs += [row(m, k, True, 80.0, "generated_101_small") for m in ("krr_nerf", "krr_position") for k in range(6)]
+    write_csv(runs, tmp_path / "docs" / "results" / "experiment_perception_heldout" / "runs.csv")
+    out = render("experiment_perception_heldout", tmp_path)
+    assert "| generated_102_medium | krr_nerf | krr_position | 6 | 6 / 3 | 0.25 | -10.00 [-10.00, -10.00]" in out, out
+    assert "| all report sites | krr_nerf | krr_position | 12 | 12 / 9 | 0.25 | -5.00" in out, out
+    assert "| none |" not in out
 
 
 def test_extend_pilot_sections_pair_the_variant_against_the_isotonic_pilots_methods(tmp_path):

@@ -340,15 +340,17 @@ ACROSS_SECTIONS = {
 
 def _table_against(rel: str, baselines: tuple[str, ...]):
     """A spec's headline table (its runs.csv at rel) with each method paired against each of `baselines`
-    present (a pilot of a new variant read against the paper's method as well as the control)."""
+    present (a pilot of a new variant read against the paper's method as well as the control), per site
+    and pooled over each set of several sites."""
     def render_table_against(root: Path) -> str:
         from nerf_nav.experiment import stats
-        from nerf_nav.experiment.aggregate import aggregate, markdown_table, read_csv, terminal
+        from nerf_nav.experiment.aggregate import aggregate, comparison_groups, markdown_table, read_csv, terminal
 
         if not (root / rel).is_file():
             return _missing(rel)
         rows = read_csv(root / rel)
-        return markdown_table(aggregate(rows), [c.as_dict() for c in stats.comparisons(terminal(rows), baselines)])
+        return markdown_table(aggregate(rows), [c.as_dict() for c in stats.comparisons(
+            terminal(rows), baselines, groups=comparison_groups(rows))])
     return render_table_against
 
 
