@@ -349,6 +349,26 @@ def test_perception_stalls_sets_the_timed_out_runs_longest_spells_beside_the_rea
     assert "| medium_rocks | krr_nerf | 4 | 1 / 1 / 1 / 1 | 2 / 178 / 178 | 0 / 1 / 1 |" in out, out  # failed: left out
 
 
+def test_perception_heldout_stalls_read_that_specs_runs(tmp_path):
+    spec_rel = "ros_ws/src/nerf_nav/config/experiments/perception_heldout.yaml"
+    assert f"no result file `{spec_rel}`" in render("perception_heldout_stalls", tmp_path)
+    (tmp_path / spec_rel).parent.mkdir(parents=True)
+    (tmp_path / spec_rel).write_text("name: perception_heldout\nout: docs/results/experiment_perception_heldout\n"
+                                     "methods: [krr_nerf]\nseeds: 2\nmaps: {seeds: [0]}\nsites:\n  tune: []\n"
+                                     "  report: [medium_rocks]\n")
+    runs = tmp_path / "docs" / "results" / "experiment_perception_heldout" / "runs"
+    t = [2.0 * k for k in range(100)]
+    for seed, outcome, traj in ((0, "reached", [[ti, 1.5 * ti, 0.0] for ti in t]),
+                                (1, "stuck", [[ti, min(ti, 20.0) * 1.5, 0.0] for ti in t])):
+        (runs / f"r{seed}").mkdir(parents=True)
+        (runs / f"r{seed}" / "summary.json").write_text(json.dumps(
+            {"scenario": "medium_rocks", "method": "krr_nerf", "seed": seed, "outcome": outcome, "trajectory": traj}))
+    # the perception spec's own section does not see these runs
+    assert "no result file" in render("perception_stalls", tmp_path)
+    out = render("perception_heldout_stalls", tmp_path)
+    assert "| medium_rocks | krr_nerf | 2 | 1 / 0 / 1 / 0 | 2 / - / 178 | 0 / 0 / 1 |" in out, out
+
+
 def test_blocked_pilot_outcomes_pair_the_runs_and_count_the_rescued_and_the_lost(tmp_path):
     assert "no result file" in render("blocked_pilot_outcomes", tmp_path)
     results = tmp_path / "docs" / "results"

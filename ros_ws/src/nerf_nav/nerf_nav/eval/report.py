@@ -945,6 +945,7 @@ SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": let
             "experiment_full_cpu": functools.partial(run_cpu, rel="docs/results/experiment_full/runs"),
             "experiment_perception_heldout_progress": functools.partial(experiment_progress,
                                                                         spec_rel=PERCEPTION_HELDOUT_SPEC),
+            "perception_heldout_stalls": functools.partial(perception_stalls, spec_rel=PERCEPTION_HELDOUT_SPEC),
             "experiment_perception_heldout": _table_against(
                 "docs/results/experiment_perception_heldout/runs.csv", ("krr_position",)),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
