@@ -371,6 +371,52 @@ def _across_section(name: str, a: str, b: str, label: str):
     return render_across
 
 
+@_section("docs/results/field_pricing.json")
+def field_pricing(r) -> str:
+    """Per recorded run: the global map's cost of the rock field against the ring around it
+    (scripts/eval_field_pricing.py)."""
+    def num(v, fmt=".2f"):
+        return "n/a" if v is None or not math.isfinite(v) else format(v, fmt)
+
+    def drop_text(s) -> str:
+        d = s.get("largest_drop")
+        if not d:
+            return "none"
+        return (f"{d['t']:.0f} ({num(d.get('rover_field_distance_m'), '.0f')}), {num(d['field_median_before'])} -> "
+                f"{num(d['field_median_after'])}, {num(d['auc_before'])} -> {num(d['auc_after'])}")
+
+    lines = [f"`docs/results/field_pricing.json` (`{r['command']}`): every global costmap of each recorded run, "
+             f"field cells against the cells within {r['ring_m']:g} m outside the fields; \"near\" = the frames with "
+             f"the rover within {r['near_m']:g} m of a field, medians over them; AUC = P(a field cell costs more than "
+             "a ring cell), 0.5 = not told apart. A rock that stops the rover between two frames leaves no frame with "
+             "the rover in the field.", "",
+             "| site | map | method | seed | outcome | frames near / all | first frame with the rover in a field [s] "
+             "| near: field / ring median cost | near: AUC field vs ring | near: plan share in a field | last frame "
+             "before that (or the last frame): field / ring median, AUC, plan share | largest one-update fall of the field's median: at [s] (rover to field "
+             "[m]), median before -> after, AUC before -> after |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for run in r["runs"]:
+        s = run["summary"]
+        m, last = s["near_medians"], s["last_before_entry"] or {}
+        entered = "-" if s["entered_field_at_s"] is None else f"{s['entered_field_at_s']:.0f}"
+        lines.append(f"| {run['scenario']} | {run['map_hash']} | {run['method']} | {run['seed']} | {run['outcome']} | "
+                     f"{s['near_frames']} / {s['frames']} | {entered} | {num(m['field_median'])} / "
+                     f"{num(m['ring_median'])} | {num(m['auc_field_vs_ring'])} | {num(m['plan_field_share'])} | "
+                     f"{num(last.get('field_median'))} / {num(last.get('ring_median'))}, "
+                     f"{num(last.get('auc_field_vs_ring'))}, {num(last.get('plan_field_share'))} | {drop_text(s)} |")
+    maps = {}
+    for run in r["runs"]:
+        if run.get("field_clusters") is not None:
+            maps.setdefault((run["scenario"], run["map_hash"]), run["field_clusters"])
+    if maps:
+        lines += ["", "The terrain clusters of each map (the recorded `/global_costmap/clusters`) that hold at least 5 % "
+                  "of the field's cells: each one's share of the field, and in brackets its purity (the share of its "
+                  "cells inside the field).", "", "| site | map | clusters holding the field |", "|---|---|---|"]
+        for (site, map_hash), comp in maps.items():
+            cells = ", ".join(f"{c['share_of_field']:.2f} ({c['purity']:.2f})" for c in comp) or "none"
+            lines.append(f"| {site} | {map_hash} | {cells} |")
+    return "\n".join(lines) + "\n"
+
+
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
 #: PERCEPTION_AUC_MAX_RANGE_M, and lethal rock cells within 10 m (sites with rock cells there)
 PERCEPTION_AUC_TARGET = 0.80
@@ -930,7 +976,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),

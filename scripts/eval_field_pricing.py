@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Does the global map price the rock field above the ground around it, frame by frame?
+
+  scripts/eval_field_pricing.py RUN_DIR [RUN_DIR ...] [--ring-m 15] [--near-m 15]
+                                [--out docs/results/field_pricing.json]
+
+RUN_DIR is a `scripts/launch.py` run directory recorded with a bag (its summary.json
+names the bag, the scenario, the method and the seed). Every /global_costmap of the bag
+is priced by nerf_nav.eval.field_pricing against the scenario's rock fields: field cells
+against a ring of cells within --ring-m outside them (medians and AUC), and the share of
+the frame's /plan inside a field; the summary reads the frames with the rover within
+--near-m of a field. `scripts/write_results.py` renders the JSON.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from nerf_nav.eval.field_pricing import price_run, read_bag_frames
+from nerf_nav.paths import REPO_ROOT, recorded_scenario
+from nerf_nav.sim.rocks import in_rock_field
+from nerf_nav.sim.scenario import load_scenario
+
+#: the global planner's lethal cost (config/global_planner.yaml), the OccupancyGrid scale's 100
+LETHAL_COST = 10.0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", type=Path, help="run directories with a summary.json and a recorded bag")
+    ap.add_argument("--ring-m", type=float, default=15.0, help="ring of cells outside the fields [m]")
+    ap.add_argument("--near-m", type=float, default=15.0, help="frames with the rover this close to a field [m]")
+    ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "field_pricing.json")
+    args = ap.parse_args(argv)
+    results = []
+    for run in args.runs:
+        try:
+            summary = json.loads((run / "summary.json").read_text())
+        except (OSError, ValueError) as exc:
+            print(f"{run}: no readable summary.json ({exc})", file=sys.stderr)
+            return 2
+        bag = Path(summary.get("bag") or "")
+        if not summary.get("bag") or not bag.is_dir():
+            print(f"{run}: the run recorded no bag that is still here ({summary.get('bag')!r}); "
+                  "run it again with scripts/launch.py --record DIR", file=sys.stderr)
+            return 2
+        scenario_file = recorded_scenario(summary.get("scenario_file"), summary.get("scenario", ""))
+        sc = load_scenario(scenario_file, seed=summary.get("seed"))
+        if not sc.rock_fields:
+            print(f"{run}: scenario {sc.name} has no rock field to price", file=sys.stderr)
+            return 2
+
+        def field_mask_of(shape, origin, res):
+            h, w = shape
+            xx, yy = np.meshgrid(origin[0] + (np.arange(w) + 0.5) * res, origin[1] + (np.arange(h) + 0.5) * res)
+            mask = np.zeros(shape, dtype=bool)
+            for field in sc.rock_fields:
+                mask |= in_rock_field(field, xx, yy)
+            return mask
+
+        maps, plans, odoms, clusters = read_bag_frames(bag, LETHAL_COST)
+        if not maps:
+            print(f"{run}: bag {bag} holds no /global_costmap", file=sys.stderr)
+            return 2
+        r = price_run(maps, plans, odoms, field_mask_of, LETHAL_COST, args.ring_m, args.near_m, clusters)
+        r.update({k: summary.get(k) for k in ("scenario", "method", "seed", "map_hash", "outcome", "time_s",
+                                             "distance_m")})
+        results.append(r)
+        m = r["summary"]["near_medians"]
+        print(f"{r['scenario']} {r['method']} s{r['seed']} ({r['outcome']}): {r['summary']['near_frames']} frames near "
+              f"a field; there field / ring median cost {m['field_median']} / {m['ring_median']}, AUC "
+              f"{m['auc_field_vs_ring']}, plan in a field {m['plan_field_share']}", flush=True)
+    out = {"command": "scripts/eval_field_pricing.py " + " ".join(sys.argv[1:] if argv is None else argv),
+           "ring_m": args.ring_m, "near_m": args.near_m, "lethal_cost": LETHAL_COST, "runs": results}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
