@@ -29,6 +29,17 @@ from nerf_nav.sim.scenario import load_scenario
 LETHAL_COST = 10.0
 
 
+def _rounded(x, digits: int = 4):
+    """Floats of a JSON tree to `digits` decimals (the per-frame series is most of the file)."""
+    if isinstance(x, float):
+        return round(x, digits)
+    if isinstance(x, dict):
+        return {k: _rounded(v, digits) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_rounded(v, digits) for v in x]
+    return x
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", type=Path, help="run directories with a summary.json and a recorded bag")
@@ -77,7 +88,7 @@ def main(argv=None) -> int:
     out = {"command": "scripts/eval_field_pricing.py " + " ".join(sys.argv[1:] if argv is None else argv),
            "ring_m": args.ring_m, "near_m": args.near_m, "lethal_cost": LETHAL_COST, "runs": results}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(out, indent=1) + "\n")
+    args.out.write_text(json.dumps(_rounded(out), indent=1) + "\n")
     print(f"wrote {args.out}")
     return 0
 
