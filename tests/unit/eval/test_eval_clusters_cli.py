@@ -1,17 +1,12 @@
 """scripts/eval_clusters.py finds a map's site among the shipped and the generated scenarios."""
-import importlib.util
-
 import pytest
 
 from nerf_nav.errors import ScenarioError
-from nerf_nav.paths import REPO_ROOT
+from support.scripts import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("eval_clusters", REPO_ROOT / "scripts" / "eval_clusters.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("eval_clusters.py")
 
 
 def test_a_site_is_a_generated_scenario_in_data_scenarios_or_a_shipped_one(tmp_path, monkeypatch):

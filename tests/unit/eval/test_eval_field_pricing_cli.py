@@ -1,15 +1,12 @@
 """scripts/eval_field_pricing.py on the committed sample bag, and its errors."""
-import importlib.util
 import json
 
 from nerf_nav.paths import REPO_ROOT
+from support.scripts import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("eval_field_pricing", REPO_ROOT / "scripts" / "eval_field_pricing.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("eval_field_pricing.py")
 
 
 def _run_dir(tmp_path, bag):

@@ -60,11 +60,9 @@ def test_fresh_clone_section_reports_each_run_and_its_failures(tmp_path):
 
 
 def test_verify_script_reads_pytest_summaries():
-    import importlib.util
+    from support.scripts import load_script
 
-    spec = importlib.util.spec_from_file_location("verify", REPO_ROOT / "scripts" / "verify_fresh_clone.py")
-    verify = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(verify)
+    verify = load_script("verify_fresh_clone.py", "verify")
     text = "x\nFAILED tests/a.py::test_b - boom\n==== 1 failed, 323 passed, 2 skipped in 350.10s (0:05:50) ====\n"
     assert verify.pytest_counts(text) == {"passed": 323, "failed": 1, "errors": 0, "skipped": 2, "pytest_s": 350.1}
     assert verify.failed_tests(text) == ["tests/a.py::test_b"]

@@ -148,14 +148,9 @@ def test_summarise_counts_entries_and_takes_medians_per_method():
 
 
 def _load_script():
-    import importlib.util
+    from support.scripts import load_script
 
-    from nerf_nav.paths import REPO_ROOT
-
-    spec = importlib.util.spec_from_file_location("eval_routes", REPO_ROOT / "scripts" / "eval_routes.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("eval_routes.py")
 
 
 def test_the_script_prices_each_run_on_its_own_seeds_ground_truth(tmp_path):

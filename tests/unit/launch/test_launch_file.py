@@ -18,6 +18,7 @@ import yaml
 
 from nerf_nav.launch import graph
 from nerf_nav.paths import REPO_ROOT
+from support.scripts import load_script
 
 PKG = REPO_ROOT / "ros_ws" / "src" / "nerf_nav"
 LAUNCH_FILE = PKG / "launch" / "mission.launch.py"
@@ -44,9 +45,7 @@ def test_launch_file_source_names_every_node_of_the_graph():
 
 def test_launch_arguments_default_like_scripts_launch_py():
     # scripts/launch.py under its own module name (`launch` is the ROS launch package)
-    spec = importlib.util.spec_from_file_location("nerf_nav_launch_script", REPO_ROOT / "scripts" / "launch.py")
-    launch_script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(launch_script)
+    launch_script = load_script("launch.py", "nerf_nav_launch_script")
     defaults = launch_script.parse_args([])
     args = {name: default for name, default, _doc in _assigned_literal(LAUNCH_FILE, "ARGUMENTS")}
     assert args["scenario"] == defaults.scenario and args["method"] == defaults.method
