@@ -20,8 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from nerf_nav.eval.field_pricing import price_run, read_bag_frames
-from nerf_nav.paths import REPO_ROOT, recorded_scenario
+import yaml
+
+from nerf_nav.config_utils import from_mapping
+from nerf_nav.eval.field_pricing import detour_premium, price_run, read_bag_frames, read_goal
+from nerf_nav.paths import REPO_ROOT, node_params, recorded_scenario
+from nerf_nav.planning.astar import AStarConfig
+from nerf_nav.planning.inflation import InflationConfig
 from nerf_nav.sim.rocks import in_rock_field
 from nerf_nav.sim.scenario import load_scenario
 
@@ -38,6 +43,15 @@ def _rounded(x, digits: int = 4):
     if isinstance(x, list):
         return [_rounded(v, digits) for v in x]
     return x
+
+
+def planner_configs() -> tuple[AStarConfig, InflationConfig]:
+    """The global planner's A* and inflation parameters (config/global_planner.yaml; the experiment
+    profiles do not change them)."""
+    params = yaml.safe_load(node_params("global_planner").read_text())["global_planner"]["ros__parameters"]
+    names = {f for f in AStarConfig.__dataclass_fields__}
+    return (from_mapping(AStarConfig, {k: v for k, v in params.items() if k in names}),
+            from_mapping(InflationConfig, params.get("inflation", {})))
 
 
 def main(argv=None) -> int:
@@ -78,6 +92,16 @@ def main(argv=None) -> int:
             print(f"{run}: bag {bag} holds no /global_costmap", file=sys.stderr)
             return 2
         r = price_run(maps, plans, odoms, field_mask_of, LETHAL_COST, args.ring_m, args.near_m, clusters)
+        # what keeping out of the field cost the planner as the rover came near it, and in the last
+        # frame before it was in it
+        goal = read_goal(bag)
+        for key, frame in (("detour_at_first_near", r["summary"]["first_near"]),
+                           ("detour_at_last_frame", r["summary"]["last_before_entry"])):
+            r["summary"][key] = None
+            if frame and frame.get("rover_xy") and goal:
+                _, cost, origin, res = min(maps, key=lambda m: abs(m[0] - frame["t"]))
+                r["summary"][key] = detour_premium(cost, field_mask_of(cost.shape, origin, res), origin, res,
+                                                   frame["rover_xy"], goal, *planner_configs())
         r.update({k: summary.get(k) for k in ("scenario", "method", "seed", "map_hash", "outcome", "time_s",
                                              "distance_m")})
         results.append(r)

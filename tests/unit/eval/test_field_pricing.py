@@ -108,3 +108,33 @@ def test_cluster_composition_reports_the_clusters_holding_the_field_with_their_p
     assert cluster_composition(labels, mask, min_share=0.5) == [out[0]]
     with pytest.raises(ValueError, match="shape"):
         cluster_composition(labels[:-1], mask)
+
+
+def test_detour_premium_prices_what_keeping_out_of_the_field_costs_the_planner():
+    from nerf_nav.eval.field_pricing import detour_premium
+    from nerf_nav.planning.astar import AStarConfig
+    from nerf_nav.planning.inflation import InflationConfig
+
+    h, w = 21, 41
+    mask = np.zeros((h, w), dtype=bool)
+    mask[3:18, 18:23] = True  # a 5 m wide field across the straight line, with a way round north and south
+    cost = np.full((h, w), 1.0, dtype=np.float32)
+    cost[mask] = 1.5  # priced only a little above the ground around it
+    none = InflationConfig(radius_m=0.0, decay_radius_m=0.0, halo_slope_per_m=0.0)
+    config = AStarConfig(connectivity=4, base_cost=0.25)
+    d = detour_premium(cost, mask, (0.0, 0.0), 1.0, (2.5, 10.5), (38.5, 10.5), config, none)
+    assert d["best_field_m"] == 5.0 and d["avoid_length_m"] > d["best_length_m"]
+    # raising every field cell by the premium makes the crossing cost what the detour costs
+    raised = np.where(mask, cost + d["break_even_premium"], cost).astype(np.float32)
+    again = detour_premium(raised, mask, (0.0, 0.0), 1.0, (2.5, 10.5), (38.5, 10.5), config, none)
+    assert again["best_cost"] == pytest.approx(d["avoid_cost"], rel=1e-6)
+    # a field priced well above the detour: the best path keeps out, nothing to break even
+    costly = np.where(mask, 9.0, cost).astype(np.float32)
+    assert detour_premium(costly, mask, (0.0, 0.0), 1.0, (2.5, 10.5), (38.5, 10.5), config, none)[
+        "break_even_premium"] is None
+    # a rover at the field's edge is not walled in by it
+    assert detour_premium(cost, mask, (0.0, 0.0), 1.0, (17.5, 10.5), (38.5, 10.5), config, none) is not None
+    # a field that closes the map leaves no way round: no answer
+    wall = np.zeros((h, w), dtype=bool)
+    wall[:, 18:23] = True
+    assert detour_premium(cost, wall, (0.0, 0.0), 1.0, (2.5, 10.5), (38.5, 10.5), config, none) is None

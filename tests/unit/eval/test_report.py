@@ -542,17 +542,20 @@ def test_field_pricing_section_reads_each_recorded_run(tmp_path):
            "summary": {"frames": 100, "near_frames": 40, "entered_field_at_s": 326.0, "last_before_entry": frame,
                        "near_medians": {k: v for k, v in frame.items() if k != "t"},
                        "largest_drop": {"t": 224.0, "rover_field_distance_m": 5.0, "field_median_before": 7.0,
-                                        "field_median_after": 2.4, "auc_before": 0.76, "auc_after": 0.48}}}
+                                        "field_median_after": 2.4, "auc_before": 0.76, "auc_after": 0.48},
+                       "detour_at_first_near": {"best_field_m": 24.0, "break_even_premium": 3.34},
+                       "detour_at_last_frame": {"best_field_m": 0.0, "break_even_premium": None}}}
     run["field_clusters"] = [{"label": 3, "cells": 900, "share_of_field": 0.6, "purity": 0.3},
                              {"label": 5, "cells": 400, "share_of_field": 0.2, "purity": 0.25}]
     never = {**run, "method": "oracle", "outcome": "reached",
-             "summary": {**run["summary"], "entered_field_at_s": None, "largest_drop": None, "near_medians": {
+             "summary": {**run["summary"], "entered_field_at_s": None, "largest_drop": None, "detour_at_first_near": None,
+                         "near_medians": {
                  "field_median": 10.0, "ring_median": 2.0, "auc_field_vs_ring": 1.0, "plan_field_share": None}}}
     (tmp_path / "docs" / "results").mkdir(parents=True)
     (tmp_path / "docs" / "results" / "field_pricing.json").write_text(json.dumps(
         {"command": "scripts/eval_field_pricing.py X", "ring_m": 15.0, "near_m": 15.0, "runs": [run, never]}))
     out = render("field_pricing", tmp_path)
     assert ("| site | aaaa | krr_nerf | 0 | stuck | 40 / 100 | 326 | 2.90 / 2.60 | 0.63 | 0.13 | 2.90 / 2.60, 0.63, 0.13 | "
-            "224 (5), 7.00 -> 2.40, 0.76 -> 0.48 |") in out, out
-    assert "| oracle | 0 | reached | 40 / 100 | - | 10.00 / 2.00 | 1.00 | n/a |" in out and "| none |\n" in out, out
+            "224 (5), 7.00 -> 2.40, 0.76 -> 0.48 | 24 m, +3.3 / 0 m |") in out, out
+    assert "| oracle | 0 | reached | 40 / 100 | - | 10.00 / 2.00 | 1.00 | n/a |" in out and "| none | n/a / 0 m |\n" in out, out
     assert out.count("| site | aaaa | 0.60 (0.30), 0.20 (0.25) |") == 1, out  # once per map

@@ -221,3 +221,48 @@ def read_bag_frames(bag, lethal_cost: float) -> tuple[list, list, list, tuple | 
     for seq in (maps, plans, odoms):
         seq.sort(key=lambda item: item[0])
     return maps, plans, odoms, clusters
+
+
+def detour_premium(cost: np.ndarray, field_mask: np.ndarray, origin_xy, resolution_m: float, start_xy, goal_xy,
+                   astar_config, inflation) -> dict | None:
+    """What keeping out of the field costs the planner on this costmap.
+
+    The planner's best path (A* on the inflated map, as the global planner plans it) against
+    the best path with every field cell lethal. `break_even_premium` is the cost every field cell
+    would need on top of its own for the two to cost the same: (avoiding - best) / (metres of
+    the best path in the field), to first order (the inflation's halo around a raised field
+    is left out); None when the best path keeps out of the field already. Field cells within
+    the inflation radius plus two cells of the rover stay as they are, so that a rover at the
+    field's edge is not walled in. None when either search finds no path (a rover shut in, or
+    a goal behind the field only)."""
+    from nerf_nav.errors import NerfNavError
+    from nerf_nav.planning import astar
+    from nerf_nav.planning.grid import Grid2D
+    from nerf_nav.planning.inflation import inflate
+
+    lethal = astar_config.lethal_cost
+    grid = Grid2D(np.asarray(cost, dtype=np.float32), resolution_m, float(origin_xy[0]), float(origin_xy[1]))
+    h, w = field_mask.shape
+    yy, xx = np.mgrid[0:h, 0:w]
+    near_rover = np.hypot(origin_xy[0] + (xx + 0.5) * resolution_m - start_xy[0],
+                          origin_xy[1] + (yy + 0.5) * resolution_m - start_xy[1]) <= inflation.radius_m + 2 * resolution_m
+    walled = np.where(field_mask & ~near_rover, np.float32(lethal), grid.data).astype(np.float32)
+    try:
+        best = astar.plan(inflate(grid, lethal, inflation), start_xy, goal_xy, astar_config)
+        avoid = astar.plan(inflate(grid.with_data(walled), lethal, inflation), start_xy, goal_xy, astar_config)
+    except NerfNavError:
+        return None
+    in_field = field_mask[best.cells[:, 0], best.cells[:, 1]]
+    field_m = float(in_field.sum() * resolution_m)
+    return {"best_cost": best.cost, "avoid_cost": avoid.cost, "best_length_m": best.length_m,
+            "avoid_length_m": avoid.length_m, "best_field_m": field_m,
+            "break_even_premium": (avoid.cost - best.cost) / field_m if field_m > 0 else None}
+
+
+def read_goal(bag) -> tuple[float, float] | None:
+    """The mission goal (x, y) of a recorded bag's first /goal_pose; None if it has none."""
+    from nerf_nav.bag.reader import iter_messages
+
+    for _, _, m in iter_messages(bag, ["/goal_pose"]):
+        return float(m.pose.position.x), float(m.pose.position.y)
+    return None

@@ -378,6 +378,13 @@ def field_pricing(r) -> str:
     def num(v, fmt=".2f"):
         return "n/a" if v is None or not math.isfinite(v) else format(v, fmt)
 
+    def detour_text(d) -> str:
+        if not d:
+            return "n/a"
+        if d["break_even_premium"] is None:
+            return "0 m"
+        return f"{d['best_field_m']:.0f} m, +{d['break_even_premium']:.1f}"
+
     def drop_text(s) -> str:
         d = s.get("largest_drop")
         if not d:
@@ -389,11 +396,16 @@ def field_pricing(r) -> str:
              f"field cells against the cells within {r['ring_m']:g} m outside the fields; \"near\" = the frames with "
              f"the rover within {r['near_m']:g} m of a field, medians over them; AUC = P(a field cell costs more than "
              "a ring cell), 0.5 = not told apart. A rock that stops the rover between two frames leaves no frame with "
-             "the rover in the field.", "",
+             "the rover in the field. Keeping out of the field: A* on that frame's map (inflated as the global planner "
+             "does) from the rover to the goal, against A* with the field's cells lethal; the break-even premium is "
+             "what every field cell would have to cost on top for the two to cost the same (0 m: the best path keeps "
+             "out; n/a: no frame or no path).", "",
              "| site | map | method | seed | outcome | frames near / all | first frame with the rover in a field [s] "
              "| near: field / ring median cost | near: AUC field vs ring | near: plan share in a field | last frame "
              "before that (or the last frame): field / ring median, AUC, plan share | largest one-update fall of the field's median: at [s] (rover to field "
-             "[m]), median before -> after, AUC before -> after |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "[m]), median before -> after, AUC before -> after | keeping out of the field, first near frame / last "
+             "frame: metres of the best path in the field, break-even premium per field cell |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for run in r["runs"]:
         s = run["summary"]
         m, last = s["near_medians"], s["last_before_entry"] or {}
@@ -402,7 +414,8 @@ def field_pricing(r) -> str:
                      f"{s['near_frames']} / {s['frames']} | {entered} | {num(m['field_median'])} / "
                      f"{num(m['ring_median'])} | {num(m['auc_field_vs_ring'])} | {num(m['plan_field_share'])} | "
                      f"{num(last.get('field_median'))} / {num(last.get('ring_median'))}, "
-                     f"{num(last.get('auc_field_vs_ring'))}, {num(last.get('plan_field_share'))} | {drop_text(s)} |")
+                     f"{num(last.get('auc_field_vs_ring'))}, {num(last.get('plan_field_share'))} | {drop_text(s)} | "
+                     f"{detour_text(s.get('detour_at_first_near'))} / {detour_text(s.get('detour_at_last_frame'))} |")
     maps = {}
     for run in r["runs"]:
         if run.get("field_clusters") is not None:
