@@ -559,3 +559,17 @@ def test_field_pricing_section_reads_each_recorded_run(tmp_path):
             "224 (5), 7.00 -> 2.40, 0.76 -> 0.48 | 24 m, +3.3 / 0 m |") in out, out
     assert "| oracle | 0 | reached | 40 / 100 | - | 10.00 / 2.00 | 1.00 | n/a |" in out and "| none | n/a / 0 m |\n" in out, out
     assert out.count("| site | aaaa | 0.60 (0.30), 0.20 (0.25) |") == 1, out  # once per map
+
+
+def test_exit_failures_section_counts_nodes_that_did_not_exit_0_over_every_experiment(tmp_path):
+    assert "no result file" in render("exit_failures", tmp_path)
+    for spec, name, fields in (("experiment_a", "r0", {"exit_failures": {}}),
+                               ("experiment_a", "r1", {"exit_failures": {"stereo_costmap": -9}}),
+                               ("experiment_b", "r2", {"exit_failures": {"stereo_costmap": -9, "sim_node": 1}}),
+                               ("experiment_b", "r3", {})):
+        d = tmp_path / "docs" / "results" / spec / "runs" / name
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text(json.dumps({"outcome": "reached" if name != "r2" else "stuck", **fields}))
+    out = render("exit_failures", tmp_path)
+    assert "4 runs, 2 with a node that did not exit 0" in out, out
+    assert "| stereo_costmap | -9 | 2 | reached 1, stuck 1 |" in out and "| sim_node | 1 | 1 | stuck 1 |" in out, out

@@ -430,6 +430,36 @@ def field_pricing(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+def exit_failures(root: Path) -> str:
+    """Node processes that did not exit 0 at a run's end, over every committed experiment run summary
+    (docs/results/experiment*/runs/*/summary.json): per node and exit code, with the run outcomes."""
+    from nerf_nav.experiment.runner import read_summary
+
+    files = sorted((root / "docs" / "results").glob("experiment*/runs/*/summary.json"))
+    if not files:
+        return _missing("docs/results/experiment*/runs/*/summary.json")
+    failures: dict[tuple[str, int], list[str]] = {}
+    n_runs = n_bad = 0
+    for f in files:
+        s = read_summary(f.parent)
+        if s is None:
+            continue
+        n_runs += 1
+        bad = s.get("exit_failures") or {}
+        n_bad += bool(bad)
+        for node, code in bad.items():
+            failures.setdefault((node, int(code) if code is not None else -1), []).append(str(s.get("outcome")))
+    lines = [f"Committed run summaries under `docs/results/experiment*/runs/`: {n_runs} runs, {n_bad} with a node "
+             "that did not exit 0 at the run's end (`exit_failures`; -9 = SIGKILL after the launcher's SIGINT and "
+             "SIGTERM grace periods).", "", "| node | exit code | runs | their outcomes |", "|---|---|---|---|"]
+    for (node, code), outcomes in sorted(failures.items()):
+        counts = ", ".join(f"{o} {outcomes.count(o)}" for o in sorted(set(outcomes)))
+        lines.append(f"| {node} | {code} | {len(outcomes)} | {counts} |")
+    if not failures:
+        lines.append("| - | - | 0 | - |")
+    return "\n".join(lines) + "\n"
+
+
 #: the see-at-range targets (docs/planning.md): field vs open ground AUC of the local cost out to
 #: PERCEPTION_AUC_MAX_RANGE_M, and lethal rock cells within 10 m (sites with rock cells there)
 PERCEPTION_AUC_TARGET = 0.80
@@ -989,7 +1019,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
