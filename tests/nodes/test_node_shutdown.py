@@ -79,3 +79,7 @@ def test_busy_stereo_costmap_exits_0_on_a_signal_mid_frame(ros_graph, test_node,
     code = child.proc.wait(timeout=EXIT_WAIT_S)
     assert code == 0, f"exited {code}:\n{child.log_tail()}"
     assert "Traceback" not in child.log_tail(200), child.log_tail()
+    # one log line per shutdown stage: a node killed mid-shutdown would leave the stage it was in
+    tail = child.log_tail(200)
+    assert "[stereo_costmap] shutdown: publishers flushed in" in tail, tail
+    assert "[stereo_costmap] shutdown: node destroyed and rclpy shut down in" in tail, tail

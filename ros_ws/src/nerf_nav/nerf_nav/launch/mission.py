@@ -427,7 +427,9 @@ def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[s
     finally:
         StopFlag.ignore()  # the clean-up runs to its end
         cpu = process_cpu_seconds(group)
-        codes = group.stop_all(grace_s=8.0)
+        # 15 s: a node's own shutdown may take 5 s to flush its publishers, then its DDS teardown;
+        # on a loaded host 8 s was outlived now and then (docs/robustness.md, "Shutdown")
+        codes = group.stop_all(grace_s=15.0)
         result = monitor.finalize(outcome)
         status, exit_failures = account_failures(result, status, failed, codes)
     return status, result, codes, exit_failures, cpu

@@ -307,7 +307,7 @@ def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     simulator's terminal status) must not take its last messages with it (a reader that has
     not taken a sample from a writer's shared memory loses it when the writer exits).
     5 s: 2 s lost a recorder's last image frame while a map build shared the 2 cores; the
-    launcher waits 8 s before it escalates to SIGTERM."""
+    launcher waits 15 s before it escalates to SIGTERM."""
     from rclpy.duration import Duration
     from rclpy.qos import ReliabilityPolicy
 
@@ -375,7 +375,12 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
         drain = getattr(node, "drain", None)
         if drain is not None:
             drain(executor)
-        flush_reliable(node)
+        # one line per shutdown stage, so that a node killed for outliving the launcher's grace
+        # periods leaves in its log the stage it was in (docs/robustness.md, "Shutdown")
+        t0 = time.monotonic()
+        acked = flush_reliable(node)
+        print(f"[{node.get_name()}] shutdown: publishers flushed in {time.monotonic() - t0:.2f} s"
+              + ("" if acked else " (not every message acknowledged)"), file=sys.stderr, flush=True)
     except KeyboardInterrupt:
         pass
     except NerfNavError as exc:
@@ -391,10 +396,14 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_IGN)  # the clean-up below runs to its end
+        t0 = time.monotonic()
+        label = node.get_name() if node is not None else "node"
         if node is not None:
             try:
                 node.destroy_node()
             except Exception as exc:  # noqa: BLE001 - reported, but the node still ends cleanly
                 print(f"[node] destroy: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
+        print(f"[{label}] shutdown: node destroyed and rclpy shut down in {time.monotonic() - t0:.2f} s",
+              file=sys.stderr, flush=True)
     return status
