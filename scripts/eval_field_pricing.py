@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from nerf_nav.config_utils import from_mapping
+from nerf_nav.errors import NerfNavError
 from nerf_nav.eval.field_pricing import detour_premium, price_run, read_bag_frames, read_goal
 from nerf_nav.paths import REPO_ROOT, node_params, recorded_scenario
 from nerf_nav.planning.astar import AStarConfig
@@ -87,11 +88,14 @@ def main(argv=None) -> int:
                 mask |= in_rock_field(field, xx, yy)
             return mask
 
-        maps, plans, odoms, clusters = read_bag_frames(bag, LETHAL_COST)
-        if not maps:
-            print(f"{run}: bag {bag} holds no /global_costmap", file=sys.stderr)
+        try:
+            maps, plans, odoms, clusters = read_bag_frames(bag, LETHAL_COST)
+            if not maps:
+                raise ValueError(f"bag {bag} holds no /global_costmap")
+            r = price_run(maps, plans, odoms, field_mask_of, LETHAL_COST, args.ring_m, args.near_m, clusters)
+        except (ValueError, NerfNavError) as exc:  # a field off the map, a rotated map, a truncated bag
+            print(f"{run}: {exc}", file=sys.stderr)
             return 2
-        r = price_run(maps, plans, odoms, field_mask_of, LETHAL_COST, args.ring_m, args.near_m, clusters)
         # what keeping out of the field cost the planner as the rover came near it, and in the last
         # frame before it was in it
         goal = read_goal(bag)

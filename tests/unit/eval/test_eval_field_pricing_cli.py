@@ -37,3 +37,11 @@ def test_a_run_without_its_bag_or_summary_is_a_clear_error(tmp_path, capsys):
     assert "recorded no bag that is still here" in capsys.readouterr().err
     assert fp.main([str(tmp_path / "nothing")]) == 2
     assert "no readable summary.json" in capsys.readouterr().err
+
+
+def test_a_bag_whose_grid_holds_no_field_cell_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    fp = _script()
+    monkeypatch.setattr(fp, "in_rock_field", lambda field, x, y: x > 1e9)  # every field off the map
+    assert fp.main([str(_run_dir(tmp_path, REPO_ROOT / "bags" / "sample")), "--out", str(tmp_path / "o.json")]) == 2
+    assert "no cell of the grid lies in a rock field" in capsys.readouterr().err
+    assert not (tmp_path / "o.json").exists()
