@@ -62,6 +62,7 @@ def main(argv=None) -> int:
     ap.add_argument("--near-m", type=float, default=15.0, help="frames with the rover this close to a field [m]")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "field_pricing.json")
     args = ap.parse_args(argv)
+    configs = planner_configs()  # read once: every run is planned with the same parameters
     results = []
     for run in args.runs:
         try:
@@ -105,7 +106,7 @@ def main(argv=None) -> int:
             if frame and frame.get("rover_xy") and goal:
                 _, cost, origin, res = min(maps, key=lambda m: abs(m[0] - frame["t"]))
                 r["summary"][key] = detour_premium(cost, field_mask_of(cost.shape, origin, res), origin, res,
-                                                   frame["rover_xy"], goal, *planner_configs())
+                                                   frame["rover_xy"], goal, *configs)
         r.update({k: summary.get(k) for k in ("scenario", "method", "seed", "map_hash", "outcome", "time_s",
                                              "distance_m")})
         results.append(r)
