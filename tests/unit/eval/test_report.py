@@ -566,10 +566,13 @@ def test_exit_failures_section_counts_nodes_that_did_not_exit_0_over_every_exper
     for spec, name, fields in (("experiment_a", "r0", {"exit_failures": {}}),
                                ("experiment_a", "r1", {"exit_failures": {"stereo_costmap": -9}}),
                                ("experiment_b", "r2", {"exit_failures": {"stereo_costmap": -9, "sim_node": 1}}),
-                               ("experiment_b", "r3", {})):
+                               ("experiment_b", "r3", {}),
+                               ("experiment_b", "r4", {"exit_failures": {}, "teardown_hangs": ["sim_node"]}),
+                               ("experiment_b", "r5", {"exit_failures": {}, "teardown_hangs": []})):
         d = tmp_path / "docs" / "results" / spec / "runs" / name
         d.mkdir(parents=True)
         (d / "summary.json").write_text(json.dumps({"outcome": "reached" if name != "r2" else "stuck", **fields}))
     out = render("exit_failures", tmp_path)
-    assert "4 runs, 2 with a node that did not exit 0" in out, out
+    assert "6 runs, 2 with a node that did not exit 0" in out, out
+    assert "2 of the runs were made with the shutdown watchdog; 1 of those had a node hung" in out, out
     assert "| stereo_costmap | -9 | 2 | reached 1, stuck 1 |" in out and "| sim_node | 1 | 1 | stuck 1 |" in out, out

@@ -167,6 +167,28 @@ def test_exit_status_policy():
     assert result.message == "goal reached; non-zero exit: global_planner=1, sim_node=None"
 
 
+def test_a_node_hung_in_its_dds_teardown_is_named_not_failed(tmp_path):
+    from nerf_nav.launch.mission import teardown_hangs
+    from nerf_nav.nodes.shutdown import DESTROYED, FLUSHED, TEARDOWN_STARTED
+
+    logs = {"sim_node": f"[sim_node] {FLUSHED} in 0.1 s\n[sim_node] {TEARDOWN_STARTED}\n[sim_node] {DESTROYED} in 1 s\n",
+            "global_planner": f"[global_planner] {FLUSHED} in 0.1 s\n[global_planner] {TEARDOWN_STARTED}\nThread 0x..\n",
+            "costmap_updater": f"[costmap_updater] {FLUSHED} in 0.1 s\n",  # hung before its teardown
+            "arc_selector": f"[arc_selector] {TEARDOWN_STARTED}\n"}  # started, but not stopped by us
+    children = []
+    for name, text in logs.items():
+        (tmp_path / f"{name}.log").write_text(text)
+        children.append(SimpleNamespace(name=name, log_path=tmp_path / f"{name}.log"))
+    children.append(SimpleNamespace(name="recorder", log_path=tmp_path / "missing.log"))  # no log: not hung
+    codes = {"sim_node": 0, "global_planner": -9, "costmap_updater": -9, "recorder": 0}
+    hung = teardown_hangs(SimpleNamespace(children=children), codes)
+    assert hung == ["global_planner"]
+    result, failed = _result(message="goal reached"), []
+    status, exit_failures = account_failures(result, 0, failed, codes, hung)
+    assert (status, exit_failures, failed) == (2, {"costmap_updater": -9}, ["costmap_updater"])
+    assert account_failures(_result(), 0, [], {"sim_node": 0, "global_planner": -9}, ["global_planner"]) == (0, {})
+
+
 def test_summary_keys_and_run_info(tmp_path):
     bag = tmp_path / "bag"
     bag.mkdir()
@@ -179,7 +201,8 @@ def test_summary_keys_and_run_info(tmp_path):
                                     ident=ident, bag_path=bag, codes={"sim_node": 0}, exit_failures={},
                                     failed=[], result={"outcome": "reached", "time_s": 1.0})
     assert list(summary) == ["run", "scenario", "scenario_file", "method", "seed", "lockstep", "map", "map_hash",
-                             "map_train_seed", "map_build", "bag", "exit_codes", "exit_failures", "node_failures",
+                             "map_train_seed", "map_build", "bag", "exit_codes", "exit_failures", "teardown_hangs",
+                             "node_failures",
                              "node_cpu_s", "outcome", "time_s"]
     assert summary["node_cpu_s"] == {}  # none given
     path = mission.write_summary(tmp_path, summary)

@@ -71,6 +71,10 @@ class BagWriter:
         self._writer.write(self._connections[topic], int(timestamp_ns), bytes(raw))
         self.counts[topic] += 1
 
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
     def close(self) -> None:
         """Finish the MCAP file and write metadata.yaml (idempotent)."""
         if not self._closed:

@@ -439,7 +439,7 @@ def exit_failures(root: Path) -> str:
     if not files:
         return _missing("docs/results/experiment*/runs/*/summary.json")
     failures: dict[tuple[str, int], list[str]] = {}
-    n_runs = n_bad = 0
+    n_runs = n_bad = n_hung = n_with_stages = 0
     for f in files:
         s = read_summary(f.parent)
         if s is None:
@@ -447,11 +447,15 @@ def exit_failures(root: Path) -> str:
         n_runs += 1
         bad = s.get("exit_failures") or {}
         n_bad += bool(bad)
+        n_with_stages += "teardown_hangs" in s
+        n_hung += bool(s.get("teardown_hangs"))
         for node, code in bad.items():
             failures.setdefault((node, int(code) if code is not None else -1), []).append(str(s.get("outcome")))
     lines = [f"Committed run summaries under `docs/results/experiment*/runs/`: {n_runs} runs, {n_bad} with a node "
              "that did not exit 0 at the run's end (`exit_failures`; -9 = SIGKILL after the launcher's SIGINT and "
-             "SIGTERM grace periods).", "", "| node | exit code | runs | their outcomes |", "|---|---|---|---|"]
+             f"SIGTERM grace periods). {n_with_stages} of the runs were made with the shutdown watchdog; "
+             f"{n_hung} of those had a node hung in its DDS teardown after its messages were delivered "
+             "(`teardown_hangs`, not failures).", "", "| node | exit code | runs | their outcomes |", "|---|---|---|---|"]
     for (node, code), outcomes in sorted(failures.items()):
         counts = ", ".join(f"{o} {outcomes.count(o)}" for o in sorted(set(outcomes)))
         lines.append(f"| {node} | {code} | {len(outcomes)} | {counts} |")

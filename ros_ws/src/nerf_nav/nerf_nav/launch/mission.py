@@ -12,7 +12,9 @@ ROS graph; only `run_mission` imports rclpy (lazily).
   the run goes on; any other death is a crash (exit 2); the wall-clock limit ends the
   run as outcome timeout;
 * at the end (`account_failures`): rejected goal -> 4, a non-critical node that died
-  or a node that did not exit 0 when stopped -> 2 (the first status set wins);
+  or a node that did not exit 0 when stopped -> 2 (the first status set wins), except a
+  node whose log shows it hung in its DDS teardown with its messages delivered
+  (`teardown_hangs`, named in the summary);
 * `build_summary` / `write_summary` / `write_run_info`: <run-dir>/summary.json and,
   beside a recorded bag, nerf_nav_run.json (+ the --params file) for `replay.py --rerun`;
   written before the ROS teardown, which `bounded_teardown` limits in time (a DDS
@@ -35,6 +37,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.launch import maps
 from nerf_nav.launch.graph import graph_params, mission_nodes, node_argv, param_files
 from nerf_nav.launch.processes import ProcessGroup, failed_exits
+from nerf_nav.nodes.shutdown import teardown_hung
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
 #: the --params override file, copied into a recorded bag (read by replay.py --rerun)
@@ -162,18 +165,38 @@ def _append(message: str, text: str) -> str:
     return (message + "; " if message else "") + text
 
 
-def account_failures(result, status: int, failed: list[str], codes: dict) -> tuple[int, dict]:
+def teardown_hangs(group, codes: dict) -> list[str]:
+    """The stopped nodes that hung in their middleware teardown after everything before it went
+    well (`shutdown.teardown_hung` on their logs): abandoned by their own watchdog (exit 0), or
+    ended by it or by the launcher (exit 1 or -9) with every message of the run delivered."""
+    hung = []
+    for child in group.children:
+        if child.name not in codes:
+            continue
+        try:
+            text = child.log_path.read_text(errors="replace")
+        except OSError:
+            continue
+        if teardown_hung(child.name, text):
+            hung.append(child.name)
+    return hung
+
+
+def account_failures(result, status: int, failed: list[str], codes: dict,
+                     hung: list[str] = ()) -> tuple[int, dict]:
     """The final exit status and {name: exit code} of the nodes that did not exit 0.
 
     A rejected goal is 4; a non-critical node that died during the run, or a node with a
     non-zero exit when the graph was stopped, is 2 (added to `failed` and named in
-    result.message); a status already set (crash, not ready, interrupt) stays."""
+    result.message); a status already set (crash, not ready, interrupt) stays. A node in
+    `hung` (`teardown_hangs`: stuck in its DDS teardown, its messages delivered) is not a
+    failure: its exit code stays in `codes`, its name in the summary's teardown_hangs."""
     if result.outcome == "rejected_goal":
         status = status or EXIT_REJECTED_GOAL
     if failed:
         result.message = _append(result.message, f"died during the run: {failed}")
         status = status or EXIT_NODE_FAILED
-    exit_failures = failed_exits(codes)
+    exit_failures = {name: code for name, code in failed_exits(codes).items() if name not in hung}
     late = [name for name in exit_failures if name not in failed]
     if late:  # a node that did not exit 0 when stopped is a failure too
         failed += late
@@ -197,14 +220,14 @@ def map_identity_or_unknown(map_path: Path) -> dict:
 def build_summary(*, run_name: str, scenario_name: str, scenario_file: Path, method: str, seed: int | None,
                   lockstep: bool, map_path: Path, ident: dict, bag_path: Path | None, codes: dict,
                   exit_failures: dict, failed: list[str], result: dict,
-                  node_cpu_s: dict[str, float] | None = None) -> dict:
+                  node_cpu_s: dict[str, float] | None = None, teardown_hangs: list[str] = ()) -> dict:
     """The content of summary.json (`result`: RunResult.as_dict(); `node_cpu_s`: CPU seconds per
     process at the mission's end, before the children were stopped, the launcher as 'launch')."""
     return {"run": run_name, "scenario": scenario_name, "scenario_file": str(scenario_file),
             "method": method, "seed": seed, "lockstep": lockstep, "map": str(map_path),
             "map_hash": ident["map_hash"], "map_train_seed": ident["train_seed"], "map_build": ident["build"],
             "bag": str(bag_path) if bag_path else None, "exit_codes": codes, "exit_failures": exit_failures,
-            "node_failures": failed, "node_cpu_s": node_cpu_s or {},
+            "teardown_hangs": list(teardown_hangs), "node_failures": failed, "node_cpu_s": node_cpu_s or {},
             **result}
 
 
@@ -379,12 +402,12 @@ def run_mission(args) -> int:
     spin = lambda t: executor.spin_once(timeout_sec=t)  # noqa: E731
     failed: list[str] = []  # non-critical nodes that died
     try:
-        status, result, codes, exit_failures, cpu = _run_graph(args, setup, group, monitor, spin, stop, failed)
+        status, result, codes, exit_failures, hung, cpu = _run_graph(args, setup, group, monitor, spin, stop, failed)
         ident = map_identity_or_unknown(map_path)
         summary = build_summary(run_name=run_name, scenario_name=scenario.name, scenario_file=scenario_file,
                                 method=args.method, seed=args.seed, lockstep=args.lockstep, map_path=map_path,
                                 ident=ident, bag_path=bag_path, codes=codes, exit_failures=exit_failures,
-                                failed=failed, result=result.as_dict(), node_cpu_s=cpu)
+                                teardown_hangs=hung, failed=failed, result=result.as_dict(), node_cpu_s=cpu)
         summary_path = write_summary(run_dir, summary)
         write_run_info(bag_path, summary, ident, args.map_preset or maps.default_preset(scenario.name), args.params)
         print(summary_line(result, summary_path), flush=True)
@@ -430,9 +453,13 @@ def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[s
         # 15 s: a node's own shutdown may take 5 s to flush its publishers, then its DDS teardown;
         # on a loaded host 8 s was outlived now and then (docs/robustness.md, "Shutdown")
         codes = group.stop_all(grace_s=15.0)
+        hung = teardown_hangs(group, codes)
+        if hung:
+            print(f"[launch] middleware teardown hung in {hung} (exit codes "
+                  f"{ {n: codes[n] for n in hung} }); their messages were delivered", file=sys.stderr)
         result = monitor.finalize(outcome)
-        status, exit_failures = account_failures(result, status, failed, codes)
-    return status, result, codes, exit_failures, cpu
+        status, exit_failures = account_failures(result, status, failed, codes, hung)
+    return status, result, codes, exit_failures, hung, cpu
 
 
 def process_cpu_seconds(group) -> dict[str, float]:

@@ -84,12 +84,19 @@ class RecorderNode(Node):
                                            total - start_count)
         return total - start_count
 
-    def destroy_node(self):
-        # After SIGINT the context is already shut down: report through Python
-        # logging (the node's rosout publisher is gone).
+    def close_outputs(self) -> None:
+        """Finish the bag (run_node calls this before the middleware teardown, which the
+        shutdown watchdog may abandon: the bag is complete by then)."""
+        if self.writer.closed:
+            return
         self.writer.close()
         counts = ", ".join(f"{t}={n}" for t, n in sorted(self.writer.counts.items()))
+        # After SIGINT the context is already shut down: report through Python
+        # logging (the node's rosout publisher is gone).
         logging.getLogger("recorder").info("bag closed: %s", counts)
+
+    def destroy_node(self):
+        self.close_outputs()  # idempotent: also when destroyed outside run_node
         return super().destroy_node()
 
 

@@ -326,7 +326,11 @@ def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     return acked
 
 
-def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False) -> int:
+SHUTDOWN_LIMIT_S = 13.0  # below the launcher's 15 s grace (launch/mission.py)
+
+
+def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False,
+             shutdown_limit_s: float = SHUTDOWN_LIMIT_S) -> int:
     """Init rclpy, build the node, spin until SIGINT/SIGTERM; always clean up.
 
     A NerfNavError while building the node (bad config, missing map) is a clear
@@ -336,9 +340,12 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     flag, the executor finishes the callback it is in (a signal never lands in the
     middle of one, nor shuts the context down under a message being taken), the
     node may drain what is queued (`drain(executor)`, the recorder), its reliable
-    publishers are flushed (`flush_reliable`) and the node exits 0. A signal while the node is
+    publishers are flushed (`flush_reliable`), it closes its outputs (`close_outputs()`,
+    the recorder's bag) and the node exits 0. A signal while the node is
     still being built lets the build end, then exits without spinning; a second signal stops at
-    once (still exit 0; the launcher escalates SIGINT to SIGTERM).
+    once (still exit 0; the launcher escalates SIGINT to SIGTERM). The whole shutdown is bounded
+    by `shutdown_limit_s` from the first signal (`shutdown.ShutdownWatchdog`): a middleware
+    teardown that hangs is abandoned (exit 0, logged), any other stage that hangs exits 3.
     """
     import threading
 
@@ -346,8 +353,11 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
+    from nerf_nav.nodes.shutdown import DESTROYED, TEARDOWN, TEARDOWN_STARTED, ShutdownWatchdog
+
     cap_threads()
     stop = threading.Event()
+    watchdog = ShutdownWatchdog("node", shutdown_limit_s)
 
     def on_signal(signum, _frame) -> None:
         if stop.is_set():
@@ -358,6 +368,7 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
         # lost. The build (a few seconds: a map load, a JIT warm-up) ends, then the spin loop
         # below is skipped.
         stop.set()
+        watchdog.arm()
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
@@ -368,15 +379,18 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     status = 0
     try:
         node = make_node()
+        watchdog.label = node.get_name()
         executor = MultiThreadedExecutor(num_threads=2) if multithreaded else SingleThreadedExecutor()
         executor.add_node(node)
         while not stop.is_set():  # also skipped when a signal came during the build
             executor.spin_once(timeout_sec=0.1)  # a signal is seen within 0.1 s
         drain = getattr(node, "drain", None)
         if drain is not None:
+            watchdog.enter("draining")
             drain(executor)
         # one line per shutdown stage, so that a node killed for outliving the launcher's grace
         # periods leaves in its log the stage it was in (docs/robustness.md, "Shutdown")
+        watchdog.enter("flushing publishers")
         t0 = time.monotonic()
         acked = flush_reliable(node)
         print(f"[{node.get_name()}] shutdown: publishers flushed in {time.monotonic() - t0:.2f} s"
@@ -396,14 +410,28 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_IGN)  # the clean-up below runs to its end
+        watchdog.arm()  # also bounds a clean-up that came without a signal (a fatal build error)
         t0 = time.monotonic()
         label = node.get_name() if node is not None else "node"
         if node is not None:
+            close = getattr(node, "close_outputs", None)
+            if close is not None:
+                watchdog.enter("closing outputs")
+                try:
+                    close()
+                except Exception as exc:  # noqa: BLE001 - reported; the teardown still runs
+                    print(f"[{label}] closing outputs: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+                    status = status or 1
+            watchdog.enter(TEARDOWN)
+            if status == 0:  # what the launcher reads when a node did not exit 0 (shutdown.teardown_hung)
+                print(f"[{label}] {TEARDOWN_STARTED}", file=sys.stderr, flush=True)
             try:
                 node.destroy_node()
             except Exception as exc:  # noqa: BLE001 - reported, but the node still ends cleanly
                 print(f"[node] destroy: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        watchdog.enter(TEARDOWN)
         rclpy.try_shutdown()
-        print(f"[{label}] shutdown: node destroyed and rclpy shut down in {time.monotonic() - t0:.2f} s",
+        watchdog.done()
+        print(f"[{label}] {DESTROYED} in {time.monotonic() - t0:.2f} s",
               file=sys.stderr, flush=True)
     return status
