@@ -31,15 +31,15 @@ def test_a_teardown_that_releases_the_gil_is_abandoned_with_exit_0(ros_graph):
     assert code == 0, log
     assert LIMIT_S - 0.5 < took_s < LIMIT_S + 10, took_s
     assert f"[hanging_node] {TEARDOWN_ABANDONED}" in log
-    assert "shutdown-watchdog" in log or "Thread 0x" in log  # the stacks
-    assert teardown_hung("hanging_node", log)
+    assert "Thread 0x" in log and "destroy_node" in log  # the stacks, the hung call among them
+    assert teardown_hung("hanging_node", log, code)
 
 
 def test_a_teardown_that_holds_the_gil_ends_by_the_c_backstop(ros_graph):
     code, took_s, log = _run(ros_graph, "hold_gil")
     assert code == 1, log  # faulthandler's _exit(1): the launcher reads the log
     assert "Thread 0x" in log and "destroy_node" in log  # the hung call's stack
-    assert teardown_hung("hanging_node", log)
+    assert teardown_hung("hanging_node", log, code)
 
 
 def test_a_callback_that_never_ends_is_a_failure(ros_graph):
@@ -47,4 +47,11 @@ def test_a_callback_that_never_ends_is_a_failure(ros_graph):
     assert code == EXIT_SHUTDOWN_HUNG, log
     assert LIMIT_S - 0.5 < took_s < LIMIT_S + 10, took_s
     assert "[hanging_node] shutdown: stage 'finishing the callback in progress' hung" in log
-    assert not teardown_hung("hanging_node", log)  # a failure for the launcher, not a teardown hang
+    assert not teardown_hung("hanging_node", log, code)  # a failure for the launcher, not a teardown hang
+
+
+def test_a_teardown_hang_after_a_failed_close_keeps_the_failure(ros_graph):
+    code, _, log = _run(ros_graph, "close_fails")
+    assert code == 1, log  # the close's failure, not the abandoned teardown's 0
+    assert "closing outputs: OSError: disk full" in log
+    assert TEARDOWN_ABANDONED not in log and not teardown_hung("hanging_node", log, code)

@@ -1,7 +1,8 @@
 """A node whose middleware teardown hangs, for the shutdown watchdog's tests:
 `python hanging_node.py MODE LIMIT_S` with MODE `sleep` (a hang that releases the GIL),
 `hold_gil` (a C call that keeps it, like the Fast DDS deadlock in ~DataWriterImpl) or
-`callback` (a callback that never ends, before the teardown). Prints READY once spinning."""
+`callback` (a callback that never ends, before the teardown) or `close_fails` (its outputs fail
+to close, then the teardown hangs with the GIL released). Prints READY once spinning."""
 from __future__ import annotations
 
 import ctypes
@@ -30,6 +31,10 @@ def main() -> int:
             print("READY", flush=True)
             if mode == "callback":
                 hang()
+
+        def close_outputs(self):
+            if mode == "close_fails":
+                raise OSError("disk full")
 
         def destroy_node(self):
             if mode != "callback":

@@ -167,8 +167,9 @@ def _append(message: str, text: str) -> str:
 
 def teardown_hangs(group, codes: dict) -> list[str]:
     """The stopped nodes that hung in their middleware teardown after everything before it went
-    well (`shutdown.teardown_hung` on their logs): abandoned by their own watchdog (exit 0), or
-    ended by it or by the launcher (exit 1 or -9) with every message of the run delivered."""
+    well (`shutdown.teardown_hung` on their logs and exit codes): abandoned by their own watchdog
+    (exit 0), ended by faulthandler's backstop (1) or killed by the launcher (-9), every message
+    of the run acknowledged."""
     hung = []
     for child in group.children:
         if child.name not in codes:
@@ -177,7 +178,7 @@ def teardown_hangs(group, codes: dict) -> list[str]:
             text = child.log_path.read_text(errors="replace")
         except OSError:
             continue
-        if teardown_hung(child.name, text):
+        if teardown_hung(child.name, text, codes[child.name]):
             hung.append(child.name)
     return hung
 

@@ -27,7 +27,10 @@ from nerf_nav.bag.writer import BagWriter
 from nerf_nav.contract import TOPICS
 from nerf_nav.nodes import qos as graph_qos
 from nerf_nav.errors import ConfigError
-from nerf_nav.nodes.runtime import InputGuard, require_positive, run_node
+from nerf_nav.nodes.runtime import SHUTDOWN_LIMIT_S, InputGuard, require_positive, run_node
+
+MAX_DRAIN_S = 4.0  # + flush_reliable's 5 s + the bag's close, within SHUTDOWN_LIMIT_S
+
 
 def message_class(msg_type: str):
     """'nav_msgs/msg/Path' -> nav_msgs.msg.Path."""
@@ -52,6 +55,9 @@ class RecorderNode(Node):
         self.drain_quiet_s = float(self.declare_parameter("drain_quiet_s", 0.3).value)
         self.drain_max_s = float(self.declare_parameter("drain_max_s", 3.0).value)
         require_positive(drain_quiet_s=self.drain_quiet_s, drain_max_s=self.drain_max_s)
+        if self.drain_max_s > MAX_DRAIN_S:
+            raise ConfigError(f"drain_max_s={self.drain_max_s} > {MAX_DRAIN_S}: the drain, the flush (5 s) and the "
+                              f"bag's close must end within the shutdown limit ({SHUTDOWN_LIMIT_S} s)")
         unknown = sorted(set(wanted) - {t.name for t in TOPICS})
         if unknown:
             raise ConfigError(f"parameter topics: {unknown} not in the graph contract "

@@ -326,7 +326,7 @@ def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     return acked
 
 
-SHUTDOWN_LIMIT_S = 13.0  # below the launcher's 15 s grace (launch/mission.py)
+SHUTDOWN_LIMIT_S = 12.5  # + shutdown.BACKSTOP_S, below the launcher's 15 s grace (launch/mission.py)
 
 
 def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False,
@@ -344,8 +344,9 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     the recorder's bag) and the node exits 0. A signal while the node is
     still being built lets the build end, then exits without spinning; a second signal stops at
     once (still exit 0; the launcher escalates SIGINT to SIGTERM). The whole shutdown is bounded
-    by `shutdown_limit_s` from the first signal (`shutdown.ShutdownWatchdog`): a middleware
-    teardown that hangs is abandoned (exit 0, logged), any other stage that hangs exits 3.
+    by `shutdown_limit_s` from the first signal (`shutdown.ShutdownWatchdog`): the middleware
+    teardown of a clean shutdown that hangs is abandoned (exit 0, logged); a hang anywhere else,
+    or after anything went wrong, exits non-zero.
     """
     import threading
 
@@ -353,11 +354,14 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from nerf_nav.nodes.shutdown import DESTROYED, TEARDOWN, TEARDOWN_STARTED, ShutdownWatchdog
+    from nerf_nav.nodes.shutdown import (DESTROYED, EXIT_SHUTDOWN_HUNG, PROCESS_STARTED, TEARDOWN, TEARDOWN_STARTED,
+                                         ShutdownWatchdog)
 
     cap_threads()
+    print(f"[nerf_nav] {PROCESS_STARTED}, pid {os.getpid()}", file=sys.stderr, flush=True)  # a respawn's log starts here
     stop = threading.Event()
     watchdog = ShutdownWatchdog("node", shutdown_limit_s)
+    watchdog.start()  # idle until armed: no thread is started inside the signal handler
 
     def on_signal(signum, _frame) -> None:
         if stop.is_set():
@@ -377,9 +381,11 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
+    clean = False  # the shutdown went well up to the outputs: every message acknowledged
     try:
         node = make_node()
         watchdog.label = node.get_name()
+        watchdog.enter("finishing the callback in progress")
         executor = MultiThreadedExecutor(num_threads=2) if multithreaded else SingleThreadedExecutor()
         executor.add_node(node)
         while not stop.is_set():  # also skipped when a signal came during the build
@@ -395,6 +401,7 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
         acked = flush_reliable(node)
         print(f"[{node.get_name()}] shutdown: publishers flushed in {time.monotonic() - t0:.2f} s"
               + ("" if acked else " (not every message acknowledged)"), file=sys.stderr, flush=True)
+        clean = acked
     except KeyboardInterrupt:
         pass
     except NerfNavError as exc:
@@ -410,26 +417,29 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_IGN)  # the clean-up below runs to its end
-        watchdog.arm()  # also bounds a clean-up that came without a signal (a fatal build error)
+        watchdog.arm()  # also bounds a clean-up that came without a signal (a fatal build error, a crash)
         t0 = time.monotonic()
         label = node.get_name() if node is not None else "node"
         if node is not None:
             close = getattr(node, "close_outputs", None)
             if close is not None:
-                watchdog.enter("closing outputs")
+                watchdog.enter("closing outputs", status or EXIT_SHUTDOWN_HUNG)
                 try:
                     close()
                 except Exception as exc:  # noqa: BLE001 - reported; the teardown still runs
                     print(f"[{label}] closing outputs: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-                    status = status or 1
-            watchdog.enter(TEARDOWN)
-            if status == 0:  # what the launcher reads when a node did not exit 0 (shutdown.teardown_hung)
+                    status, clean = status or 1, False
+            clean = clean and status == 0
+            # a hang from here on: exit 0 only after a clean shutdown (shutdown.teardown_hung)
+            watchdog.enter(TEARDOWN, 0 if clean else status or EXIT_SHUTDOWN_HUNG)
+            if clean:
                 print(f"[{label}] {TEARDOWN_STARTED}", file=sys.stderr, flush=True)
             try:
                 node.destroy_node()
             except Exception as exc:  # noqa: BLE001 - reported, but the node still ends cleanly
                 print(f"[node] destroy: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        watchdog.enter(TEARDOWN)
+        else:
+            watchdog.enter(TEARDOWN, status or EXIT_SHUTDOWN_HUNG)
         rclpy.try_shutdown()
         watchdog.done()
         print(f"[{label}] {DESTROYED} in {time.monotonic() - t0:.2f} s",

@@ -211,8 +211,12 @@ class SimNode(Node):
         self.status_pub.publish(rover_status_msg(st, stamp or self.stamp(st.sim_time_s), self.loop.command_timeouts,
                                                  state, message))
 
-    def destroy_node(self):
+    def close_outputs(self) -> None:
+        """Release the GL context before the middleware teardown (run_node; idempotent)."""
         self.sim.close()
+
+    def destroy_node(self):
+        self.close_outputs()
         return super().destroy_node()
 
 
