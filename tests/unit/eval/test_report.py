@@ -576,3 +576,23 @@ def test_exit_failures_section_counts_nodes_that_did_not_exit_0_over_every_exper
     assert "6 runs, 2 with a node that did not exit 0" in out, out
     assert "2 of the runs were made with the shutdown watchdog; 1 of those had a node hung" in out, out
     assert "| stereo_costmap | -9 | 2 | reached 1, stuck 1 |" in out and "| sim_node | 1 | 1 | stuck 1 |" in out, out
+
+
+def test_run_repeats_counts_units_that_repeat_exactly_across_two_specs(tmp_path):
+    from nerf_nav.eval.report import run_repeats
+
+    assert "no result file" in run_repeats(tmp_path, "docs/results/a", "docs/results/b")
+    base = {"scenario": "site", "map_seed": 1, "map_hash": "h1", "method": "krr_nerf", "outcome": "reached",
+            "true_cost": 10.0, "distance_m": 100.0, "time_s": 50.0, "replans": 3, "frames": 25, "collisions": 0,
+            "perceived_cost": 20.0, "params_sha256": "p"}
+    runs = {"a": [dict(base, seed=0), dict(base, seed=1), dict(base, seed=2), dict(base, seed=3, map_hash="h0")],
+            "b": [dict(base, seed=0), dict(base, seed=1, true_cost=10.5), dict(base, seed=2, params_sha256="q"),
+                  dict(base, seed=3), dict(base, seed=4)]}
+    for spec, summaries in runs.items():
+        for s in summaries:
+            d = tmp_path / "docs" / "results" / spec / "runs" / f"r{s['seed']}"
+            d.mkdir(parents=True)
+            (d / "summary.json").write_text(json.dumps(s))
+    out = run_repeats(tmp_path, "docs/results/a", "docs/results/b")
+    # seed 2: other parameters; seed 3: another map build; seed 4: only in b
+    assert "| site | krr_nerf | 2 | 1 | m1 s1: true_cost |" in out, out

@@ -722,6 +722,36 @@ def _parse_summaries(runs_dir: Path, signature: tuple) -> tuple:
     return tuple(out.items())
 
 
+#: what must repeat exactly when a run is made again (same site, map build, method, seed, parameters)
+REPEAT_FIELDS = ("outcome", "true_cost", "perceived_cost", "distance_m", "time_s", "replans", "frames", "collisions")
+
+
+def run_repeats(root: Path, rel_a: str, rel_b: str) -> str:
+    """Determinism across two specs: the units both ran (same site, map seed and build, method and
+    seed) with the same parameter file hash, and how many repeat every REPEAT_FIELDS value exactly."""
+    a = terminal_summaries(root / rel_a / "runs")
+    b = terminal_summaries(root / rel_b / "runs")
+    if not a or not b:
+        return _missing(f"{rel_a}/runs or {rel_b}/runs")
+    groups: dict[tuple[str, str], list] = {}
+    for key in sorted(set(a) & set(b), key=str):
+        sa, sb = a[key], b[key]
+        if sa.get("params_sha256") != sb.get("params_sha256"):
+            continue
+        differing = [f for f in REPEAT_FIELDS if sa.get(f) != sb.get(f)]
+        groups.setdefault((key[0], key[3]), []).append((key, differing))
+    lines = [f"Units run by both `{rel_a}` and `{rel_b}` on the same map build with the same parameter file "
+             f"(its sha256), and how many repeat exactly ({', '.join(REPEAT_FIELDS)}).", "",
+             "| site | method | units | identical | differing (first 3: map seed, seed: fields) |", "|---|---|---|---|---|"]
+    for (site, method), items in groups.items():
+        bad = [(k, d) for k, d in items if d]
+        shown = "; ".join(f"m{k[1]} s{k[4]}: {', '.join(d)}" for k, d in bad[:3]) or "-"
+        lines.append(f"| {site} | {method} | {len(items)} | {len(items) - len(bad)} | {shown} |")
+    if not groups:
+        lines.append("| - | - | 0 | - | - |")
+    return "\n".join(lines) + "\n"
+
+
 def _spec_out_rel(spec) -> Path:
     """A spec's results directory, relative to the repository where it lies inside it."""
     from nerf_nav.paths import REPO_ROOT
@@ -1039,6 +1069,8 @@ SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "exit_failur
             "experiment_perception_heldout_progress": functools.partial(experiment_progress,
                                                                         spec_rel=PERCEPTION_HELDOUT_SPEC),
             "perception_heldout_stalls": functools.partial(perception_stalls, spec_rel=PERCEPTION_HELDOUT_SPEC),
+            "perception_heldout_repeats": functools.partial(run_repeats, rel_a="docs/results/experiment_perception",
+                                                            rel_b="docs/results/experiment_perception_heldout"),
             "experiment_perception_heldout": _table_against(
                 "docs/results/experiment_perception_heldout/runs.csv", ("krr_position",)),
             "hazard_isotonic_pilot": _table_against("docs/results/experiment_hazard_isotonic_pilot/runs.csv",
