@@ -371,8 +371,7 @@ def _across_section(name: str, a: str, b: str, label: str):
     return render_across
 
 
-@_section("docs/results/field_pricing.json")
-def field_pricing(r) -> str:
+def field_pricing_table(r, rel: str = "docs/results/field_pricing.json") -> str:
     """Per recorded run: the global map's cost of the rock field against the ring around it
     (scripts/eval_field_pricing.py)."""
     def num(v, fmt=".2f"):
@@ -392,7 +391,7 @@ def field_pricing(r) -> str:
         return (f"{d['t']:.0f} ({num(d.get('rover_field_distance_m'), '.0f')}), {num(d['field_median_before'])} -> "
                 f"{num(d['field_median_after'])}, {num(d['auc_before'])} -> {num(d['auc_after'])}")
 
-    lines = [f"`docs/results/field_pricing.json` (`{r['command']}`): every global costmap of each recorded run, "
+    lines = [f"`{rel}` (`{r['command']}`): every global costmap of each recorded run, "
              f"field cells against the cells within {r['ring_m']:g} m outside the fields; \"near\" = the frames with "
              f"the rover within {r['near_m']:g} m of a field, medians over them; AUC = P(a field cell costs more than "
              "a ring cell), 0.5 = not told apart. A rock that stops the rover between two frames leaves no frame with "
@@ -428,6 +427,16 @@ def field_pricing(r) -> str:
             cells = ", ".join(f"{c['share_of_field']:.2f} ({c['purity']:.2f})" for c in comp) or "none"
             lines.append(f"| {site} | {map_hash} | {cells} |")
     return "\n".join(lines) + "\n"
+
+
+def _field_pricing(rel: str):
+    def field_pricing(r) -> str:
+        return field_pricing_table(r, rel)
+    return _section(rel)(field_pricing)
+
+
+field_pricing = _field_pricing("docs/results/field_pricing.json")
+field_pricing_small = _field_pricing("docs/results/field_pricing_small.json")
 
 
 def exit_failures(root: Path) -> str:
@@ -1053,7 +1062,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
