@@ -187,6 +187,7 @@ def test_a_node_hung_in_its_dds_teardown_is_named_not_failed(tmp_path):
     status, exit_failures = account_failures(result, 0, failed, codes, hung)
     assert (status, exit_failures, failed) == (2, {"costmap_updater": -9}, ["costmap_updater"])
     assert account_failures(_result(), 0, [], {"sim_node": 0, "global_planner": -9}, ["global_planner"]) == (0, {})
+    assert teardown_hangs(SimpleNamespace(), codes) == []  # a group without children: skipped, never raises
 
 
 def test_summary_keys_and_run_info(tmp_path):

@@ -171,7 +171,12 @@ def teardown_hangs(group, codes: dict) -> list[str]:
     (exit 0), ended by faulthandler's backstop (1) or killed by the launcher (-9), every message
     of the run acknowledged."""
     hung = []
-    for child in group.children:
+    try:
+        children = list(group.children)
+    except Exception as exc:  # noqa: BLE001 - a check of the logs, not the run: never raises
+        print(f"[launch] teardown check skipped: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return hung
+    for child in children:
         if child.name not in codes:
             continue
         try:
