@@ -596,3 +596,61 @@ def test_run_repeats_counts_units_that_repeat_exactly_across_two_specs(tmp_path)
     out = run_repeats(tmp_path, "docs/results/a", "docs/results/b")
     # seed 2: other parameters; seed 3: another map build; seed 4: only in b
     assert "| site | krr_nerf | 2 | 1 | m1 s1: true_cost |" in out, out
+
+
+def _comparison(reached=(10, 10), p=1.0, both=(-1.0, -2.0, 0.5), all_units=(-1.0, -2.0, 0.5)):
+    from types import SimpleNamespace
+
+    iv = lambda m, lo, hi: {"mean": m, "low": lo, "high": hi, "n": 20}  # noqa: E731
+    return SimpleNamespace(reached_method=reached[0], reached_baseline=reached[1], reached_p=p,
+                           true_cost_reached=iv(*both), true_cost=iv(*all_units), n_pairs=20)
+
+
+def test_heldout_rule_one_reads_both_wordings_of_the_committed_rule():
+    from nerf_nav.eval.report import heldout_rule_one
+
+    assert heldout_rule_one(_comparison(reached=(18, 10), p=0.01))["amended"]["confirmed"]  # reached, krr_nerf ahead
+    assert not heldout_rule_one(_comparison(reached=(10, 18), p=0.01))["amended"]["confirmed"]  # position ahead
+    assert not heldout_rule_one(_comparison())["amended"]["confirmed"]  # nothing significant
+    # cheaper over the units both reached, dearer over all units: the two wordings part
+    r = heldout_rule_one(_comparison(both=(-5.0, -8.0, -1.0), all_units=(+5.0, +1.0, +9.0)))
+    assert r["amended"]["confirmed"] and not r["first"]["confirmed"] and r["first"]["cost_against"]
+    # a significant win in reached does not confirm when the cost significantly favours position
+    assert not heldout_rule_one(_comparison(reached=(18, 10), p=0.01, both=(4.0, 1.0, 7.0)))["amended"]["confirmed"]
+
+
+def test_perception_heldout_verdict_waits_for_every_run_then_applies_the_rule(tmp_path):
+    import csv
+    import shutil
+
+    from nerf_nav.eval.report import PERCEPTION_HELDOUT_SPEC, perception_heldout_verdict
+    from nerf_nav.experiment.spec import load_spec
+
+    (tmp_path / PERCEPTION_HELDOUT_SPEC).parent.mkdir(parents=True)
+    shutil.copy(REPO_ROOT / PERCEPTION_HELDOUT_SPEC, tmp_path / PERCEPTION_HELDOUT_SPEC)
+    out = tmp_path / "docs" / "results" / "experiment_perception_heldout"
+    out.mkdir(parents=True)
+    assert "no result file" in perception_heldout_verdict(tmp_path)
+    jobs = load_spec(REPO_ROOT / PERCEPTION_HELDOUT_SPEC).runs()
+    fields = ["scenario", "set", "method", "seed", "map_seed", "map_hash", "outcome", "reached", "stuck",
+              "true_cost", "distance_m", "collisions", "replans"]
+
+    def write(jobs_in):
+        with open(out / "runs.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields)
+            w.writeheader()
+            for j in jobs_in:
+                reached = int(j.method == "krr_position" or j.seed % 2 == 0)  # krr_nerf reaches half as often
+                w.writerow({"scenario": j.site, "set": j.set, "method": j.method, "seed": j.seed,
+                            "map_seed": j.map_seed, "map_hash": f"h{j.map_seed}",
+                            "outcome": "reached" if reached else "stuck", "reached": reached, "stuck": 1 - reached,
+                            "true_cost": 100.0 + j.seed, "distance_m": 500.0, "collisions": 0, "replans": 1})
+
+    write(jobs[:-1])
+    assert perception_heldout_verdict(tmp_path) == (
+        f"No verdict yet (rule 3): {len(jobs) - 1} of {len(jobs)} planned runs in "
+        "`docs/results/experiment_perception_heldout/runs.csv`.\n")
+    write(jobs)
+    text = perception_heldout_verdict(tmp_path)
+    assert f"All {len(jobs)} planned runs are in" in text and "reached 78 / 150" in text, text
+    assert text.count("**not confirmed**") == 2 and "Rule 2 is not reached" in text, text

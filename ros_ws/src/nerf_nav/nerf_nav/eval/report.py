@@ -761,6 +761,86 @@ def run_repeats(root: Path, rel_a: str, rel_b: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _interval_text(d: dict) -> str:
+    return f"{d['mean']:+.2f} [{d['low']:+.2f}, {d['high']:+.2f}] (n={d['n']})" if math.isfinite(d.get("low", math.nan)) \
+        else f"{d.get('mean', math.nan):+.2f} (n={d.get('n', 0)})"
+
+
+def heldout_rule_one(c, alpha: float = 0.05) -> dict:
+    """The held-out spec's rule 1 on a pooled `stats.Comparison` of krr_nerf against krr_position
+    (docs/planning.md): confirmed if McNemar p < alpha with krr_nerf ahead, or the true-cost interval
+    wholly below 0, and neither measure significantly favours krr_position. Read with the true cost
+    over the units both reached (the rule as amended) and over all units (its first wording)."""
+    from nerf_nav.experiment.stats import excludes_zero
+
+    reach_for = c.reached_p < alpha and c.reached_method > c.reached_baseline
+    reach_against = c.reached_p < alpha and c.reached_method < c.reached_baseline
+    out = {}
+    for wording, cost in (("amended", c.true_cost_reached), ("first", c.true_cost)):
+        cost_for = excludes_zero(cost) and cost["high"] < 0
+        cost_against = excludes_zero(cost) and cost["low"] > 0
+        out[wording] = {"confirmed": bool((reach_for or cost_for) and not (reach_against or cost_against)),
+                        "reach_for": reach_for, "reach_against": reach_against,
+                        "cost_for": cost_for, "cost_against": cost_against, "cost": cost}
+    return out
+
+
+def perception_heldout_verdict(root: Path, spec_rel: str = PERCEPTION_HELDOUT_SPEC,
+                               full_rel: str = "docs/results/experiment_full/runs.csv") -> str:
+    """The held-out spec's committed rule applied to its runs.csv once every planned run is in
+    (rule 3): rule 1 (NeRF against position, pooled), then rule 2 (the profile against the shipped
+    defaults, the full spec's runs of the same units) where rule 1 holds."""
+    from nerf_nav.experiment import stats
+    from nerf_nav.experiment.aggregate import read_csv, terminal
+    from nerf_nav.experiment.compare import across_specs
+    from nerf_nav.experiment.spec import load_spec
+
+    spec = load_spec(root / spec_rel)
+    rel = _spec_out_rel(spec) / "runs.csv"
+    if not (root / rel).is_file():
+        return _missing(str(rel))
+    rows = terminal(read_csv(root / rel))
+    planned_jobs = {(j.site, j.map_seed, j.method, j.seed) for j in spec.runs()}
+    planned = len(planned_jobs)
+    rows = [r for r in rows if (r["scenario"], _map_seed_key(r.get("map_seed")), r["method"], int(r["seed"]))
+            in planned_jobs]
+    if len(rows) < planned:
+        return f"No verdict yet (rule 3): {len(rows)} of {planned} planned runs in `{rel}`.\n"
+    c = stats.compare(rows, "krr_nerf", "krr_position", group="all report sites")
+    r1 = heldout_rule_one(c)
+    lines = [f"All {planned} planned runs are in (`{rel}`). Rule 1, pooled over {c.n_pairs} units, `krr_nerf` "
+             f"against `krr_position`: reached {c.reached_method} / {c.reached_baseline}, McNemar p {c.reached_p:.3g}; "
+             f"true-cost difference over the units both reached {_interval_text(c.true_cost_reached)}, over all "
+             f"units {_interval_text(c.true_cost)}.", "",
+             "| reading of rule 1 | krr_nerf ahead in reached | krr_position ahead in reached | true cost below 0 | "
+             "true cost above 0 | verdict |", "|---|---|---|---|---|---|"]
+    for wording, label in (("amended", "as amended (true cost over the units both reached)"),
+                           ("first", "first wording (true cost over all units)")):
+        v = r1[wording]
+        yes = lambda b: "yes" if b else "no"  # noqa: E731
+        lines.append(f"| {label} | {yes(v['reach_for'])} | {yes(v['reach_against'])} | {yes(v['cost_for'])} | "
+                     f"{yes(v['cost_against'])} | {'**confirmed**' if v['confirmed'] else '**not confirmed**'} |")
+    lines.append("")
+    if not r1["amended"]["confirmed"]:
+        lines.append("Rule 2 is not reached (it needs rule 1 confirmed): the profile stays an experiment profile, "
+                     "not the shipped default.")
+    elif not (root / full_rel).is_file():
+        lines.append(f"Rule 2 needs `{full_rel}`, which is missing.")
+    else:
+        pooled = [d for d in across_specs(read_csv(root / full_rel), read_csv(root / rel), "(perception)")
+                  if d["group"] == "all these sites" and d["method"] == "krr_nerf (perception)"]
+        d = pooled[0]
+        loss = (d["reached_p"] < 0.05 and d["reached_method"] < d["reached_baseline"]) or \
+            (math.isfinite(d["true_cost"]["low"]) and d["true_cost"]["low"] > 0)
+        ok = d["reached_method"] >= d["reached_baseline"] and not loss
+        lines.append(f"Rule 2, `krr_nerf` with the profile against the shipped defaults over {d['n_pairs']} units: "
+                     f"reached {d['reached_method']} / {d['reached_baseline']}, McNemar p {d['reached_p']:.3g}, "
+                     f"true-cost difference {_interval_text(d['true_cost'])}: "
+                     + ("**holds**: the profile becomes the shipped default." if ok else
+                        "**does not hold**: the profile stays an experiment profile."))
+    return "\n".join(lines) + "\n"
+
+
 def _spec_out_rel(spec) -> Path:
     """A spec's results directory, relative to the repository where it lies inside it."""
     from nerf_nav.paths import REPO_ROOT
@@ -1078,6 +1158,7 @@ SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_prici
             "experiment_perception_heldout_progress": functools.partial(experiment_progress,
                                                                         spec_rel=PERCEPTION_HELDOUT_SPEC),
             "perception_heldout_stalls": functools.partial(perception_stalls, spec_rel=PERCEPTION_HELDOUT_SPEC),
+            "perception_heldout_verdict": perception_heldout_verdict,
             "perception_heldout_repeats": functools.partial(run_repeats, rel_a="docs/results/experiment_perception",
                                                             rel_b="docs/results/experiment_perception_heldout"),
             "experiment_perception_heldout": _table_against(
