@@ -37,7 +37,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.launch import maps
 from nerf_nav.launch.graph import graph_params, mission_nodes, node_argv, param_files
 from nerf_nav.launch.processes import ProcessGroup, failed_exits
-from nerf_nav.nodes.shutdown import teardown_hung
+from nerf_nav.nodes.shutdown import stream_with_fd, teardown_hung
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
 #: the --params override file, copied into a recorded bag (read by replay.py --rerun)
@@ -342,13 +342,10 @@ def node_param_files(setup: RunSetup, params: Path | None) -> dict[str, list[Pat
 def _stderr_with_fd():
     """sys.stderr if it has a file descriptor (faulthandler writes to one), else the process's own
     stderr (sys.__stderr__), e.g. under a test runner that captures sys.stderr in memory."""
-    for stream in (sys.stderr, sys.__stderr__):
-        try:
-            stream.fileno()
-            return stream
-        except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is both
-            continue
-    raise NerfNavError("no stderr with a file descriptor for the teardown watchdog")
+    stream = stream_with_fd()
+    if stream is None:
+        raise NerfNavError("no stderr with a file descriptor for the teardown watchdog")
+    return stream
 
 
 def bounded_teardown(steps, timeout_s: float = TEARDOWN_TIMEOUT_S) -> None:
