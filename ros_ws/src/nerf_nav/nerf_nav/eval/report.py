@@ -761,11 +761,6 @@ def run_repeats(root: Path, rel_a: str, rel_b: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _interval_text(d: dict) -> str:
-    return f"{d['mean']:+.2f} [{d['low']:+.2f}, {d['high']:+.2f}] (n={d['n']})" if math.isfinite(d.get("low", math.nan)) \
-        else f"{d.get('mean', math.nan):+.2f} (n={d.get('n', 0)})"
-
-
 def heldout_rule_one(c, alpha: float = 0.05) -> dict:
     """The held-out spec's rule 1 on a pooled `stats.Comparison` of krr_nerf against krr_position
     (docs/planning.md): confirmed if McNemar p < alpha with krr_nerf ahead, or the true-cost interval
@@ -791,9 +786,12 @@ def perception_heldout_verdict(root: Path, spec_rel: str = PERCEPTION_HELDOUT_SP
     (rule 3): rule 1 (NeRF against position, pooled), then rule 2 (the profile against the shipped
     defaults, the full spec's runs of the same units) where rule 1 holds."""
     from nerf_nav.experiment import stats
-    from nerf_nav.experiment.aggregate import read_csv, terminal
+    from nerf_nav.experiment.aggregate import _diff, read_csv, terminal
     from nerf_nav.experiment.compare import across_specs
     from nerf_nav.experiment.spec import load_spec
+
+    def _interval_text(d: dict) -> str:  # the tables' own format, with the pair count
+        return _diff(d, 2, count=True)
 
     spec = load_spec(root / spec_rel)
     rel = _spec_out_rel(spec) / "runs.csv"

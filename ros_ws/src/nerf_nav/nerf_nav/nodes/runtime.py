@@ -354,8 +354,8 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from nerf_nav.nodes.shutdown import (DESTROYED, EXIT_SHUTDOWN_HUNG, PROCESS_STARTED, TEARDOWN, TEARDOWN_STARTED,
-                                         ShutdownWatchdog)
+    from nerf_nav.nodes.shutdown import (DESTROYED, EXIT_SHUTDOWN_HUNG, FLUSHED, PROCESS_STARTED, TEARDOWN,
+                                         TEARDOWN_STARTED, ShutdownWatchdog)
 
     cap_threads()
     print(f"[nerf_nav] {PROCESS_STARTED}, pid {os.getpid()}", file=sys.stderr, flush=True)  # a respawn's log starts here
@@ -399,7 +399,7 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None, mul
         watchdog.enter("flushing publishers")
         t0 = time.monotonic()
         acked = flush_reliable(node)
-        print(f"[{node.get_name()}] shutdown: publishers flushed in {time.monotonic() - t0:.2f} s"
+        print(f"[{node.get_name()}] {FLUSHED} in {time.monotonic() - t0:.2f} s"
               + ("" if acked else " (not every message acknowledged)"), file=sys.stderr, flush=True)
         clean = acked
     except KeyboardInterrupt:
