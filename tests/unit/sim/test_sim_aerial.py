@@ -63,3 +63,25 @@ def test_aerial_capture_writes_nerfstudio_transforms(tiny_world, tmp_path):
         centre = depth[24, 32]
         assert np.isfinite(centre)
         assert centre == pytest.approx(f["altitude_m"] * math.sqrt(2), rel=0.25)
+
+
+def test_look_ellipse_radius_is_the_ring_coordinate_the_poses_aim_at(tiny_world):
+    from nerf_nav.sim.aerial import HIGH_RING_FRACTION, LOW_RING_FRACTION, look_ellipse_radius
+
+    reg = tiny_world.region
+    cx, cy = reg.center
+    assert look_ellipse_radius(reg, cx, cy) == pytest.approx(0.0)
+    assert look_ellipse_radius(reg, reg.x_max, cy) == pytest.approx(1.0)
+    assert look_ellipse_radius(reg, cx, reg.y_min) == pytest.approx(1.0)
+    # each pose's optical axis meets the ground datum on its ring's look ellipse
+    alts = (10.0, 40.0, 120.0)
+    poses = aerial_poses(tiny_world, n_images=30, altitudes_m=alts, pitch_deg=45.0)
+    zs = tiny_world.ground_height_at(np.linspace(reg.x_min, reg.x_max, 64)[None, :],
+                                     np.linspace(reg.y_min, reg.y_max, 32)[:, None])
+    datum = float(np.mean(zs))
+    for p in poses:
+        eye, axis = p.c2w[:3, 3], p.c2w[:3, 2]
+        hit = eye + axis * (datum - eye[2]) / axis[2]
+        expect = {alts[0]: LOW_RING_FRACTION, alts[-1]: HIGH_RING_FRACTION}.get(p.altitude_m)
+        if expect is not None:
+            assert look_ellipse_radius(reg, hit[0], hit[1]) == pytest.approx(expect, abs=1e-6)

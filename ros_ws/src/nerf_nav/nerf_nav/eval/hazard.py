@@ -6,6 +6,13 @@ every cell outside it (the ground a map-wide cost model must tell it from). `med
 a non-negative hazard feature's median in the field over its median outside. Compared: the
 paper's regressors (each cell's mean ray colour and mean ray height) and the hazard
 features of planning/hazard_features.py.
+
+`capture_band_aucs` asks whether a feature carries the field or the capture: the aerial
+capture (sim/aerial.py) flies its low rings over the region's middle, so the detail the
+NeRF holds, and with it the roughness it renders, falls off with the capture's ring
+coordinate (`look_ellipse_radius`). Field and outside cells are compared within bands of
+that coordinate, where the capture gave both the same detail; `matched` pools the bands,
+each weighted by its field cells (a stratified AUC).
 """
 from __future__ import annotations
 
@@ -16,6 +23,7 @@ from nerf_nav.eval.perception import auc
 from nerf_nav.nerf.map import NerfMap
 from nerf_nav.planning.clusters import feature_rays
 from nerf_nav.planning.hazard_features import NAMES, hazard_features
+from nerf_nav.sim.aerial import look_ellipse_radius
 from nerf_nav.sim.scenario import Scenario
 from nerf_nav.sim.world import World
 
@@ -40,3 +48,55 @@ def feature_aucs(nerf: NerfMap, scenario: Scenario, ring_m: float = 40.0, window
             "auc_all": {k: round(auc(v[field], v[other]), 3) for k, v in channels.items()},
             "median_ratio": {k: round(float(np.median(channels[k][field]) / np.median(channels[k][other])), 2)
                              for k in NAMES if np.median(channels[k][other]) > 0}}
+
+
+BAND_EDGES = (0.0, 0.1, 0.2, 0.3, 0.4, 0.6)  #: bands of the capture's ring coordinate (lowest ring: 0.15)
+MIN_BAND_CELLS = 50  #: a band with fewer field or outside cells is left out
+
+
+def band_aucs(channels: dict, field: np.ndarray, rho: np.ndarray, edges=BAND_EDGES,
+              min_cells: int = MIN_BAND_CELLS) -> dict:
+    """Field vs outside AUC of each channel within each band [lo, hi) of rho (all (H, W)).
+
+    Returns {"bands": [{lo, hi, n_field, n_other, auc: {name: AUC}, median_field: {..},
+    median_other: {..}}], "matched": {name: AUC weighted by each band's field cells}};
+    bands with fewer than min_cells field or outside cells are left out.
+    """
+    field = np.asarray(field, bool)
+    rho = np.asarray(rho, float)
+    if field.shape != rho.shape or any(np.shape(v) != field.shape for v in channels.values()):
+        raise ValueError(f"field {field.shape}, rho {rho.shape} and channels must share one shape")
+    bands = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        inside = (rho >= lo) & (rho < hi)
+        pos, neg = inside & field, inside & ~field
+        if pos.sum() < min_cells or neg.sum() < min_cells:
+            continue
+        bands.append({"lo": float(lo), "hi": float(hi), "n_field": int(pos.sum()), "n_other": int(neg.sum()),
+                      "auc": {k: round(auc(v[pos], v[neg]), 3) for k, v in channels.items()},
+                      "median_field": {k: float(np.median(v[pos])) for k, v in channels.items()},
+                      "median_other": {k: float(np.median(v[neg])) for k, v in channels.items()}})
+    weights = np.array([b["n_field"] for b in bands], float)
+    matched = {k: (round(float(np.dot(weights, [b["auc"][k] for b in bands]) / weights.sum()), 3) if bands else None)
+               for k in channels}
+    return {"bands": bands, "matched": matched}
+
+
+def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, edges=BAND_EDGES) -> dict:
+    """`band_aucs` of the roughness features on a map's 1 m raster, bands of the capture's ring coordinate."""
+    r = scenario.region
+    phi = nerf.feature_raster(r.x_min, r.y_min, r.x_max, r.y_max, 1.0)
+    field = World.from_scenario(scenario).ground_truth(1.0).rock_field_mask
+    if field.shape != phi.shape[:2]:
+        raise ValueError(f"truth {field.shape} and feature raster {phi.shape[:2]} differ")
+    h, w = field.shape
+    xc = r.x_min + np.arange(w) + 0.5
+    yc = r.y_min + np.arange(h) + 0.5
+    rho = look_ellipse_radius(r, xc[None, :], yc[:, None])
+    hf = hazard_features(phi, 1.0, window_m)
+    channels = {n: hf[..., NAMES.index(n)] for n in ("rough_cell", "rough_win", "relief_win")}
+    out = band_aucs(channels, field, rho, edges)
+    out.update({"map_hash": nerf.map_hash, "n_field": int(field.sum()),
+                "auc_all": {k: round(auc(v[field], v[~field]), 3) for k, v in channels.items()},
+                "field_rho": [round(float(rho[field].min()), 3), round(float(rho[field].max()), 3)]})
+    return out

@@ -122,6 +122,31 @@ def hazard_features(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+@_section("docs/results/hazard_bands.json")
+def hazard_bands(r) -> str:
+    """The roughness features' field vs outside AUC over all cells and within bands of the
+    capture's ring coordinate (`eval.hazard.capture_band_aucs`)."""
+    names = list(r[0]["matched"]) if r else []
+    lines = ["| site | map | field cells | field's ring coordinate | " + " | ".join(f"AUC {n}, all cells" for n in names)
+             + " | " + " | ".join(f"AUC {n}, band-matched" for n in names) + " |",
+             "|---|---|---|---|" + "---|" * (2 * len(names))]
+    for m in r:
+        lines.append(f"| {m['site']} | {m['map_hash']} | {m['n_field']} | {m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f} | "
+                     + " | ".join(f"{m['auc_all'][n]:.2f}" for n in names) + " | "
+                     + " | ".join("n/a" if m["matched"][n] is None else f"{m['matched'][n]:.2f}" for n in names) + " |")
+    lines += ["", "`rough_win` band by band (medians in m):", "",
+              "| site | map | band | field / outside cells | AUC | median in the field | median outside | ratio |",
+              "|---|---|---|---|---|---|---|---|"]
+    for m in r:
+        for b in m["bands"]:
+            f, o = b["median_field"]["rough_win"], b["median_other"]["rough_win"]
+            lines.append(f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
+                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | {f / o:.1f} |" if o > 0 else
+                         f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
+                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | n/a |")
+    return "\n".join(lines) + "\n"
+
+
 @_section("docs/results/route_breakdown.json")
 def route_breakdown(r) -> str:
     """Per group (results directory, site, map build) and method: where the true cost came from
@@ -1140,7 +1165,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),

@@ -72,6 +72,18 @@ def _ring_counts(n_images: int, weights: np.ndarray) -> list[int]:
     return [int(c) for c in counts]
 
 
+def look_ellipse_radius(region, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The capture's ring coordinate of map points: ((x - cx) / hx)^2 + ((y - cy) / hy)^2, square-rooted.
+
+    A ring whose look ellipse has size fraction f (module docstring) aims at the points
+    where this is f: LOW_RING_FRACTION for the lowest ring, HIGH_RING_FRACTION for the
+    highest. So the detail the capture gives a point falls off with it.
+    """
+    cx, cy = region.center
+    hx, hy = 0.5 * region.width_m, 0.5 * region.height_m
+    return np.hypot((np.asarray(x, float) - cx) / hx, (np.asarray(y, float) - cy) / hy)
+
+
 def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float] = DEFAULT_ALTITUDES_M,
                  pitch_deg: float = 45.0, hfov_deg: float = 70.0) -> list[AerialPose]:
     """Camera poses on concentric rings over ``world.region`` (see module docstring).
