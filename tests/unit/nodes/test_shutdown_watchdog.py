@@ -103,3 +103,15 @@ def test_the_tests_exit_check_excuses_only_named_teardown_hangs(tmp_path):
     bad = dict(ok, exit_codes={"sim_node": 0, "stereo_costmap": -9}, exit_failures={"stereo_costmap": -9})
     assert "stereo_costmap (exit -9)" in unclean_exits(bad) and "last words" in unclean_exits(bad)
     assert unclean_exits(dict(ok, exit_codes={})) != ""  # no exit codes at all is not clean
+
+
+def test_the_launchers_grace_outlasts_both_watchdogs():
+    """One set of constants: the launcher's SIGINT grace is derived from the nodes' limits."""
+    import inspect
+
+    from nerf_nav.launch import mission
+    from nerf_nav.nodes import runtime, shutdown
+
+    assert runtime.SHUTDOWN_LIMIT_S == shutdown.LIMIT_S
+    assert shutdown.LAUNCHER_GRACE_S > shutdown.LIMIT_S + shutdown.BACKSTOP_S
+    assert "stop_all(grace_s=LAUNCHER_GRACE_S)" in inspect.getsource(mission._run_graph)

@@ -37,7 +37,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.launch import maps
 from nerf_nav.launch.graph import graph_params, mission_nodes, node_argv, param_files
 from nerf_nav.launch.processes import ProcessGroup, failed_exits
-from nerf_nav.nodes.shutdown import stream_with_fd, teardown_hung
+from nerf_nav.nodes.shutdown import LAUNCHER_GRACE_S, stream_with_fd, teardown_hung
 from nerf_nav.paths import REPO_ROOT, scenario_path
 
 #: the --params override file, copied into a recorded bag (read by replay.py --rerun)
@@ -453,9 +453,9 @@ def _run_graph(args, setup: RunSetup, group, monitor, spin, stop, failed: list[s
     finally:
         StopFlag.ignore()  # the clean-up runs to its end
         cpu = process_cpu_seconds(group)
-        # 15 s: a node's own shutdown may take 5 s to flush its publishers, then its DDS teardown;
-        # on a loaded host 8 s was outlived now and then (docs/robustness.md, "Shutdown")
-        codes = group.stop_all(grace_s=15.0)
+        # a node's own shutdown may take 5 s to flush its publishers, then its DDS teardown; its
+        # watchdogs end it within the grace (docs/robustness.md, "Shutdown"), which they derive from
+        codes = group.stop_all(grace_s=LAUNCHER_GRACE_S)
         hung = teardown_hangs(group, codes)
         if hung:
             print(f"[launch] middleware teardown hung in {hung} (exit codes "

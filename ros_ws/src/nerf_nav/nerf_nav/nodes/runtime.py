@@ -23,6 +23,7 @@ import traceback
 from typing import Any, Callable
 
 from nerf_nav.errors import NerfNavError
+from nerf_nav.nodes import shutdown
 
 
 def cap_threads(n_threads: int | None = None) -> int:
@@ -307,7 +308,7 @@ def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     simulator's terminal status) must not take its last messages with it (a reader that has
     not taken a sample from a writer's shared memory loses it when the writer exits).
     5 s: 2 s lost a recorder's last image frame while a map build shared the 2 cores; the
-    launcher waits 15 s before it escalates to SIGTERM."""
+    launcher waits shutdown.LAUNCHER_GRACE_S before it escalates to SIGTERM."""
     from rclpy.duration import Duration
     from rclpy.qos import ReliabilityPolicy
 
@@ -326,7 +327,7 @@ def flush_reliable(node, timeout_s: float = 5.0) -> bool:
     return acked
 
 
-SHUTDOWN_LIMIT_S = 12.5  # + shutdown.BACKSTOP_S, below the launcher's 15 s grace (launch/mission.py)
+SHUTDOWN_LIMIT_S = shutdown.LIMIT_S  # + shutdown.BACKSTOP_S + MARGIN_S = the launcher's grace (shutdown.LAUNCHER_GRACE_S)
 
 
 def run_node(make_node: Callable[[], object], args: list[str] | None = None, multithreaded: bool = False,

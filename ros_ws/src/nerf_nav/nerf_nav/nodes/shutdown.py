@@ -29,7 +29,12 @@ import threading
 import time
 
 EXIT_SHUTDOWN_HUNG = 3
-BACKSTOP_S = 1.5
+LIMIT_S = 12.5  #: the watchdog ends a node this long after its first signal
+BACKSTOP_S = 1.5  #: faulthandler's C watchdog ends it this much later (a hang that holds the GIL)
+MARGIN_S = 1.0  #: time left to the launcher to see the exit before its own SIGTERM
+#: how long the launcher waits for each node after SIGINT (launch/mission.py): every node has
+#: ended by then, by itself or by one of its two watchdogs
+LAUNCHER_GRACE_S = LIMIT_S + BACKSTOP_S + MARGIN_S
 BUILDING = "building the node"
 TEARDOWN = "middleware teardown"
 PROCESS_STARTED = "node process started"
