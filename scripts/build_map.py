@@ -45,6 +45,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--capture-dir", default=None, help="capture directory (default data/captures/<name>_<preset>)")
     p.add_argument("--recapture", action="store_true", help="re-render the capture even if it exists")
     p.add_argument("--n-images", type=int, default=None, help="aerial images (preset default)")
+    p.add_argument("--altitudes", type=float, nargs="+", default=None,
+                   help="capture ring altitudes [m] (default: nerf_nav.sim.aerial.DEFAULT_ALTITUDES_M)")
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
@@ -59,16 +61,20 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int, width: int, height: int,
-            recapture: bool) -> float:
+            recapture: bool, altitudes_m: list[float] | None = None) -> float:
     """Render the aerial capture with the simulator unless a matching one exists; returns seconds."""
+    from nerf_nav.sim.aerial import DEFAULT_ALTITUDES_M, capture_aerial
+
+    altitudes_m = sorted(float(a) for a in (altitudes_m or DEFAULT_ALTITUDES_M))
     meta_path = out_dir / "transforms.json"
     if meta_path.is_file() and not recapture:
         meta = json.loads(meta_path.read_text())
         same_seed = seed is None or meta.get("seed") == seed
-        if len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height) and same_seed:
+        rings = sorted({float(f["altitude_m"]) for f in meta.get("frames", []) if "altitude_m" in f})
+        if (len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height) and same_seed
+                and rings == altitudes_m):
             logging.info("reusing capture %s", out_dir)
             return 0.0
-    from nerf_nav.sim.aerial import capture_aerial
     from nerf_nav.sim.scenario import load_scenario
     from nerf_nav.sim.world import World
 
@@ -76,7 +82,7 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
     if out_dir.exists():
         shutil.rmtree(out_dir)
     world = World.from_scenario(load_scenario(scenario_path, seed=seed))
-    capture_aerial(world, out_dir, n_images=n_images, width=width, height=height)
+    capture_aerial(world, out_dir, n_images=n_images, width=width, height=height, altitudes_m=altitudes_m)
     return time.perf_counter() - t0
 
 
@@ -120,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     n_img, w, h = CAPTURE[args.preset]
     n_img, w, h = args.n_images or n_img, args.width or w, args.height or h
     cap_dir = Path(args.capture_dir) if args.capture_dir else REPO / "data" / "captures" / f"{name}_{args.preset}"
-    capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture)
+    capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture, args.altitudes)
 
     sfm_stats = None
     train_dir = cap_dir

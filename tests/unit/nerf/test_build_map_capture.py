@@ -1,0 +1,33 @@
+"""scripts/build_map.py reuses a capture only when it was flown with the asked-for rings."""
+import json
+
+from support.scripts import load_script
+
+
+def _capture_dir(tmp_path, altitudes, n=4):
+    d = tmp_path / "cap"
+    d.mkdir()
+    frames = [{"file_path": f"images/{i:04d}.png", "altitude_m": altitudes[i % len(altitudes)]} for i in range(n)]
+    (d / "transforms.json").write_text(json.dumps({"w": 32, "h": 24, "seed": 0, "frames": frames}))
+    return d
+
+
+def test_a_capture_with_the_same_rings_is_reused_and_another_is_flown_again(tmp_path, monkeypatch):
+    import nerf_nav.sim.aerial as aerial
+
+    bm = load_script("build_map.py")
+    flown = []
+    monkeypatch.setattr(aerial, "capture_aerial", lambda world, out, **kw: flown.append(kw["altitudes_m"]))
+    monkeypatch.setattr(bm, "shutil", type("S", (), {"rmtree": staticmethod(lambda p: None)}))
+    import nerf_nav.sim.world as world_mod
+    monkeypatch.setattr(world_mod.World, "from_scenario", classmethod(lambda cls, sc: None))
+    import nerf_nav.sim.scenario as scenario_mod
+    monkeypatch.setattr(scenario_mod, "load_scenario", lambda path, seed=None: None)
+
+    d = _capture_dir(tmp_path, [10.0, 25.0])
+    assert bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, [25.0, 10.0]) == 0.0  # same rings: reused
+    assert flown == []
+    bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, [25.0, 50.0])  # other rings: flown again
+    assert flown == [[25.0, 50.0]]
+    bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, None)  # the default rings are not [10, 25]
+    assert flown[-1] == sorted(aerial.DEFAULT_ALTITUDES_M)
