@@ -24,6 +24,16 @@ from nerf_nav.paths import REPO_ROOT, scenario_path
 from nerf_nav.sim.scenario import load_scenario
 
 
+def capture_of(map_path: Path) -> dict | None:
+    """The capture rings and held-out metrics from the build's `<map>.metrics.json` (None if absent)."""
+    metrics = map_path.with_suffix(".metrics.json")
+    if not metrics.is_file():
+        return None
+    m = json.loads(metrics.read_text())
+    return {"altitudes_m": sorted(float(a) for a in m.get("by_altitude", {})), "psnr_db": m.get("psnr_db"),
+            "ssim": m.get("ssim"), "depth_median_ae_m": m.get("depth_median_ae_m")}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("pairs", nargs="+", help="SITE=MAP")
@@ -45,6 +55,7 @@ def main(argv=None) -> int:
         r = capture_band_aucs(nerf, sc) if args.by_capture_band else feature_aucs(nerf, sc)
         r["map"] = str(Path(map_path).resolve().relative_to(REPO_ROOT)) if Path(map_path).resolve().is_relative_to(REPO_ROOT) else map_path
         if args.by_capture_band:
+            r["capture"] = capture_of(Path(map_path))
             records.append({"site": sc.name, **r})
             print(f"{sc.name} (map {r['map_hash']}): matched AUC " + ", ".join(
                 f"{k} {v:.2f}" for k, v in r["matched"].items() if v is not None) + "; all cells " + ", ".join(

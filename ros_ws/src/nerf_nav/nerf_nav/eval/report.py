@@ -122,16 +122,24 @@ def hazard_features(r) -> str:
     return "\n".join(lines) + "\n"
 
 
-@_section("docs/results/hazard_bands.json")
-def hazard_bands(r) -> str:
+def _hazard_bands(r, with_capture: bool = False) -> str:
     """The roughness features' field vs outside AUC over all cells and within bands of the
-    capture's ring coordinate (`eval.hazard.capture_band_aucs`)."""
+    capture's ring coordinate (`eval.hazard.capture_band_aucs`); with_capture: also each map's
+    capture rings and held-out NeRF metrics (from its build's metrics file)."""
     names = list(r[0]["matched"]) if r else []
-    lines = ["| site | map | field cells | field's ring coordinate | " + " | ".join(f"AUC {n}, all cells" for n in names)
+    cap_head, cap_rule = ("capture rings [m] | PSNR [dB] | SSIM | ", "---|---|---|") if with_capture else ("", "")
+    lines = ["| site | map | " + cap_head + "field cells | field's ring coordinate | "
+             + " | ".join(f"AUC {n}, all cells" for n in names)
              + " | " + " | ".join(f"AUC {n}, band-matched" for n in names) + " |",
-             "|---|---|---|---|" + "---|" * (2 * len(names))]
+             "|---|---|" + cap_rule + "---|---|" + "---|" * (2 * len(names))]
     for m in r:
-        lines.append(f"| {m['site']} | {m['map_hash']} | {m['n_field']} | {m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f} | "
+        cap = ""
+        if with_capture:
+            c = m.get("capture") or {}
+            rings = "/".join(f"{a:g}" for a in c.get("altitudes_m", [])) or "n/a"
+            cap = (f"{rings} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
+                   + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | ")
+        lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']} | {m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f} | "
                      + " | ".join(f"{m['auc_all'][n]:.2f}" for n in names) + " | "
                      + " | ".join("n/a" if m["matched"][n] is None else f"{m['matched'][n]:.2f}" for n in names) + " |")
     lines += ["", "`rough_win` band by band (medians in m):", "",
@@ -145,6 +153,17 @@ def hazard_bands(r) -> str:
                          f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
                          f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | n/a |")
     return "\n".join(lines) + "\n"
+
+
+@_section("docs/results/hazard_bands.json")
+def hazard_bands(r) -> str:
+    return _hazard_bands(r)
+
+
+@_section("docs/results/hazard_bands_capture.json")
+def hazard_bands_capture(r) -> str:
+    """The same on maps of one site built from captures flown with other rings (build_map.py --altitudes)."""
+    return _hazard_bands(r, with_capture=True)
 
 
 @_section("docs/results/route_breakdown.json")
@@ -1165,7 +1184,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
