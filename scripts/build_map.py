@@ -47,6 +47,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--n-images", type=int, default=None, help="aerial images (preset default)")
     p.add_argument("--altitudes", type=float, nargs="+", default=None,
                    help="capture ring altitudes [m] (default: nerf_nav.sim.aerial.DEFAULT_ALTITUDES_M)")
+    p.add_argument("--capture-pattern", default="rings", choices=["rings", "grid"],
+                   help="'rings' (concentric, the paper's) or 'grid' (look points over the whole region; "
+                        "nerf_nav.sim.aerial.aerial_poses)")
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
@@ -61,7 +64,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int, width: int, height: int,
-            recapture: bool, altitudes_m: list[float] | None = None) -> float:
+            recapture: bool, altitudes_m: list[float] | None = None, pattern: str = "rings") -> float:
     """Render the aerial capture with the simulator unless a matching one exists; returns seconds."""
     from nerf_nav.sim.aerial import DEFAULT_ALTITUDES_M, capture_aerial
 
@@ -72,7 +75,7 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
         same_seed = seed is None or meta.get("seed") == seed
         rings = sorted({float(f["altitude_m"]) for f in meta.get("frames", []) if "altitude_m" in f})
         if (len(meta.get("frames", [])) == n_images and (meta.get("w"), meta.get("h")) == (width, height) and same_seed
-                and rings == altitudes_m):
+                and rings == altitudes_m and meta.get("pattern", "rings") == pattern):
             logging.info("reusing capture %s", out_dir)
             return 0.0
     from nerf_nav.sim.scenario import load_scenario
@@ -82,7 +85,8 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
     if out_dir.exists():
         shutil.rmtree(out_dir)
     world = World.from_scenario(load_scenario(scenario_path, seed=seed))
-    capture_aerial(world, out_dir, n_images=n_images, width=width, height=height, altitudes_m=altitudes_m)
+    capture_aerial(world, out_dir, n_images=n_images, width=width, height=height, altitudes_m=altitudes_m,
+                   pattern=pattern)
     return time.perf_counter() - t0
 
 
@@ -126,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     n_img, w, h = CAPTURE[args.preset]
     n_img, w, h = args.n_images or n_img, args.width or w, args.height or h
     cap_dir = Path(args.capture_dir) if args.capture_dir else REPO / "data" / "captures" / f"{name}_{args.preset}"
-    capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture, args.altitudes)
+    capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture, args.altitudes,
+                        args.capture_pattern)
 
     sfm_stats = None
     train_dir = cap_dir

@@ -85,3 +85,36 @@ def test_look_ellipse_radius_is_the_ring_coordinate_the_poses_aim_at(tiny_world)
         expect = {alts[0]: LOW_RING_FRACTION, alts[-1]: HIGH_RING_FRACTION}.get(p.altitude_m)
         if expect is not None:
             assert look_ellipse_radius(reg, hit[0], hit[1]) == pytest.approx(expect, abs=1e-6)
+
+
+def test_grid_poses_look_at_points_over_the_whole_region_in_four_headings(tiny_world):
+    reg = tiny_world.region
+    alts = (25.0, 50.0)
+    poses = aerial_poses(tiny_world, n_images=40, altitudes_m=alts, pitch_deg=45.0, pattern="grid")
+    assert len(poses) == 40
+    counts = [sum(p.altitude_m == a for p in poses) for a in alts]
+    assert counts[0] == pytest.approx(2 * counts[1], abs=1)  # images per altitude ~ 1 / altitude
+    zs = tiny_world.ground_height_at(np.linspace(reg.x_min, reg.x_max, 64)[None, :],
+                                     np.linspace(reg.y_min, reg.y_max, 32)[:, None])
+    datum = float(np.mean(zs))
+    hits, headings = [], []
+    for p in poses:
+        eye, axis = p.c2w[:3, 3], p.c2w[:3, 2]
+        assert math.degrees(math.asin(-axis[2])) == pytest.approx(45.0, abs=1e-9)
+        assert eye[2] == pytest.approx(datum + p.altitude_m)
+        hits.append(eye[:2] + axis[:2] * (datum - eye[2]) / axis[2])
+        headings.append(math.atan2(axis[1], axis[0]))
+    hits = np.array(hits)
+    inner_x = (reg.x_min + 0.05 * reg.width_m - 1e-6, reg.x_max - 0.05 * reg.width_m + 1e-6)
+    inner_y = (reg.y_min + 0.05 * reg.height_m - 1e-6, reg.y_max - 0.05 * reg.height_m + 1e-6)
+    assert np.all((hits[:, 0] >= inner_x[0]) & (hits[:, 0] <= inner_x[1]))
+    assert np.all((hits[:, 1] >= inner_y[0]) & (hits[:, 1] <= inner_y[1]))
+    # the lowest altitude's look points spread over the region: every quarter of it holds some
+    low = hits[:counts[0]]
+    cx, cy = reg.center
+    quarters = {(x > cx, y > cy) for x, y in low}
+    assert len(quarters) == 4
+    turns = np.mod(np.diff(headings[:counts[0]]), 2 * math.pi)  # each image turns 90 deg left of the last
+    assert np.allclose(turns, math.pi / 2, atol=1e-9)
+    with pytest.raises(InputError, match="pattern"):
+        aerial_poses(tiny_world, pattern="spiral")

@@ -84,13 +84,48 @@ def look_ellipse_radius(region, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.hypot((np.asarray(x, float) - cx) / hx, (np.asarray(y, float) - cy) / hy)
 
 
+PATTERNS = ("rings", "grid")
+
+
+def _pose(look_x: float, look_y: float, fwd_h: np.ndarray, alt: float, datum: float, pitch: float,
+          ring: int) -> AerialPose:
+    """A camera `alt` above the datum whose optical axis meets the datum at (look_x, look_y),
+    heading along the horizontal unit vector fwd_h, pitched `pitch` [rad] down, no roll."""
+    back = alt / math.tan(pitch) if pitch < math.pi / 2 - 1e-9 else 0.0
+    eye = np.array([look_x - fwd_h[0] * back, look_y - fwd_h[1] * back, datum + alt])
+    z_axis = np.array([math.cos(pitch) * fwd_h[0], math.cos(pitch) * fwd_h[1], -math.sin(pitch)])
+    x_axis = np.array([fwd_h[1], -fwd_h[0], 0.0])  # right of the heading
+    y_axis = np.cross(z_axis, x_axis)
+    c2w = np.eye(4)
+    c2w[:3, 0], c2w[:3, 1], c2w[:3, 2], c2w[:3, 3] = x_axis, y_axis, z_axis, eye
+    return AerialPose(c2w=c2w, altitude_m=alt, ring=ring)
+
+
+def _grid_points(n: int, reg, phase: float) -> np.ndarray:
+    """n look points on a lattice over the region's inner 90 %, about as many per metre in x as
+    in y, shifted by `phase` of a lattice step (staggers one altitude against the next)."""
+    ny = max(1, int(round(math.sqrt(n * reg.height_m / reg.width_m))))
+    nx = int(math.ceil(n / ny))
+    xs = reg.x_min + reg.width_m * (0.05 + 0.9 * ((np.arange(nx) + 0.5 + phase) % nx) / nx)
+    ys = reg.y_min + reg.height_m * (0.05 + 0.9 * ((np.arange(ny) + 0.5 + phase) % ny) / ny)
+    pts = [(x, y) for j, y in enumerate(ys) for x in (xs if j % 2 == 0 else xs[::-1])]  # boustrophedon
+    pick = np.linspace(0, len(pts) - 1, n).round().astype(int)
+    return np.asarray(pts)[pick]
+
+
 def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float] = DEFAULT_ALTITUDES_M,
-                 pitch_deg: float = 45.0, hfov_deg: float = 70.0) -> list[AerialPose]:
-    """Camera poses on concentric rings over ``world.region`` (see module docstring).
+                 pitch_deg: float = 45.0, hfov_deg: float = 70.0, pattern: str = "rings") -> list[AerialPose]:
+    """Camera poses over ``world.region`` (see module docstring): on concentric rings ('rings'),
+    or ('grid') on a lattice of look points over the whole region at every altitude, the
+    heading turning by 90 deg from one image to the next, so every part of the region gets
+    the detail of every altitude (images per altitude in proportion to 1 / altitude).
 
     Raises:
-        InputError: no altitudes, non-positive altitude, pitch outside (0, 90], n_images < number of rings.
+        InputError: no altitudes, non-positive altitude, pitch outside (0, 90], n_images < number
+            of altitudes, unknown pattern.
     """
+    if pattern not in PATTERNS:
+        raise InputError(f"pattern={pattern!r}: one of {PATTERNS}")
     alts = sorted(float(a) for a in altitudes_m)
     if not alts or alts[0] <= 0:
         raise InputError(f"altitudes_m={altitudes_m!r}: need at least one altitude > 0")
@@ -111,6 +146,13 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
     width_factor = 2 * math.sqrt(2) * math.tan(math.radians(hfov_deg) / 2)  # footprint width / altitude at 45 deg
     perims = np.array([2 * math.pi * math.sqrt(((f * hx) ** 2 + (f * hy) ** 2) / 2) for f in fracs])
     weights = np.sqrt(np.maximum(perims, 1.0) / (width_factor * np.array(alts)))
+    if pattern == "grid":
+        poses = []
+        for k, (alt, n) in enumerate(zip(alts, _ring_counts(n_images, 1.0 / np.array(alts)))):
+            for i, (lx, ly) in enumerate(_grid_points(n, reg, 0.5 * (k % 2))):
+                t = 0.5 * math.pi * (i % 4)
+                poses.append(_pose(lx, ly, np.array([math.cos(t), math.sin(t)]), alt, datum, pitch, k))
+        return poses
     counts = _ring_counts(n_images, weights)
     poses: list[AerialPose] = []
     for k, (alt, f, n) in enumerate(zip(alts, fracs, counts)):
@@ -122,22 +164,14 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
             d = np.array([lx - cx, ly - cy])
             nd = np.linalg.norm(d)
             d = d / nd if nd > 1e-6 else np.array([math.cos(t), math.sin(t)])
-            back = alt / math.tan(pitch) if pitch < math.pi / 2 - 1e-9 else 0.0
-            eye = np.array([lx + d[0] * back, ly + d[1] * back, datum + alt])
-            fwd_h = -d  # looking inwards
-            z_axis = np.array([math.cos(pitch) * fwd_h[0], math.cos(pitch) * fwd_h[1], -math.sin(pitch)])
-            x_axis = np.array([fwd_h[1], -fwd_h[0], 0.0])  # right of the heading
-            y_axis = np.cross(z_axis, x_axis)
-            c2w = np.eye(4)
-            c2w[:3, 0], c2w[:3, 1], c2w[:3, 2], c2w[:3, 3] = x_axis, y_axis, z_axis, eye
-            poses.append(AerialPose(c2w=c2w, altitude_m=alt, ring=k))
+            poses.append(_pose(lx, ly, -d, alt, datum, pitch, k))  # looking inwards
     return poses
 
 
 def capture_aerial(world: World, out_dir: str | Path, n_images: int = 200, width: int = 320, height: int = 240,
                    altitudes_m: Sequence[float] = DEFAULT_ALTITUDES_M, pitch_deg: float = 45.0,
                    held_out_every: int = 8, hfov_deg: float = 70.0, renderer=None,
-                   progress: Callable[[int, int], None] | None = None) -> AerialCapture:
+                   progress: Callable[[int, int], None] | None = None, pattern: str = "rings") -> AerialCapture:
     """Render and save the aerial capture of ``world`` (format: module docstring and docs/sim.md).
 
     Args:
@@ -146,6 +180,7 @@ def capture_aerial(world: World, out_dir: str | Path, n_images: int = 200, width
         n_images: total images over all rings.
         width, height: image size [px].
         altitudes_m: ring altitudes above the region's mean ground height [m].
+        pattern: 'rings' (concentric, the paper's) or 'grid' (`aerial_poses`).
         pitch_deg: camera pitch below the horizon [deg] (paper: 45).
         held_out_every: every n-th image gets split "test" (0 = none).
         hfov_deg: horizontal field of view [deg].
@@ -166,7 +201,7 @@ def capture_aerial(world: World, out_dir: str | Path, n_images: int = 200, width
     (out / "images").mkdir(parents=True, exist_ok=True)
     (out / "depth").mkdir(parents=True, exist_ok=True)
     cam = PinholeCamera(width, height, hfov_deg)
-    poses = aerial_poses(world, n_images, altitudes_m, pitch_deg, hfov_deg)
+    poses = aerial_poses(world, n_images, altitudes_m, pitch_deg, hfov_deg, pattern)
     own = renderer is None
     if own:
         renderer = TerrainRenderer(world, shadow_map_size=2048, shadow_max_distance_m=800.0,
@@ -208,6 +243,7 @@ def capture_aerial(world: World, out_dir: str | Path, n_images: int = 200, width
         "seed": int(scen.seed) if scen is not None else 0,
         "terrain_seed": int(scen.terrain_seed) if scen is not None else 0,
         "region": list(world.region.as_tuple()),
+        **({} if pattern == "rings" else {"pattern": pattern}),  # the default's files stay as they were
         "frame_id": "map",
         "axes": "map: x east, y north, z up [m]; transform_matrix: camera-to-map, OpenGL camera axes "
                 "(x right, y up, z back)",
