@@ -17,7 +17,8 @@ def test_a_capture_with_the_same_rings_is_reused_and_another_is_flown_again(tmp_
 
     bm = load_script("build_map.py")
     flown = []
-    monkeypatch.setattr(aerial, "capture_aerial", lambda world, out, **kw: flown.append(kw["altitudes_m"]))
+    monkeypatch.setattr(aerial, "capture_aerial",
+                        lambda world, out, **kw: flown.append(kw["altitudes_m"] if kw["pattern"] == "rings" else kw["pattern"]))
     monkeypatch.setattr(bm, "shutil", type("S", (), {"rmtree": staticmethod(lambda p: None)}))
     import nerf_nav.sim.world as world_mod
     monkeypatch.setattr(world_mod.World, "from_scenario", classmethod(lambda cls, sc: None))
@@ -31,3 +32,5 @@ def test_a_capture_with_the_same_rings_is_reused_and_another_is_flown_again(tmp_
     assert flown == [[25.0, 50.0]]
     bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, None)  # the default rings are not [10, 25]
     assert flown[-1] == sorted(aerial.DEFAULT_ALTITUDES_M)
+    bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, [25.0, 10.0], "grid")  # same rings, other pattern
+    assert flown[-1] == "grid"
