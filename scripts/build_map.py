@@ -53,6 +53,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
+    p.add_argument("--height-cell-m", type=float, default=None,
+                   help="override the finest elevation cell [m] (ModelConfig.height_cell_m)")
+    p.add_argument("--max-height-params", type=int, default=None,
+                   help="override the elevation grid's parameter budget (ModelConfig.max_height_params)")
     p.add_argument("--time-budget", type=float, default=None,
                    help="stop training after this wall time [s]: the map then depends on the machine's speed")
     p.add_argument("--threads", type=int, default=None,
@@ -150,6 +154,10 @@ def main(argv: list[str] | None = None) -> int:
         overrides["time_budget_s"] = args.time_budget
     if args.threads is not None:
         overrides["threads"] = args.threads
+    model = {k: v for k, v in (("height_cell_m", args.height_cell_m), ("max_height_params", args.max_height_params))
+             if v is not None}
+    if model:
+        overrides["model"] = dataclasses.replace(preset(args.preset).model, **model)
     cfg = preset(args.preset, **overrides)
     train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet)
 
@@ -199,6 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         "per_view": ev["per_view"],
     }
     metrics["by_altitude"] = by_altitude(train_dir, ev["per_view"])
+    metrics["capture_pattern"] = args.capture_pattern
     if sfm_stats is not None:
         metrics["sfm"] = sfm_stats
     stem = out.with_suffix("")

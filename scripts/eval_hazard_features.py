@@ -30,7 +30,8 @@ def capture_of(map_path: Path) -> dict | None:
     if not metrics.is_file():
         return None
     m = json.loads(metrics.read_text())
-    return {"altitudes_m": sorted(float(a) for a in m.get("by_altitude", {})), "psnr_db": m.get("psnr_db"),
+    return {"pattern": m.get("capture_pattern", "rings"),  # builds before the option: rings
+            "altitudes_m": sorted(float(a) for a in m.get("by_altitude", {})), "psnr_db": m.get("psnr_db"),
             "ssim": m.get("ssim"), "depth_median_ae_m": m.get("depth_median_ae_m")}
 
 
