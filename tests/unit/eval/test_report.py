@@ -672,8 +672,9 @@ def test_hazard_bands_capture_section_names_each_maps_rings_and_nerf_metrics(tmp
     (tmp_path / "docs" / "results").mkdir(parents=True)
     rec = {"site": "site_a", "map_hash": "abc", "n_field": 30, "field_rho": [0.05, 0.35], "bands": [],
            "auc_all": {"rough_win": 0.9}, "matched": {"rough_win": None},
-           "capture": {"pattern": "grid", "altitudes_m": [25.0, 50.0], "psnr_db": 30.52, "ssim": 0.8071}}
+           "capture": {"pattern": "grid", "altitudes_m": [25.0, 50.0], "psnr_db": 30.52, "ssim": 0.8071,
+                       "height_cell_m": 0.25}}
     (tmp_path / "docs" / "results" / "hazard_bands_capture.json").write_text(json.dumps([rec, {**rec, "capture": None}]))
     out = render("hazard_bands_capture", tmp_path)
-    assert "| site_a | abc | grid, 25/50 | 30.52 | 0.807 | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
-    assert "| site_a | abc | n/a | n/a | n/a | 30 |" in out, out
+    assert "| site_a | abc | grid, 25/50 | 0.25 | 30.52 | 0.807 | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
+    assert "| site_a | abc | n/a | n/a | n/a | n/a | 30 |" in out, out

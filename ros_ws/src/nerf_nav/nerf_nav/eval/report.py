@@ -127,7 +127,8 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
     capture's ring coordinate (`eval.hazard.capture_band_aucs`); with_capture: also each map's
     capture rings and held-out NeRF metrics (from its build's metrics file)."""
     names = list(r[0]["matched"]) if r else []
-    cap_head, cap_rule = ("capture: pattern, altitudes [m] | PSNR [dB] | SSIM | ", "---|---|---|") if with_capture else ("", "")
+    cap_head, cap_rule = (("capture: pattern, altitudes [m] | finest height cell [m] | PSNR [dB] | SSIM | ", "---|---|---|---|")
+                          if with_capture else ("", ""))
     lines = ["| site | map | " + cap_head + "field cells | field's ring coordinate | "
              + " | ".join(f"AUC {n}, all cells" for n in names)
              + " | " + " | ".join(f"AUC {n}, band-matched" for n in names) + " |",
@@ -138,7 +139,8 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
             c = m.get("capture") or {}
             rings = "/".join(f"{a:g}" for a in c.get("altitudes_m", [])) or "n/a"
             rings = f"{c['pattern']}, {rings}" if c.get("pattern") else rings
-            cap = (f"{rings} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
+            cell = "n/a" if c.get("height_cell_m") is None else f"{c['height_cell_m']:.2f}"
+            cap = (f"{rings} | {cell} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
                    + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | ")
         lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']} | {m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f} | "
                      + " | ".join(f"{m['auc_all'][n]:.2f}" for n in names) + " | "
