@@ -94,7 +94,7 @@ def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, 
     yc = r.y_min + np.arange(h) + 0.5
     rho = look_ellipse_radius(r, xc[None, :], yc[:, None])
     hf = hazard_features(phi, 1.0, window_m)
-    channels = {n: hf[..., NAMES.index(n)] for n in ("rough_cell", "rough_win", "relief_win")}
+    channels = {n: hf[..., NAMES.index(n)] for n in ("rough_cell", "rough_win", "relief_win", "texture_win")}
     out = band_aucs(channels, field, rho, edges)
     out.update({"map_hash": nerf.map_hash, "n_field": int(field.sum()),
                 "auc_all": {k: round(auc(v[field], v[~field]), 3) for k, v in channels.items()},
