@@ -72,7 +72,7 @@ def capture(scenario_path: Path, seed: int | None, out_dir: Path, n_images: int,
     """Render the aerial capture with the simulator unless a matching one exists; returns seconds."""
     from nerf_nav.sim.aerial import DEFAULT_ALTITUDES_M, capture_aerial
 
-    altitudes_m = sorted(float(a) for a in (altitudes_m or DEFAULT_ALTITUDES_M))
+    altitudes_m = sorted({float(a) for a in (altitudes_m or DEFAULT_ALTITUDES_M)})
     meta_path = out_dir / "transforms.json"
     if meta_path.is_file() and not recapture:
         meta = json.loads(meta_path.read_text())
@@ -128,6 +128,13 @@ def main(argv: list[str] | None = None) -> int:
     from nerf_nav.nerf.map import NerfMap
     from nerf_nav.nerf.train import preset, train_nerf
 
+    measured_build = (args.altitudes is not None or args.capture_pattern != "rings" or args.height_cell_m is not None
+                      or args.max_height_params is not None)
+    if measured_build and (args.out is None or args.capture_dir is None):
+        print("build_map.py: --altitudes, --capture-pattern, --height-cell-m and --max-height-params build another "
+              "map than the default: give --out and --capture-dir too, so that the default map and capture "
+              "(which the experiments use) are not overwritten", file=sys.stderr)
+        return 2
     scenario_path = Path(args.scenario)
     name = scenario_path.stem
     out = Path(args.out) if args.out else REPO / "data" / "maps" / f"{name}.nerfmap"
@@ -208,6 +215,8 @@ def main(argv: list[str] | None = None) -> int:
     }
     metrics["by_altitude"] = by_altitude(train_dir, ev["per_view"])
     metrics["capture_pattern"] = args.capture_pattern
+    metrics["capture_altitudes_m"] = sorted({float(f["altitude_m"]) for f in json.loads(
+        (cap_dir / "transforms.json").read_text())["frames"] if "altitude_m" in f})
     if sfm_stats is not None:
         metrics["sfm"] = sfm_stats
     stem = out.with_suffix("")

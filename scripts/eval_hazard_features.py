@@ -31,7 +31,9 @@ def capture_of(map_path: Path) -> dict | None:
         return None
     m = json.loads(metrics.read_text())
     return {"pattern": m.get("capture_pattern", "rings"),  # builds before the option: rings
-            "altitudes_m": sorted(float(a) for a in m.get("by_altitude", {})), "psnr_db": m.get("psnr_db"),
+            # builds before capture_altitudes_m was recorded: the rings that have held-out views
+            "altitudes_m": m.get("capture_altitudes_m") or sorted(float(a) for a in m.get("by_altitude", {})),
+            "psnr_db": m.get("psnr_db"),
             "ssim": m.get("ssim"), "depth_median_ae_m": m.get("depth_median_ae_m"),
             "height_cell_m": m.get("finest_height_cell_m")}
 

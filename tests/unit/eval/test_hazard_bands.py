@@ -48,3 +48,12 @@ def test_sparse_bands_are_left_out_and_shapes_are_checked():
     assert r["bands"] == [] and r["matched"] == {"x": None}
     with pytest.raises(ValueError):
         band_aucs({"x": detail[:50]}, field, rho)
+
+
+def test_matched_counts_only_the_field_cells_of_the_kept_bands():
+    rho, field, detail = _site(np.random.default_rng(3))
+    r = band_aucs({"x": detail + np.random.default_rng(4).normal(0, 0.1, rho.shape)}, field, rho,
+                  edges=(0.0, 0.2, 0.4, 1.5))
+    assert r["n_field_matched"] == sum(b["n_field"] for b in r["bands"]) == int(field[rho < 0.4].sum())
+    r = band_aucs({"x": np.full(rho.shape, np.nan)}, field, rho, edges=(0.0, 0.2, 0.4, 1.5))
+    assert r["bands"] == [] and r["n_field_matched"] == 0  # no finite values: no band, no NaN in the file

@@ -661,10 +661,10 @@ def test_hazard_bands_section_shows_all_cells_and_band_matched_aucs(tmp_path):
     band = {"lo": 0.1, "hi": 0.2, "n_field": 30, "n_other": 70, "auc": {"rough_win": 0.7},
             "median_field": {"rough_win": 0.03}, "median_other": {"rough_win": 0.02}}
     (tmp_path / "docs" / "results" / "hazard_bands.json").write_text(json.dumps(
-        [{"site": "site_a", "map_hash": "abc", "n_field": 30, "field_rho": [0.05, 0.35],
+        [{"site": "site_a", "map_hash": "abc", "n_field": 40, "n_field_matched": 30, "field_rho": [0.05, 0.35],
           "auc_all": {"rough_win": 0.981}, "matched": {"rough_win": 0.7}, "bands": [band]}]))
     out = render("hazard_bands", tmp_path)
-    assert "| site_a | abc | 30 | 0.05-0.35 | 0.98 | 0.70 |" in out, out
+    assert "| site_a | abc | 40 (30) | 0.05-0.35 | 0.98 | 0.70 |" in out, out
     assert "| site_a | abc | 0.1-0.2 | 30 / 70 | 0.70 | 0.030 | 0.020 | 1.5 |" in out, out
 
 

@@ -34,3 +34,20 @@ def test_a_capture_with_the_same_rings_is_reused_and_another_is_flown_again(tmp_
     assert flown[-1] == sorted(aerial.DEFAULT_ALTITUDES_M)
     bm.capture(tmp_path / "s.yaml", 0, d, 4, 32, 24, False, [25.0, 10.0], "grid")  # same rings, other pattern
     assert flown[-1] == "grid"
+
+
+def test_a_default_capture_from_before_the_options_is_still_reused(tmp_path, monkeypatch):
+    import nerf_nav.sim.aerial as aerial
+
+    bm = load_script("build_map.py")
+    monkeypatch.setattr(aerial, "capture_aerial", lambda *a, **kw: (_ for _ in ()).throw(AssertionError("re-rendered")))
+    d = _capture_dir(tmp_path, list(aerial.DEFAULT_ALTITUDES_M), n=10)  # no "pattern" key: the rings
+    assert bm.capture(tmp_path / "s.yaml", None, d, 10, 32, 24, False) == 0.0
+    assert bm.capture(tmp_path / "s.yaml", None, d, 10, 32, 24, False, [200.0, 10.0, 25.0, 50.0, 100.0, 25.0]) == 0.0
+
+
+def test_a_non_default_build_needs_its_own_paths(tmp_path, capsys):
+    bm = load_script("build_map.py")
+    for extra in (["--altitudes", "25", "50"], ["--capture-pattern", "grid"], ["--height-cell-m", "0.25"]):
+        assert bm.main(["--scenario", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "m.nerfmap"), *extra]) == 2
+        assert "--capture-dir" in capsys.readouterr().err

@@ -114,4 +114,5 @@ def test_the_launchers_grace_outlasts_both_watchdogs():
 
     assert runtime.SHUTDOWN_LIMIT_S == shutdown.LIMIT_S
     assert shutdown.LAUNCHER_GRACE_S > shutdown.LIMIT_S + shutdown.BACKSTOP_S
+    assert shutdown.LAUNCHER_GRACE_S == 15.0  # the grace the committed runs were made with
     assert "stop_all(grace_s=LAUNCHER_GRACE_S)" in inspect.getsource(mission._run_graph)

@@ -31,6 +31,27 @@ def test_aerial_poses_altitudes_and_pitch(tiny_world):
     assert counts[0] > counts[-1]  # low rings need more images
 
 
+def test_ring_poses_keep_their_values(tiny_world):
+    """The rings are what every committed map was built from: a pose change is a new capture."""
+    poses = aerial_poses(tiny_world, n_images=30, altitudes_m=(10.0, 40.0, 120.0), pitch_deg=45.0)
+    reg = tiny_world.region
+    cx, cy = reg.center
+    hx, hy = 0.5 * reg.width_m, 0.5 * reg.height_m
+    p = poses[0]  # lowest ring, first image: looks at (cx + 0.15 hx, cy) from further out, heading west
+    back = p.altitude_m / math.tan(math.radians(45.0))
+    assert p.c2w[0, 3] == pytest.approx(cx + 0.15 * hx + back, abs=1e-9)
+    assert p.c2w[1, 3] == pytest.approx(cy, abs=1e-9)
+    assert p.c2w[:3, 2] == pytest.approx([-math.sqrt(0.5), 0.0, -math.sqrt(0.5)], abs=1e-12)
+    last = poses[-1]  # highest ring's look ellipse: 0.55 of the half extents
+    from nerf_nav.sim.aerial import look_ellipse_radius
+
+    eye, axis = last.c2w[:3, 3], last.c2w[:3, 2]
+    datum = p.c2w[2, 3] - p.altitude_m
+    hit = eye + axis * (datum - eye[2]) / axis[2]
+    assert look_ellipse_radius(reg, hit[0], hit[1]) == pytest.approx(0.55, abs=1e-9)
+    assert [sum(q.altitude_m == a for q in poses) for a in (10.0, 40.0, 120.0)] == [13, 10, 7]
+
+
 def test_aerial_poses_reject_bad_arguments(tiny_world):
     with pytest.raises(InputError):
         aerial_poses(tiny_world, altitudes_m=())
@@ -114,7 +135,12 @@ def test_grid_poses_look_at_points_over_the_whole_region_in_four_headings(tiny_w
     cx, cy = reg.center
     quarters = {(x > cx, y > cy) for x, y in low}
     assert len(quarters) == 4
-    turns = np.mod(np.diff(headings[:counts[0]]), 2 * math.pi)  # each image turns 90 deg left of the last
-    assert np.allclose(turns, math.pi / 2, atol=1e-9)
+    # each image turns 90 deg left of the last, every 8th by 180 deg: the held-out views
+    # (every 8th frame) face every way, not one
+    turns = np.mod(np.diff(headings), 2 * math.pi)
+    g = np.arange(1, len(poses))
+    assert np.allclose(turns, np.where(g % 8 == 0, math.pi, math.pi / 2), atol=1e-9)
+    held_out = {round(math.degrees(headings[i])) % 360 for i in range(7, len(poses), 8)}
+    assert len(held_out) >= 3
     with pytest.raises(InputError, match="pattern"):
         aerial_poses(tiny_world, pattern="spiral")

@@ -59,8 +59,10 @@ def band_aucs(channels: dict, field: np.ndarray, rho: np.ndarray, edges=BAND_EDG
     """Field vs outside AUC of each channel within each band [lo, hi) of rho (all (H, W)).
 
     Returns {"bands": [{lo, hi, n_field, n_other, auc: {name: AUC}, median_field: {..},
-    median_other: {..}}], "matched": {name: AUC weighted by each band's field cells}};
-    bands with fewer than min_cells field or outside cells are left out.
+    median_other: {..}}], "matched": {name: AUC weighted by each band's field cells},
+    "n_field_matched": field cells in the kept bands}; bands with fewer than min_cells field
+    or outside cells (or an undefined AUC) are left out, so `matched` speaks for
+    n_field_matched of the field's cells only.
     """
     field = np.asarray(field, bool)
     rho = np.asarray(rho, float)
@@ -70,16 +72,19 @@ def band_aucs(channels: dict, field: np.ndarray, rho: np.ndarray, edges=BAND_EDG
     for lo, hi in zip(edges[:-1], edges[1:]):
         inside = (rho >= lo) & (rho < hi)
         pos, neg = inside & field, inside & ~field
-        if pos.sum() < min_cells or neg.sum() < min_cells:
+        if pos.sum() < max(min_cells, 1) or neg.sum() < max(min_cells, 1):
+            continue
+        aucs = {k: auc(v[pos], v[neg]) for k, v in channels.items()}
+        if not all(np.isfinite(list(aucs.values()))):
             continue
         bands.append({"lo": float(lo), "hi": float(hi), "n_field": int(pos.sum()), "n_other": int(neg.sum()),
-                      "auc": {k: round(auc(v[pos], v[neg]), 3) for k, v in channels.items()},
+                      "auc": {k: round(a, 3) for k, a in aucs.items()},
                       "median_field": {k: float(np.median(v[pos])) for k, v in channels.items()},
                       "median_other": {k: float(np.median(v[neg])) for k, v in channels.items()}})
     weights = np.array([b["n_field"] for b in bands], float)
     matched = {k: (round(float(np.dot(weights, [b["auc"][k] for b in bands]) / weights.sum()), 3) if bands else None)
                for k in channels}
-    return {"bands": bands, "matched": matched}
+    return {"bands": bands, "matched": matched, "n_field_matched": int(weights.sum())}
 
 
 def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, edges=BAND_EDGES) -> dict:
@@ -98,5 +103,6 @@ def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, 
     out = band_aucs(channels, field, rho, edges)
     out.update({"map_hash": nerf.map_hash, "n_field": int(field.sum()),
                 "auc_all": {k: round(auc(v[field], v[~field]), 3) for k, v in channels.items()},
-                "field_rho": [round(float(rho[field].min()), 3), round(float(rho[field].max()), 3)]})
+                "field_rho": ([round(float(rho[field].min()), 3), round(float(rho[field].max()), 3)]
+                              if field.any() else None)})
     return out

@@ -129,7 +129,7 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
     names = list(r[0]["matched"]) if r else []
     cap_head, cap_rule = (("capture: pattern, altitudes [m] | finest height cell [m] | PSNR [dB] | SSIM | ", "---|---|---|---|")
                           if with_capture else ("", ""))
-    lines = ["| site | map | " + cap_head + "field cells | field's ring coordinate | "
+    lines = ["| site | map | " + cap_head + "field cells (in the matched bands) | field's ring coordinate | "
              + " | ".join(f"AUC {n}, all cells" for n in names)
              + " | " + " | ".join(f"AUC {n}, band-matched" for n in names) + " |",
              "|---|---|" + cap_rule + "---|---|" + "---|" * (2 * len(names))]
@@ -142,7 +142,9 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
             cell = "n/a" if c.get("height_cell_m") is None else f"{c['height_cell_m']:.2f}"
             cap = (f"{rings} | {cell} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
                    + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | ")
-        lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']} | {m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f} | "
+        rho = "n/a" if not m.get("field_rho") else f"{m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f}"
+        inside = f" ({m['n_field_matched']})" if "n_field_matched" in m else ""
+        lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']}{inside} | {rho} | "
                      + " | ".join(f"{m['auc_all'][n]:.2f}" for n in names) + " | "
                      + " | ".join("n/a" if m["matched"][n] is None else f"{m['matched'][n]:.2f}" for n in names) + " |")
     lines += ["", "`rough_win` band by band (medians in m):", "",

@@ -73,7 +73,8 @@ def _ring_counts(n_images: int, weights: np.ndarray) -> list[int]:
 
 
 def look_ellipse_radius(region, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """The capture's ring coordinate of map points: ((x - cx) / hx)^2 + ((y - cy) / hy)^2, square-rooted.
+    """The capture's ring coordinate of map points: ((x - cx) / hx)^2 + ((y - cy) / hy)^2, square-rooted
+    (0 at the region's centre, 1 at the middle of each edge, sqrt(2) at the corners).
 
     A ring whose look ellipse has size fraction f (module docstring) aims at the points
     where this is f: LOW_RING_FRACTION for the lowest ring, HIGH_RING_FRACTION for the
@@ -103,11 +104,12 @@ def _pose(look_x: float, look_y: float, fwd_h: np.ndarray, alt: float, datum: fl
 
 def _grid_points(n: int, reg, phase: float) -> np.ndarray:
     """n look points on a lattice over the region's inner 90 %, about as many per metre in x as
-    in y, shifted by `phase` of a lattice step (staggers one altitude against the next)."""
+    in y, shifted by `phase` of a lattice step (staggers one altitude against the next; the
+    shifted lattice wraps its last column and row round to the west and south edges)."""
     ny = max(1, int(round(math.sqrt(n * reg.height_m / reg.width_m))))
     nx = int(math.ceil(n / ny))
-    xs = reg.x_min + reg.width_m * (0.05 + 0.9 * ((np.arange(nx) + 0.5 + phase) % nx) / nx)
-    ys = reg.y_min + reg.height_m * (0.05 + 0.9 * ((np.arange(ny) + 0.5 + phase) % ny) / ny)
+    xs = reg.x_min + reg.width_m * (0.05 + 0.9 * np.sort((np.arange(nx) + 0.5 + phase) % nx) / nx)
+    ys = reg.y_min + reg.height_m * (0.05 + 0.9 * np.sort((np.arange(ny) + 0.5 + phase) % ny) / ny)
     pts = [(x, y) for j, y in enumerate(ys) for x in (xs if j % 2 == 0 else xs[::-1])]  # boustrophedon
     pick = np.linspace(0, len(pts) - 1, n).round().astype(int)
     return np.asarray(pts)[pick]
@@ -117,8 +119,9 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
                  pitch_deg: float = 45.0, hfov_deg: float = 70.0, pattern: str = "rings") -> list[AerialPose]:
     """Camera poses over ``world.region`` (see module docstring): on concentric rings ('rings'),
     or ('grid') on a lattice of look points over the whole region at every altitude, the
-    heading turning by 90 deg from one image to the next, so every part of the region gets
-    the detail of every altitude (images per altitude in proportion to 1 / altitude).
+    heading turning by 90 deg from one image to the next (by 180 deg every 8th image, so that
+    the held-out views, every 8th, do not all share one heading), so every part of the region
+    gets the detail of every altitude (images per altitude in proportion to 1 / altitude).
 
     Raises:
         InputError: no altitudes, non-positive altitude, pitch outside (0, 90], n_images < number
@@ -149,8 +152,9 @@ def aerial_poses(world: World, n_images: int = 200, altitudes_m: Sequence[float]
     if pattern == "grid":
         poses = []
         for k, (alt, n) in enumerate(zip(alts, _ring_counts(n_images, 1.0 / np.array(alts)))):
-            for i, (lx, ly) in enumerate(_grid_points(n, reg, 0.5 * (k % 2))):
-                t = 0.5 * math.pi * (i % 4)
+            for lx, ly in _grid_points(n, reg, 0.5 * (k % 2)):
+                g = len(poses)  # the frame index, which capture_aerial's test split also counts
+                t = 0.5 * math.pi * ((g + g // 8) % 4)
                 poses.append(_pose(lx, ly, np.array([math.cos(t), math.sin(t)]), alt, datum, pitch, k))
         return poses
     counts = _ring_counts(n_images, weights)
