@@ -28,13 +28,18 @@ from nerf_nav.sim.scenario import Scenario
 from nerf_nav.sim.world import World
 
 
-def feature_aucs(nerf: NerfMap, scenario: Scenario, ring_m: float = 40.0, window_m: float = 5.0) -> dict:
+def _raster_and_field(nerf: NerfMap, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The map's 1 m feature raster over the scenario's region and the rock-field mask of the same cells."""
     r = scenario.region
     phi = nerf.feature_raster(r.x_min, r.y_min, r.x_max, r.y_max, 1.0)
-    truth = World.from_scenario(scenario).ground_truth(1.0)
-    field = truth.rock_field_mask
+    field = World.from_scenario(scenario).ground_truth(1.0).rock_field_mask
     if field.shape != phi.shape[:2]:
         raise ValueError(f"truth {field.shape} and feature raster {phi.shape[:2]} differ")
+    return phi, field
+
+
+def feature_aucs(nerf: NerfMap, scenario: Scenario, ring_m: float = 40.0, window_m: float = 5.0) -> dict:
+    phi, field = _raster_and_field(nerf, scenario)
     ring = ndimage.binary_dilation(field, iterations=int(ring_m)) & ~field
     rays = feature_rays(phi, np.float64)
     channels = {"mean_colour (paper)": rays[..., :3].mean(axis=(-1, -2)),
@@ -88,18 +93,15 @@ def band_aucs(channels: dict, field: np.ndarray, rho: np.ndarray, edges=BAND_EDG
 
 
 def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, edges=BAND_EDGES) -> dict:
-    """`band_aucs` of the roughness features on a map's 1 m raster, bands of the capture's ring coordinate."""
+    """`band_aucs` of the hazard features on a map's 1 m raster, bands of the capture's ring coordinate."""
     r = scenario.region
-    phi = nerf.feature_raster(r.x_min, r.y_min, r.x_max, r.y_max, 1.0)
-    field = World.from_scenario(scenario).ground_truth(1.0).rock_field_mask
-    if field.shape != phi.shape[:2]:
-        raise ValueError(f"truth {field.shape} and feature raster {phi.shape[:2]} differ")
+    phi, field = _raster_and_field(nerf, scenario)
     h, w = field.shape
     xc = r.x_min + np.arange(w) + 0.5
     yc = r.y_min + np.arange(h) + 0.5
     rho = look_ellipse_radius(r, xc[None, :], yc[:, None])
     hf = hazard_features(phi, 1.0, window_m)
-    channels = {n: hf[..., NAMES.index(n)] for n in ("rough_cell", "rough_win", "relief_win", "texture_win")}
+    channels = {n: hf[..., i] for i, n in enumerate(NAMES)}
     out = band_aucs(channels, field, rho, edges)
     out.update({"map_hash": nerf.map_hash, "n_field": int(field.sum()),
                 "auc_all": {k: round(auc(v[field], v[~field]), 3) for k, v in channels.items()},

@@ -153,10 +153,9 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
     for m in r:
         for b in m["bands"]:
             f, o = b["median_field"]["rough_win"], b["median_other"]["rough_win"]
+            ratio = f"{f / o:.1f}" if o > 0 else "n/a"
             lines.append(f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
-                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | {f / o:.1f} |" if o > 0 else
-                         f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
-                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | n/a |")
+                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | {ratio} |")
     return "\n".join(lines) + "\n"
 
 
