@@ -57,6 +57,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="override the finest elevation cell [m] (ModelConfig.height_cell_m)")
     p.add_argument("--max-height-params", type=int, default=None,
                    help="override the elevation grid's parameter budget (ModelConfig.max_height_params)")
+    p.add_argument("--point-prior-weight", type=float, default=None,
+                   help="weight of the elevation prior from points triangulated from the training views "
+                        "(TrainConfig.point_prior_weight; default 0: colour only)")
     p.add_argument("--time-budget", type=float, default=None,
                    help="stop training after this wall time [s]: the map then depends on the machine's speed")
     p.add_argument("--threads", type=int, default=None,
@@ -129,9 +132,10 @@ def main(argv: list[str] | None = None) -> int:
     from nerf_nav.nerf.train import preset, train_nerf
 
     measured_build = (args.altitudes is not None or args.capture_pattern != "rings" or args.height_cell_m is not None
-                      or args.max_height_params is not None)
+                      or args.max_height_params is not None or args.point_prior_weight is not None)
     if measured_build and (args.out is None or args.capture_dir is None):
-        print("build_map.py: --altitudes, --capture-pattern, --height-cell-m and --max-height-params build another "
+        print("build_map.py: --altitudes, --capture-pattern, --height-cell-m, --max-height-params and "
+              "--point-prior-weight build another "
               "map than the default: give --out and --capture-dir too, so that the default map and capture "
               "(which the experiments use) are not overwritten", file=sys.stderr)
         return 2
@@ -161,6 +165,8 @@ def main(argv: list[str] | None = None) -> int:
         overrides["time_budget_s"] = args.time_budget
     if args.threads is not None:
         overrides["threads"] = args.threads
+    if args.point_prior_weight is not None:
+        overrides["point_prior_weight"] = args.point_prior_weight
     model = {k: v for k, v in (("height_cell_m", args.height_cell_m), ("max_height_params", args.max_height_params))
              if v is not None}
     if model:
@@ -219,6 +225,8 @@ def main(argv: list[str] | None = None) -> int:
         (cap_dir / "transforms.json").read_text())["frames"] if "altitude_m" in f})
     if sfm_stats is not None:
         metrics["sfm"] = sfm_stats
+    if train_metrics.get("points") is not None:
+        metrics["points"] = train_metrics["points"]
     stem = out.with_suffix("")
     metrics_path = Path(f"{stem}.metrics.json")
     png_path = Path(f"{stem}_heldout.png")
@@ -248,6 +256,11 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(("SfM registered", f"{sfm_stats['registered']}/{sfm_stats['n_images']}", "", ""))
         rows.append(("SfM centre RMSE [m]", f"{sfm_stats['center_rmse_m']:.3f}", "after similarity", ""))
         rows.append(("SfM time [s]", f"{sfm_stats['total_s']:.0f}", "", ""))
+    if train_metrics.get("points") is not None:
+        pts = train_metrics["points"]
+        rows.append(("prior points", f"{pts['n_points']}", f"{pts['n_pairs']} view pairs", ""))
+        rows.append(("prior |h - z| median [m]", f"{pts['median_abs_residual_m']:.3f}",
+                     f"{pts['within_2_sigma']:.0%} within 2 sigma", ""))
     width = max(len(r[0]) for r in rows)
     print(f"\nNeRF map {out} ({metrics['cpu']})")
     for r in rows:

@@ -35,7 +35,9 @@ def capture_of(map_path: Path) -> dict | None:
             "altitudes_m": m.get("capture_altitudes_m") or sorted(float(a) for a in m.get("by_altitude", {})),
             "psnr_db": m.get("psnr_db"),
             "ssim": m.get("ssim"), "depth_median_ae_m": m.get("depth_median_ae_m"),
-            "height_cell_m": m.get("finest_height_cell_m")}
+            "height_cell_m": m.get("finest_height_cell_m"),
+            # builds before the option: colour only
+            "point_prior_weight": ((m.get("build") or {}).get("train_config") or {}).get("point_prior_weight", 0.0)}
 
 
 def main(argv=None) -> int:

@@ -6,15 +6,12 @@ import numpy as np
 import pytest
 
 from nerf_nav.eval import perception
-from nerf_nav.paths import scenario_path
-from nerf_nav.sim.scenario import load_scenario
-from nerf_nav.sim.world import World
+from support.sites import scenario_and_world
 
 
 @pytest.fixture(scope="module")
 def site():
-    sc = load_scenario(scenario_path("small_rocks.yaml"))
-    return sc, World.from_scenario(sc)
+    return scenario_and_world("small_rocks.yaml")
 
 
 def test_approaches_drive_straight_at_an_edge_and_their_twins_are_one_shift_away(site):

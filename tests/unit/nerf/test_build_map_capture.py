@@ -48,6 +48,7 @@ def test_a_default_capture_from_before_the_options_is_still_reused(tmp_path, mon
 
 def test_a_non_default_build_needs_its_own_paths(tmp_path, capsys):
     bm = load_script("build_map.py")
-    for extra in (["--altitudes", "25", "50"], ["--capture-pattern", "grid"], ["--height-cell-m", "0.25"]):
+    for extra in (["--altitudes", "25", "50"], ["--capture-pattern", "grid"], ["--height-cell-m", "0.25"],
+                  ["--point-prior-weight", "0.001"]):
         assert bm.main(["--scenario", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "m.nerfmap"), *extra]) == 2
         assert "--capture-dir" in capsys.readouterr().err

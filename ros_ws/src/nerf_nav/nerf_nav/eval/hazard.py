@@ -108,3 +108,48 @@ def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, 
                 "field_rho": ([round(float(rho[field].min()), 3), round(float(rho[field].max()), 3)]
                               if field.any() else None)})
     return out
+
+
+SIGMA_EDGES_M = (0.05, 0.1, 0.2, 0.5)  #: vertical standard deviations the point support is counted below
+
+
+def point_support(xyz: np.ndarray, sigma_z: np.ndarray, scenario: Scenario, sigma_edges=SIGMA_EDGES_M) -> dict:
+    """How much triangulated geometry lands in the rock field, and how accurate it is.
+
+    xyz (N, 3) map-frame points [m] and their vertical standard deviation sigma_z (N,) [m]
+    (nerf/points.py). Returns the points' error against the simulator's true height
+    (`abs_error_m`: median and 90th percentile; `within_2_sigma`), and for each sigma
+    threshold the points below it per 1 m cell inside the field and outside it, with the
+    field's rock heights from the scenario (`rock_height_m`: the smallest and largest rock
+    of its fields) to read them against.
+    """
+    xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    sigma_z = np.asarray(sigma_z, dtype=np.float64).reshape(-1)
+    if len(xyz) != len(sigma_z):
+        raise ValueError(f"{len(xyz)} points but {len(sigma_z)} sigmas")
+    world = World.from_scenario(scenario)
+    field = world.ground_truth(1.0).rock_field_mask
+    r = scenario.region
+    j = np.floor(xyz[:, 0] - r.x_min).astype(np.int64)
+    i = np.floor(xyz[:, 1] - r.y_min).astype(np.int64)
+    ok = (i >= 0) & (i < field.shape[0]) & (j >= 0) & (j < field.shape[1])
+    in_field = np.zeros(len(xyz), bool)
+    in_field[ok] = field[i[ok], j[ok]]
+    err = np.abs(xyz[:, 2] - world.height_at(xyz[:, 0], xyz[:, 1])) if len(xyz) else np.zeros(0)
+    n_field, n_out = int(field.sum()), int(field.size - field.sum())
+    ratio = float(scenario.terrain.rock_height_ratio)
+    diam = [d for f in scenario.rock_fields for d in f.diameter_m]
+    per = []
+    for s in sigma_edges:
+        k = sigma_z < s
+        per.append({"sigma_below_m": s, "n_points": int(k.sum()), "n_field": int((k & in_field).sum()),
+                    "per_field_cell": round(float((k & in_field).sum()) / max(n_field, 1), 4),
+                    "per_outside_cell": round(float((k & ok & ~in_field).sum()) / max(n_out, 1), 4)})
+    return {"n_points": int(len(xyz)), "n_in_region": int(ok.sum()), "n_field_points": int(in_field.sum()),
+            "n_field_cells": n_field,
+            "abs_error_m": {"median": round(float(np.median(err)), 3) if len(err) else None,
+                            "p90": round(float(np.percentile(err, 90)), 3) if len(err) else None},
+            "within_2_sigma": round(float(np.mean(err <= 2 * sigma_z)), 3) if len(err) else None,
+            "median_sigma_z_m": round(float(np.median(sigma_z)), 3) if len(sigma_z) else None,
+            "rock_height_m": ([round(min(diam) * ratio, 3), round(max(diam) * ratio, 3)] if diam else None),
+            "by_sigma": per}

@@ -127,7 +127,8 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
     capture's ring coordinate (`eval.hazard.capture_band_aucs`); with_capture: also each map's
     capture rings and held-out NeRF metrics (from its build's metrics file)."""
     names = list(r[0]["matched"]) if r else []
-    cap_head, cap_rule = (("capture: pattern, altitudes [m] | finest height cell [m] | PSNR [dB] | SSIM | ", "---|---|---|---|")
+    cap_head, cap_rule = (("capture: pattern, altitudes [m] | finest height cell [m] | point prior weight | PSNR [dB] | SSIM | "
+                           "median depth error [m] | ", "---|---|---|---|---|---|")
                           if with_capture else ("", ""))
     lines = ["| site | map | " + cap_head + "field cells (in the matched bands) | field's ring coordinate | "
              + " | ".join(f"AUC {n}, all cells" for n in names)
@@ -140,8 +141,10 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
             rings = "/".join(f"{a:g}" for a in c.get("altitudes_m", [])) or "n/a"
             rings = f"{c['pattern']}, {rings}" if c.get("pattern") else rings
             cell = "n/a" if c.get("height_cell_m") is None else f"{c['height_cell_m']:.2f}"
-            cap = (f"{rings} | {cell} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
-                   + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | ")
+            prior = f"{c.get('point_prior_weight') or 0:g}"
+            cap = (f"{rings} | {cell} | {prior} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
+                   + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | "
+                   + ("n/a" if c.get("depth_median_ae_m") is None else f"{c['depth_median_ae_m']:.3f}") + " | ")
         rho = "n/a" if not m.get("field_rho") else f"{m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f}"
         inside = f" ({m['n_field_matched']})" if "n_field_matched" in m else ""
         lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']}{inside} | {rho} | "
@@ -168,6 +171,23 @@ def hazard_bands(r) -> str:
 def hazard_bands_capture(r) -> str:
     """The same on maps of one site built from captures flown with other rings (build_map.py --altitudes)."""
     return _hazard_bands(r, with_capture=True)
+
+
+@_section("docs/results/surface_points.json")
+def surface_points(r) -> str:
+    """Points triangulated from each site's capture, read against the truth (`eval.hazard.point_support`)."""
+    sig = [b["sigma_below_m"] for b in r["sites"][0]["by_sigma"]] if r["sites"] else []
+    lines = ["| site | view pairs | points | median sigma_z [m] | median abs. height error [m] (p90) | within 2 sigma | "
+             "field rocks' height [m] | "
+             + " | ".join(f"sigma_z < {s:g} m: per field cell / per outside cell" for s in sig) + " |",
+             "|---|---|---|---|---|---|---|" + "---|" * len(sig)]
+    for m in r["sites"]:
+        rocks = "n/a" if not m.get("rock_height_m") else f"{m['rock_height_m'][0]:.2f}-{m['rock_height_m'][1]:.2f}"
+        lines.append(f"| {m['site']} | {m['triangulation']['n_pairs']} | {m['n_points']} | {m['median_sigma_z_m']:.2f} | "
+                     f"{m['abs_error_m']['median']:.2f} ({m['abs_error_m']['p90']:.2f}) | {m['within_2_sigma']:.2f} | "
+                     f"{rocks} | "
+                     + " | ".join(f"{b['per_field_cell']:.4f} / {b['per_outside_cell']:.4f}" for b in m["by_sigma"]) + " |")
+    return "\n".join(lines) + "\n"
 
 
 @_section("docs/results/route_breakdown.json")
@@ -1188,7 +1208,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture,
+SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),

@@ -1,7 +1,9 @@
 """Training of the terrain radiance field on an aerial capture (docs/method.md section 2).
 
-Random rays from all training views, MSE on RGB (RGB only: the true depth of the
-capture is used for evaluation, never for training), fused Adam (a dense step over
+Random rays from all training views, MSE on RGB (the true depth of the capture is used
+for evaluation, never for training; optionally a prior on the elevation from sparse
+points triangulated from the training views themselves, `point_prior_weight` and
+`nerf/points.py`), fused Adam (a dense step over
 millions of grid values costs ~6 ms on 2 cores), exponential learning-rate decay, a
 coarse-to-fine schedule that switches the finer grid levels on progressively, an
 annealed surface sharpness s, and a small elevation smoothness term. Seeded and
@@ -32,6 +34,7 @@ from nerf_nav.config_utils import doc_field, require
 from nerf_nav.errors import ConfigError
 from nerf_nav.nerf.capture import Capture, camera_rays, load_capture, pixel_directions_cam
 from nerf_nav.nerf.model import ModelConfig, TerrainField, select_device
+from nerf_nav.nerf.points import PointsConfig, SurfacePoints, surface_points
 
 LOG = logging.getLogger(__name__)
 
@@ -53,6 +56,11 @@ class TrainConfig:
     sharpness_anneal_frac: float = doc_field(0.6, "Fraction of the steps over which s grows geometrically [-].")
     coarse_to_fine_frac: float = doc_field(0.4, "Fraction of the steps after which all grid levels are on [-].")
     height_tv_weight: float = doc_field(0.01, "Weight of the elevation smoothness term [1/m^2].")
+    point_prior_weight: float = doc_field(
+        0.0, "Weight of the elevation prior from points triangulated from the training views (0: off, colour only) [-].")
+    point_batch: int = doc_field(4096, "Triangulated points per step of the elevation prior [-].")
+    point_huber: float = doc_field(1.0, "Huber threshold of the prior's normalised residual (h - z) / sigma_z [-].")
+    points: PointsConfig = doc_field(PointsConfig(), "Triangulation of the prior's points (used when the prior is on).")
     anti_alias: bool = doc_field(True, "Fade grid levels finer than each ray's ground footprint (mip-map like).")
     auto_outer_margin: bool = doc_field(True, "Size the far-field margin from the camera frusta (replaces model.outer_margin_m).")
     max_outer_margin_m: float = doc_field(600.0, "Upper bound of the automatic far-field margin [m].")
@@ -77,6 +85,9 @@ class TrainConfig:
         require(0 < self.sharpness_anneal_frac <= 1, n, "sharpness_anneal_frac", self.sharpness_anneal_frac, "must be in (0, 1]")
         require(0 <= self.coarse_to_fine_frac <= 1, n, "coarse_to_fine_frac", self.coarse_to_fine_frac, "must be in [0, 1]")
         require(self.height_tv_weight >= 0, n, "height_tv_weight", self.height_tv_weight, "must be >= 0")
+        require(self.point_prior_weight >= 0, n, "point_prior_weight", self.point_prior_weight, "must be >= 0")
+        require(self.point_batch >= 1, n, "point_batch", self.point_batch, "must be >= 1")
+        require(self.point_huber > 0, n, "point_huber", self.point_huber, "must be > 0")
         require(self.max_outer_margin_m >= 0, n, "max_outer_margin_m", self.max_outer_margin_m, "must be >= 0")
         require(self.checkpoint_every >= 0, n, "checkpoint_every", self.checkpoint_every, "must be >= 0")
         require(self.time_budget_s >= 0, n, "time_budget_s", self.time_budget_s, "must be >= 0")
@@ -92,7 +103,8 @@ class TrainConfig:
     def from_dict(cls, values: dict[str, Any]) -> "TrainConfig":
         values = dict(values)
         model = ModelConfig(**values.pop("model", {}))
-        return cls(model=model, **values)
+        points = PointsConfig(**values.pop("points", {}))
+        return cls(model=model, points=points, **values)
 
 
 PRESETS: dict[str, TrainConfig] = {
@@ -257,6 +269,7 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
     if train_idx.size == 0:
         raise ConfigError("capture has no 'train' frames")
     source = RayBatchSource.from_capture(capture, train_idx, device)
+    prior = _PointPrior.from_capture(capture, train_idx, cfg, device) if cfg.point_prior_weight > 0 else None
     start, elapsed = 0, 0.0
     if resume and ckpt_path is not None and ckpt_path.is_file():
         ck = torch.load(ckpt_path, map_location=device, weights_only=False)
@@ -288,6 +301,8 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         loss = mse
         if cfg.height_tv_weight > 0:
             loss = loss + cfg.height_tv_weight * model.height_tv()
+        if prior is not None:
+            loss = loss + cfg.point_prior_weight * prior.loss(model, cfg, gen)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -318,7 +333,40 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         "outer_margin_m": cfg.model.outer_margin_m,
         "threads": torch.get_num_threads(),
     }
+    if prior is not None:
+        metrics["points"] = dict(prior.points.stats, **prior.residuals(model))
     return model, metrics
+
+
+@dataclasses.dataclass
+class _PointPrior:
+    """The elevation prior: triangulated points (x, y, z, sigma_z) as tensors on the device."""
+
+    points: SurfacePoints
+    xy: torch.Tensor  # (N, 2)
+    z: torch.Tensor  # (N,)
+    sigma: torch.Tensor  # (N,)
+
+    @classmethod
+    def from_capture(cls, capture: Capture, train_idx: np.ndarray, cfg: TrainConfig, device: torch.device) -> "_PointPrior":
+        pts = surface_points(capture, cfg.points, indices=train_idx)
+        if len(pts) == 0:
+            raise ConfigError("point_prior_weight > 0 but no point could be triangulated from the training views")
+        t = lambda a: torch.as_tensor(a, dtype=torch.float32, device=device)  # noqa: E731
+        return cls(pts, t(pts.xyz[:, :2]), t(pts.xyz[:, 2]), t(pts.sigma_z))
+
+    def loss(self, model: TerrainField, cfg: TrainConfig, gen: torch.Generator) -> torch.Tensor:
+        """Mean Huber loss of (h(x, y) - z) / sigma_z over a random batch of points."""
+        idx = torch.randint(0, self.z.shape[0], (cfg.point_batch,), generator=gen, device=self.z.device)
+        r = (model.height(self.xy[idx]) - self.z[idx]) / self.sigma[idx]
+        return torch.nn.functional.huber_loss(r, torch.zeros_like(r), delta=cfg.point_huber)
+
+    @torch.no_grad()
+    def residuals(self, model: TerrainField) -> dict[str, float]:
+        """How well the trained elevation meets the points [m] (all grid levels on)."""
+        r = (model.height(self.xy) - self.z).abs()
+        within = (r <= 2 * self.sigma).float().mean()
+        return {"median_abs_residual_m": float(r.median()), "within_2_sigma": float(within)}
 
 
 def _save_ckpt(path: Path, model, opt, gen, step, elapsed, cfg, capture) -> None:
