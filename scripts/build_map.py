@@ -60,6 +60,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--point-prior-weight", type=float, default=None,
                    help="weight of the elevation prior from points triangulated from the training views "
                         "(TrainConfig.point_prior_weight; default 0: colour only)")
+    p.add_argument("--points-image-size", type=int, nargs=2, default=None, metavar=("W", "H"),
+                   help="triangulate the prior's points from a capture of the same poses at this image size "
+                        "(rendered or reused under <capture-dir>_points_<W>x<H>; needs --point-prior-weight)")
     p.add_argument("--time-budget", type=float, default=None,
                    help="stop training after this wall time [s]: the map then depends on the machine's speed")
     p.add_argument("--threads", type=int, default=None,
@@ -139,6 +142,10 @@ def main(argv: list[str] | None = None) -> int:
               "map than the default: give --out and --capture-dir too, so that the default map and capture "
               "(which the experiments use) are not overwritten", file=sys.stderr)
         return 2
+    if args.points_image_size is not None and (not args.point_prior_weight or args.poses == "sfm"):
+        print("build_map.py: --points-image-size needs --point-prior-weight > 0 and --poses known "
+              "(the points capture is flown at the capture's poses)", file=sys.stderr)
+        return 2
     scenario_path = Path(args.scenario)
     name = scenario_path.stem
     out = Path(args.out) if args.out else REPO / "data" / "maps" / f"{name}.nerfmap"
@@ -147,6 +154,13 @@ def main(argv: list[str] | None = None) -> int:
     cap_dir = Path(args.capture_dir) if args.capture_dir else REPO / "data" / "captures" / f"{name}_{args.preset}"
     capture_s = capture(scenario_path, args.scenario_seed, cap_dir, n_img, w, h, args.recapture, args.altitudes,
                         args.capture_pattern)
+
+    points_dir = None
+    if args.points_image_size is not None:
+        pw, ph = args.points_image_size
+        points_dir = cap_dir.parent / f"{cap_dir.name}_points_{pw}x{ph}"
+        capture_s += capture(scenario_path, args.scenario_seed, points_dir, n_img, pw, ph, args.recapture,
+                             args.altitudes, args.capture_pattern)
 
     sfm_stats = None
     train_dir = cap_dir
@@ -172,7 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     if model:
         overrides["model"] = dataclasses.replace(preset(args.preset).model, **model)
     cfg = preset(args.preset, **overrides)
-    train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet)
+    train_metrics = train_nerf(train_dir, cfg, out, resume=not args.no_resume, progress=not args.quiet,
+                               points_capture_dir=points_dir)
 
     nmap = NerfMap.load(out)
     cap = load_capture(train_dir)
@@ -226,7 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     if sfm_stats is not None:
         metrics["sfm"] = sfm_stats
     if train_metrics.get("points") is not None:
-        metrics["points"] = train_metrics["points"]
+        metrics["points"] = dict(train_metrics["points"],
+                                 image_size=list(args.points_image_size) if points_dir is not None else [w, h])
     stem = out.with_suffix("")
     metrics_path = Path(f"{stem}.metrics.json")
     png_path = Path(f"{stem}_heldout.png")

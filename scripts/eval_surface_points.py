@@ -8,7 +8,8 @@ SITE is a scenario name or YAML path, CAPTURE_DIR an aerial capture of it
 (nerf_nav.nerf.points.surface_points, the points that TrainConfig.point_prior_weight
 trains the elevation on) and reads them against the simulator's truth
 (nerf_nav.eval.hazard.point_support): their height error, and how many points of each
-accuracy land per 1 m cell in the rock field and outside it.
+accuracy land per 1 m cell in the rock field and outside it, and per capture altitude
+(the lower of each point's two views) how many points it gave and how accurate they are.
 """
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ import dataclasses
 import json
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from nerf_nav.eval.hazard import point_support
 from nerf_nav.nerf.capture import load_capture
@@ -32,16 +35,22 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     cfg = PointsConfig()
     records = []
-    for pair in args.pairs:
-        site, _, cap_dir = pair.partition("=")
+    pairs = [pair.partition("=")[::2] for pair in args.pairs]
+    for pair, (site, cap_dir) in zip(args.pairs, pairs):  # every argument checked before minutes of work
         if not cap_dir or not (Path(cap_dir) / "transforms.json").is_file():
             print(f"{pair}: give SITE=CAPTURE_DIR with an existing capture", file=sys.stderr)
             return 2
-        sc = load_scenario(scenario_path(site))
+    scenarios = [load_scenario(scenario_path(site)) for site, _ in pairs]
+    for sc, (_, cap_dir) in zip(scenarios, pairs):
         cap = load_capture(cap_dir, with_depth=False)
         pts = surface_points(cap, cfg)
+        frames = json.loads((Path(cap_dir) / "transforms.json").read_text())["frames"]
+        altitude = np.array([float(frames[i].get("altitude_m", np.nan)) for i in range(len(frames))])
+        # each point by the lower of its two views' altitudes
+        groups = altitude[pts.views].min(axis=1) if len(pts) and np.isfinite(altitude).all() else None
         rec = {"site": sc.name, "capture": Path(cap_dir).name, "capture_hash": cap.meta.get("capture_hash"),
-               "triangulation": pts.stats, **point_support(pts.xyz, pts.sigma_z, sc)}
+               "image_size": [cap.width, cap.height],
+               "triangulation": pts.stats, **point_support(pts.xyz, pts.sigma_z, sc, groups=groups)}
         records.append(rec)
         best = rec["by_sigma"][1]
         print(f"{sc.name} ({rec['capture']}): {rec['n_points']} points, median |error| "

@@ -37,7 +37,22 @@ def test_points_on_the_truth_counted_in_and_outside_the_field(site):
     assert out["rock_height_m"] == [round(lo * sc.terrain.rock_height_ratio, 3), round(hi * sc.terrain.rock_height_ratio, 3)]
 
 
+def test_groups_split_the_counts_and_errors(site):
+    sc, world = site
+    x = sc.region.x_min + np.array([1.5, 2.5, 3.5, 4.5])
+    y = np.full(4, sc.region.y_min + 1.5)
+    z = world.height_at(x, y) + np.array([0.0, 0.0, 1.0, 1.0])
+    out = point_support(np.column_stack([x, y, z]), np.array([0.1, 0.1, 2.0, 2.0]), sc,
+                        groups=np.array([10.0, 10.0, 200.0, 200.0]))
+    assert out["by_group"] == [
+        {"group": 10.0, "n_points": 2, "median_sigma_z_m": 0.1, "median_abs_error_m": 0.0},
+        {"group": 200.0, "n_points": 2, "median_sigma_z_m": 2.0, "median_abs_error_m": 1.0}]
+    assert point_support(np.column_stack([x, y, z]), np.full(4, 0.1), sc)["by_group"] is None
+
+
 def test_mismatched_sizes_raise(site):
     sc, _ = site
     with pytest.raises(ValueError, match="sigmas"):
         point_support(np.zeros((3, 3)), np.zeros(2), sc)
+    with pytest.raises(ValueError, match="group labels"):
+        point_support(np.zeros((3, 3)), np.zeros(3), sc, groups=np.zeros(2))

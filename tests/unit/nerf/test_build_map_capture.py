@@ -52,3 +52,6 @@ def test_a_non_default_build_needs_its_own_paths(tmp_path, capsys):
                   ["--point-prior-weight", "0.001"]):
         assert bm.main(["--scenario", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "m.nerfmap"), *extra]) == 2
         assert "--capture-dir" in capsys.readouterr().err
+    assert bm.main(["--scenario", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "m.nerfmap"), "--capture-dir",
+                    str(tmp_path / "c"), "--points-image-size", "640", "480"]) == 2
+    assert "--point-prior-weight" in capsys.readouterr().err

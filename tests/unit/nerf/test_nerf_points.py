@@ -1,6 +1,8 @@
 """Triangulated surface points and the elevation prior they feed (nerf/points.py, train.py)."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -39,7 +41,7 @@ def test_points_lie_on_the_true_surface(textured):
     assert len(pts) >= 100, pts.stats
     assert pts.stats["n_points"] == len(pts)
     err = pts.xyz[:, 2] - _true_height(terrain, pts.xyz[:, :2])
-    assert np.median(np.abs(err)) < 0.15, np.median(np.abs(err))  # 0.09 here; the median sigma_z is 0.19 m
+    assert np.median(np.abs(err)) < 0.15, np.median(np.abs(err))  # 0.06 here; the median sigma_z is 0.2 m
     assert np.mean(np.abs(err) <= 3 * pts.sigma_z) > 0.8
     assert (pts.sigma_z >= PointsConfig().min_sigma_m).all()
 
@@ -82,6 +84,33 @@ def test_bad_input_raises(textured):
         TrainConfig(point_prior_weight=-1.0)
 
 
+def test_prior_off_leaves_the_build_record_as_before():
+    """With the weight 0 the prior's fields stay out of the build record and the checkpoint key."""
+    d = TrainConfig().to_dict()
+    assert not set(train_mod.PRIOR_FIELDS) & set(d)
+    assert TrainConfig.from_dict(d) == TrainConfig()
+    on = TrainConfig(point_prior_weight=0.01, points=PointsConfig(ratio_test=0.6))
+    assert on.to_dict()["points"]["ratio_test"] == 0.6 and TrainConfig.from_dict(on.to_dict()) == on
+
+
+def test_resume_with_the_prior_is_exact(textured, tmp_path):
+    cap, _ = textured
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=8, rays_per_step=128, checkpoint_every=4, device="cpu", seed=1,
+                      threads=1, point_prior_weight=0.01, point_batch=64)
+    ckpt = tmp_path / "run.ckpt"
+    full, _ = fit(cap, cfg, ckpt, resume=False, progress=False)
+    resumed, m = fit(cap, cfg, ckpt, resume=True, progress=False)
+    assert m["steps"] == 8
+    for a, b in zip(full.state_dict().values(), resumed.state_dict().values()):
+        torch.testing.assert_close(a, b)
+
+
+def test_distorted_capture_is_refused(textured):
+    cap, _ = textured
+    with pytest.raises(InputError, match="distortion"):
+        surface_points(dataclasses.replace(cap, distortion=np.array([0.1, 0.0, 0.0, 0.0])))
+
+
 def test_default_training_triangulates_nothing(textured, monkeypatch):
     """The colour-only default build never calls the triangulation (its maps stay as they were)."""
     cap, _ = textured
@@ -97,8 +126,8 @@ def test_default_training_triangulates_nothing(textured, monkeypatch):
 
 def test_prior_pulls_the_elevation_to_the_points(textured):
     cap, terrain = textured
-    # start the elevation about 1 m off: widen the z range downwards
-    cap.aabb = cap.aabb + np.array([[0, 0, -2.0], [0, 0, 0.0]])
+    # start the elevation about 1 m off: widen the z range downwards (on a copy: the fixture is shared)
+    cap = dataclasses.replace(cap, aabb=cap.aabb + np.array([[0, 0, -2.0], [0, 0, 0.0]]))
     errors = {}
     for w in (0.0, 0.05):
         cfg = TrainConfig(model=SMALL_MODEL, n_steps=40, rays_per_step=512, sharpness_end=10.0, checkpoint_every=0,
@@ -112,3 +141,33 @@ def test_prior_pulls_the_elevation_to_the_points(textured):
             assert metrics["points"]["n_points"] == len(pts)
             assert metrics["points"]["median_abs_residual_m"] >= 0
     assert errors[0.05] < 0.5 * errors[0.0], errors
+
+
+def test_points_from_a_sharper_capture_of_the_same_poses(textured, tmp_path):
+    cap, _ = textured
+    sharp_dir = tmp_path / "sharp"
+    write_synthetic_capture(sharp_dir, SyntheticConfig(size_x_m=40.0, size_y_m=30.0, n_images=24, width=320, height=240,
+                                                       n_rocks=60, altitudes_m=(12.0, 18.0), test_every=4, seed=3))
+    sharp = load_capture(sharp_dir, with_depth=False)
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=3, rays_per_step=128, checkpoint_every=0, device="cpu", threads=1,
+                      point_prior_weight=0.01, point_batch=64)
+    _, metrics = fit(cap, cfg, progress=False, points_capture=sharp)
+    assert metrics["points"]["capture_hash"] == sharp.meta["capture_hash"] != cap.meta["capture_hash"]
+    assert metrics["points"]["n_points"] == len(surface_points(sharp))
+    assert metrics["points"]["n_points"] != len(surface_points(cap))
+
+
+def test_points_capture_must_share_the_poses(textured, terrain_capture_dir, tmp_path):
+    cap, _ = textured
+    other = load_capture(terrain_capture_dir, with_depth=False)
+    cfg = TrainConfig(model=SMALL_MODEL, n_steps=2, rays_per_step=64, checkpoint_every=0, device="cpu", threads=1,
+                      point_prior_weight=0.01)
+    with pytest.raises(ConfigError, match="poses and split"):
+        fit(cap, cfg, progress=False, points_capture=other)  # another frame count
+    moved = cap.c2w.copy()
+    moved[:, 0, 3] += 0.5
+    with pytest.raises(ConfigError, match="poses and split"):
+        fit(cap, cfg, progress=False, points_capture=dataclasses.replace(cap, c2w=moved))  # same frames, moved
+    with pytest.raises(ConfigError, match="prior is off"):
+        train_mod.train_nerf(terrain_capture_dir, TrainConfig(model=SMALL_MODEL, n_steps=1), tmp_path / "m.nerfmap",
+                             progress=False, points_capture_dir=terrain_capture_dir)

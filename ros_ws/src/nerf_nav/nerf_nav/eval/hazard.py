@@ -113,7 +113,8 @@ def capture_band_aucs(nerf: NerfMap, scenario: Scenario, window_m: float = 5.0, 
 SIGMA_EDGES_M = (0.05, 0.1, 0.2, 0.5)  #: vertical standard deviations the point support is counted below
 
 
-def point_support(xyz: np.ndarray, sigma_z: np.ndarray, scenario: Scenario, sigma_edges=SIGMA_EDGES_M) -> dict:
+def point_support(xyz: np.ndarray, sigma_z: np.ndarray, scenario: Scenario, sigma_edges=SIGMA_EDGES_M,
+                  groups: np.ndarray | None = None) -> dict:
     """How much triangulated geometry lands in the rock field, and how accurate it is.
 
     xyz (N, 3) map-frame points [m] and their vertical standard deviation sigma_z (N,) [m]
@@ -121,7 +122,9 @@ def point_support(xyz: np.ndarray, sigma_z: np.ndarray, scenario: Scenario, sigm
     (`abs_error_m`: median and 90th percentile; `within_2_sigma`), and for each sigma
     threshold the points below it per 1 m cell inside the field and outside it, with the
     field's rock heights from the scenario (`rock_height_m`: the smallest and largest rock
-    of its fields) to read them against.
+    of its fields) to read them against. groups: an optional (N,) label per point (e.g. the
+    altitude of the view that saw it); `by_group` then gives each label's count, median
+    sigma_z and median error.
     """
     xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
     sigma_z = np.asarray(sigma_z, dtype=np.float64).reshape(-1)
@@ -145,7 +148,16 @@ def point_support(xyz: np.ndarray, sigma_z: np.ndarray, scenario: Scenario, sigm
         per.append({"sigma_below_m": s, "n_points": int(k.sum()), "n_field": int((k & in_field).sum()),
                     "per_field_cell": round(float((k & in_field).sum()) / max(n_field, 1), 4),
                     "per_outside_cell": round(float((k & ok & ~in_field).sum()) / max(n_out, 1), 4)})
+    by_group = None
+    if groups is not None:
+        groups = np.asarray(groups).reshape(-1)
+        if len(groups) != len(xyz):
+            raise ValueError(f"{len(xyz)} points but {len(groups)} group labels")
+        by_group = [{"group": g.item() if hasattr(g, "item") else g, "n_points": int((groups == g).sum()),
+                     "median_sigma_z_m": round(float(np.median(sigma_z[groups == g])), 3),
+                     "median_abs_error_m": round(float(np.median(err[groups == g])), 3)} for g in np.unique(groups)]
     return {"n_points": int(len(xyz)), "n_in_region": int(ok.sum()), "n_field_points": int(in_field.sum()),
+            "by_group": by_group,
             "n_field_cells": n_field,
             "abs_error_m": {"median": round(float(np.median(err)), 3) if len(err) else None,
                             "p90": round(float(np.percentile(err, 90)), 3) if len(err) else None},

@@ -177,16 +177,28 @@ def hazard_bands_capture(r) -> str:
 def surface_points(r) -> str:
     """Points triangulated from each site's capture, read against the truth (`eval.hazard.point_support`)."""
     sig = [b["sigma_below_m"] for b in r["sites"][0]["by_sigma"]] if r["sites"] else []
-    lines = ["| site | view pairs | points | median sigma_z [m] | median abs. height error [m] (p90) | within 2 sigma | "
+    lines = ["| site | image size [px] | view pairs | points | median sigma_z [m] | median abs. height error [m] (p90) | within 2 sigma | "
              "field rocks' height [m] | "
              + " | ".join(f"sigma_z < {s:g} m: per field cell / per outside cell" for s in sig) + " |",
-             "|---|---|---|---|---|---|---|" + "---|" * len(sig)]
+             "|---|---|---|---|---|---|---|---|" + "---|" * len(sig)]
+    def num(v, fmt: str) -> str:
+        return "n/a" if v is None else format(v, fmt)
+
     for m in r["sites"]:
         rocks = "n/a" if not m.get("rock_height_m") else f"{m['rock_height_m'][0]:.2f}-{m['rock_height_m'][1]:.2f}"
-        lines.append(f"| {m['site']} | {m['triangulation']['n_pairs']} | {m['n_points']} | {m['median_sigma_z_m']:.2f} | "
-                     f"{m['abs_error_m']['median']:.2f} ({m['abs_error_m']['p90']:.2f}) | {m['within_2_sigma']:.2f} | "
+        size = "x".join(str(v) for v in m["image_size"]) if m.get("image_size") else "n/a"
+        lines.append(f"| {m['site']} | {size} | {m['triangulation']['n_pairs']} | {m['n_points']} | {num(m['median_sigma_z_m'], '.2f')} | "
+                     f"{num(m['abs_error_m']['median'], '.2f')} ({num(m['abs_error_m']['p90'], '.2f')}) | "
+                     f"{num(m['within_2_sigma'], '.2f')} | "
                      f"{rocks} | "
                      + " | ".join(f"{b['per_field_cell']:.4f} / {b['per_outside_cell']:.4f}" for b in m["by_sigma"]) + " |")
+    lines += ["", "By the capture altitude of each point's lower view:", "",
+              "| site | image size [px] | altitude [m] | points | median sigma_z [m] | median abs. height error [m] |",
+              "|---|---|---|---|---|---|"]
+    for m in r["sites"]:
+        size = "x".join(str(v) for v in m["image_size"]) if m.get("image_size") else "n/a"
+        lines += [f"| {m['site']} | {size} | {g['group']:g} | {g['n_points']} | {g['median_sigma_z_m']:.2f} | "
+                  f"{g['median_abs_error_m']:.2f} |" for g in m.get("by_group") or []]
     return "\n".join(lines) + "\n"
 
 

@@ -16,8 +16,10 @@ Steps, all on the capture's training views (held-out views never inform the map)
 4. Two-view linear triangulation (`cv2.triangulatePoints`), kept when in front of both
    cameras, re-projecting within `max_reproj_px` in both views, with a triangulation
    angle of at least `min_angle_deg`, and inside the terrain's bounds.
-5. A vertical standard deviation per point from the two-view geometry: the pixel noise
+5. A standard deviation per point from the two-view geometry: the pixel noise
    `pixel_sigma_px` at the mean range, divided by the sine of the triangulation angle.
+   It is the error along the viewing rays and is used as the vertical one, which
+   overstates the vertical error of oblique views (a conservative weight).
 
 Why not pycolmap's point triangulator: it needs a reconstruction whose image ids match
 its feature database, and its track merging and bundle adjustment are what a known-pose
@@ -82,7 +84,8 @@ class PointsConfig:
 class SurfacePoints:
     """Triangulated ground points in the map frame.
 
-    xyz (N, 3) float64 [m]; sigma_z (N,) vertical standard deviation [m]; views (N, 2)
+    xyz (N, 3) float64 [m]; sigma_z (N,) standard deviation used for the height (the
+    two-view error along the rays, an upper bound of the vertical one) [m]; views (N, 2)
     the capture frame indices of the pair that gave each point; stats: counts and times.
     """
 
@@ -189,10 +192,16 @@ def surface_points(cap: Capture, cfg: PointsConfig | None = None, indices: np.nd
     indices = cap.indices("train") if indices is None else np.asarray(indices, dtype=np.int64)
     if len(indices) < 2:
         raise InputError(f"surface points need at least two views, got {len(indices)}")
+    if np.any(np.abs(cap.distortion) > 0):
+        raise InputError("surface points assume an undistorted pinhole capture; this one has distortion "
+                         f"{cap.distortion.tolist()}")
     t0 = time.perf_counter()
     kmat = _kmat(cap)
     cams = {int(i): _projection(kmat, cap.c2w[i]) for i in indices}
-    sift = cv2.SIFT_create(nfeatures=cfg.n_features, contrastThreshold=cfg.contrast_threshold)
+    # precise up-scaling: without it OpenCV's SIFT reports keypoints a quarter pixel off its own
+    # integer-centre convention (it doubles the image first)
+    sift = cv2.SIFT_create(nfeatures=cfg.n_features, contrastThreshold=cfg.contrast_threshold,
+                           enable_precise_upscale=True)
     feats: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     for i in indices:
         grey = cv2.cvtColor(cap.images[i], cv2.COLOR_RGB2GRAY)

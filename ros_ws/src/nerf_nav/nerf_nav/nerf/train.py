@@ -41,6 +41,10 @@ LOG = logging.getLogger(__name__)
 CKPT_VERSION = 1
 
 
+#: TrainConfig fields of the elevation prior (left out of `to_dict` while it is off).
+PRIOR_FIELDS = ("point_prior_weight", "point_batch", "point_huber", "points")
+
+
 @dataclasses.dataclass(frozen=True)
 class TrainConfig:
     """Optimisation schedule of `train_nerf`."""
@@ -97,7 +101,14 @@ class TrainConfig:
         require(isinstance(self.threads, int) and self.threads >= 0, n, "threads", self.threads, "must be an int >= 0")
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        """The fields as plain values; with the point prior off its fields are left out, so the
+        build record (and the checkpoint key) of a colour-only build is what it was before the
+        prior existed."""
+        d = dataclasses.asdict(self)
+        if self.point_prior_weight == 0:
+            for k in PRIOR_FIELDS:
+                d.pop(k)
+        return d
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "TrainConfig":
@@ -242,8 +253,14 @@ def fit(
     ckpt_path: Path | None = None,
     resume: bool = True,
     progress: bool = True,
+    points_capture: Capture | None = None,
 ) -> tuple[TerrainField, dict[str, Any]]:
-    """Fit a TerrainField to the capture's training split; returns (model, metrics)."""
+    """Fit a TerrainField to the capture's training split; returns (model, metrics).
+
+    points_capture: with the elevation prior on, triangulate its points from this capture
+    instead (the same poses and split, e.g. the survey's full-resolution images while the
+    colour is fitted at a lower resolution).
+    """
     if cfg.auto_outer_margin:
         margin = math.ceil(frustum_margin_m(capture, cfg.max_outer_margin_m))
         cfg = dataclasses.replace(cfg, model=dataclasses.replace(cfg.model, outer_margin_m=float(margin)))
@@ -253,13 +270,13 @@ def fit(
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     try:
-        return _fit(capture, cfg, device, ckpt_path, resume, progress)
+        return _fit(capture, cfg, device, ckpt_path, resume, progress, points_capture)
     finally:
         torch.set_num_threads(threads_before)
 
 
 def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Path | None, resume: bool,
-         progress: bool) -> tuple[TerrainField, dict[str, Any]]:
+         progress: bool, points_capture: Capture | None = None) -> tuple[TerrainField, dict[str, Any]]:
     torch.manual_seed(cfg.seed)
     gen = torch.Generator(device=device)
     gen.manual_seed(cfg.seed)
@@ -269,11 +286,15 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
     if train_idx.size == 0:
         raise ConfigError("capture has no 'train' frames")
     source = RayBatchSource.from_capture(capture, train_idx, device)
-    prior = _PointPrior.from_capture(capture, train_idx, cfg, device) if cfg.point_prior_weight > 0 else None
+    prior = None
+    if cfg.point_prior_weight > 0:
+        prior = _PointPrior.from_capture(_same_poses(capture, points_capture), train_idx, cfg, device)
     start, elapsed = 0, 0.0
     if resume and ckpt_path is not None and ckpt_path.is_file():
         ck = torch.load(ckpt_path, map_location=device, weights_only=False)
-        if ck.get("version") == CKPT_VERSION and ck.get("config") == _config_key(cfg) and ck.get("capture_hash") == capture.meta.get("capture_hash"):
+        if (ck.get("version") == CKPT_VERSION and ck.get("config") == _config_key(cfg)
+                and ck.get("capture_hash") == capture.meta.get("capture_hash")
+                and ck.get("points_capture_hash") == _points_hash(cfg, capture, points_capture)):
             model.load_state_dict(ck["model"])
             opt.load_state_dict(ck["optim"])
             gen.set_state(ck["generator"])
@@ -313,7 +334,7 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         elapsed = time.perf_counter() - t_start
         done = step + 1
         if ckpt_path is not None and cfg.checkpoint_every and done % cfg.checkpoint_every == 0 and done < cfg.n_steps:
-            _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture)
+            _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture, _points_hash(cfg, capture, points_capture))
         if cfg.time_budget_s and elapsed >= cfg.time_budget_s:
             log = LOG.info if cfg.schedule_by_time else LOG.warning
             log("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
@@ -334,8 +355,27 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         "threads": torch.get_num_threads(),
     }
     if prior is not None:
-        metrics["points"] = dict(prior.points.stats, **prior.residuals(model))
+        metrics["points"] = dict(prior.points.stats, **prior.residuals(model),
+                                 capture_hash=_points_hash(cfg, capture, points_capture))
     return model, metrics
+
+
+def _points_hash(cfg: TrainConfig, capture: Capture, points_capture: Capture | None) -> str | None:
+    """The capture the prior's points come from (None with the prior off)."""
+    if cfg.point_prior_weight <= 0:
+        return None
+    return (points_capture or capture).meta.get("capture_hash")
+
+
+def _same_poses(capture: Capture, points_capture: Capture | None) -> Capture:
+    """The capture to triangulate from: `points_capture` when it has the training capture's poses and split."""
+    if points_capture is None:
+        return capture
+    if (len(points_capture.split) != len(capture.split) or points_capture.split != capture.split
+            or not np.allclose(points_capture.c2w, capture.c2w, atol=1e-9)):
+        raise ConfigError("the points capture must have the training capture's poses and split "
+                          f"({points_capture.meta.get('capture_dir')} vs {capture.meta.get('capture_dir')})")
+    return points_capture
 
 
 @dataclasses.dataclass
@@ -369,7 +409,7 @@ class _PointPrior:
         return {"median_abs_residual_m": float(r.median()), "within_2_sigma": float(within)}
 
 
-def _save_ckpt(path: Path, model, opt, gen, step, elapsed, cfg, capture) -> None:
+def _save_ckpt(path: Path, model, opt, gen, step, elapsed, cfg, capture, points_hash=None) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     torch.save(
         {
@@ -381,6 +421,7 @@ def _save_ckpt(path: Path, model, opt, gen, step, elapsed, cfg, capture) -> None
             "elapsed_s": elapsed,
             "config": _config_key(cfg),
             "capture_hash": capture.meta.get("capture_hash"),
+            "points_capture_hash": points_hash,
         },
         tmp,
     )
@@ -393,8 +434,12 @@ def train_nerf(
     out_path: str | Path = "nerf.nerfmap",
     resume: bool = True,
     progress: bool = True,
+    points_capture_dir: str | Path | None = None,
 ) -> dict[str, Any]:
     """Train on a capture directory and save the map file at `out_path`.
+
+    points_capture_dir: triangulate the elevation prior's points from this capture of the
+    same poses (see `fit`); only with `point_prior_weight > 0`.
 
     Returns the training metrics (train_s, steps, train_psnr_db, n_params, ...).
     The checkpoint `<out_path>.ckpt` is removed once the map is written.
@@ -405,8 +450,11 @@ def train_nerf(
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     capture = load_capture(capture_dir, with_depth=False)
+    if points_capture_dir is not None and config.point_prior_weight <= 0:
+        raise ConfigError("points_capture_dir is given but point_prior_weight is 0 (the prior is off)")
+    points_capture = load_capture(points_capture_dir, with_depth=False) if points_capture_dir is not None else None
     ckpt = out_path.with_suffix(out_path.suffix + ".ckpt")
-    model, metrics = fit(capture, config, ckpt, resume=resume, progress=progress)
+    model, metrics = fit(capture, config, ckpt, resume=resume, progress=progress, points_capture=points_capture)
     nmap = NerfMap.from_model(model, metadata=_metadata(capture, config, metrics))
     nmap.save(out_path)
     ckpt.unlink(missing_ok=True)
