@@ -37,7 +37,8 @@ def capture_of(map_path: Path) -> dict | None:
             "ssim": m.get("ssim"), "depth_median_ae_m": m.get("depth_median_ae_m"),
             "height_cell_m": m.get("finest_height_cell_m"),
             # builds before the option: colour only
-            "point_prior_weight": ((m.get("build") or {}).get("train_config") or {}).get("point_prior_weight", 0.0)}
+            "point_prior_weight": ((m.get("build") or {}).get("train_config") or {}).get("point_prior_weight", 0.0),
+            "points_image_size": (m.get("points") or {}).get("image_size")}
 
 
 def main(argv=None) -> int:

@@ -674,7 +674,29 @@ def test_hazard_bands_capture_section_names_each_maps_rings_and_nerf_metrics(tmp
            "auc_all": {"rough_win": 0.9}, "matched": {"rough_win": None},
            "capture": {"pattern": "grid", "altitudes_m": [25.0, 50.0], "psnr_db": 30.52, "ssim": 0.8071,
                        "height_cell_m": 0.25}}
-    (tmp_path / "docs" / "results" / "hazard_bands_capture.json").write_text(json.dumps([rec, {**rec, "capture": None}]))
+    prior = {**rec, "map_hash": "def", "capture": {**rec["capture"], "point_prior_weight": 0.001,
+                                                    "points_image_size": [1280, 960], "depth_median_ae_m": 0.1884}}
+    (tmp_path / "docs" / "results" / "hazard_bands_capture.json").write_text(json.dumps([rec, {**rec, "capture": None}, prior]))
     out = render("hazard_bands_capture", tmp_path)
-    assert "| site_a | abc | grid, 25/50 | 0.25 | 30.52 | 0.807 | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
-    assert "| site_a | abc | n/a | n/a | n/a | n/a | 30 |" in out, out
+    # builds before the prior existed: weight 0; no depth error recorded: n/a
+    assert "| site_a | abc | grid, 25/50 | 0.25 | 0 | 30.52 | 0.807 | n/a | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
+    assert "| site_a | abc | n/a | n/a | 0 | n/a | n/a | n/a | 30 |" in out, out
+    assert "| site_a | def | grid, 25/50 | 0.25 | 0.001 (points from 1280x960 px) | 30.52 | 0.807 | 0.188 | 30 |" in out, out
+
+
+def test_surface_points_section_tables_sites_sigma_thresholds_and_altitudes(tmp_path):
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    site = {"site": "site_a", "image_size": [320, 240], "triangulation": {"n_pairs": 12}, "n_points": 40,
+            "median_sigma_z_m": 0.5, "abs_error_m": {"median": 0.2, "p90": 0.9}, "within_2_sigma": 0.95,
+            "rock_height_m": [0.06, 0.12],
+            "by_sigma": [{"sigma_below_m": 0.1, "per_field_cell": 0.0012, "per_outside_cell": 0.0},
+                         {"sigma_below_m": 0.5, "per_field_cell": 0.05, "per_outside_cell": 0.01}],
+            "by_group": [{"group": 10.0, "n_points": 4, "median_sigma_z_m": 0.14, "median_abs_error_m": 0.03}]}
+    empty = {**site, "site": "site_b", "n_points": 0, "median_sigma_z_m": None, "abs_error_m": {"median": None, "p90": None},
+             "within_2_sigma": None, "by_group": None}
+    (tmp_path / "docs" / "results" / "surface_points.json").write_text(json.dumps({"sites": [site, empty]}))
+    out = render("surface_points", tmp_path)
+    assert "sigma_z < 0.1 m: per field cell / per outside cell | sigma_z < 0.5 m:" in out, out
+    assert "| site_a | 320x240 | 12 | 40 | 0.50 | 0.20 (0.90) | 0.95 | 0.06-0.12 | 0.0012 / 0.0000 | 0.0500 / 0.0100 |" in out, out
+    assert "| site_b | 320x240 | 12 | 0 | n/a | n/a (n/a) | n/a |" in out, out
+    assert "| site_a | 320x240 | 10 | 4 | 0.14 | 0.03 |" in out, out

@@ -168,6 +168,8 @@ def test_points_capture_must_share_the_poses(textured, terrain_capture_dir, tmp_
     moved[:, 0, 3] += 0.5
     with pytest.raises(ConfigError, match="poses and split"):
         fit(cap, cfg, progress=False, points_capture=dataclasses.replace(cap, c2w=moved))  # same frames, moved
+    with pytest.raises(ConfigError, match="bounds"):
+        fit(cap, cfg, progress=False, points_capture=dataclasses.replace(cap, aabb=cap.aabb + 1.0))
     with pytest.raises(ConfigError, match="prior is off"):
         train_mod.train_nerf(terrain_capture_dir, TrainConfig(model=SMALL_MODEL, n_steps=1), tmp_path / "m.nerfmap",
                              progress=False, points_capture_dir=terrain_capture_dir)

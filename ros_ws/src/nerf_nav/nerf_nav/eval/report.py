@@ -142,6 +142,8 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
             rings = f"{c['pattern']}, {rings}" if c.get("pattern") else rings
             cell = "n/a" if c.get("height_cell_m") is None else f"{c['height_cell_m']:.2f}"
             prior = f"{c.get('point_prior_weight') or 0:g}"
+            if c.get("points_image_size"):
+                prior += " (points from {}x{} px)".format(*c["points_image_size"])
             cap = (f"{rings} | {cell} | {prior} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
                    + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | "
                    + ("n/a" if c.get("depth_median_ae_m") is None else f"{c['depth_median_ae_m']:.3f}") + " | ")

@@ -372,8 +372,10 @@ def _same_poses(capture: Capture, points_capture: Capture | None) -> Capture:
     if points_capture is None:
         return capture
     if (len(points_capture.split) != len(capture.split) or points_capture.split != capture.split
-            or not np.allclose(points_capture.c2w, capture.c2w, atol=1e-9)):
-        raise ConfigError("the points capture must have the training capture's poses and split "
+            or not np.allclose(points_capture.c2w, capture.c2w, atol=1e-9)
+            or not np.allclose(points_capture.aabb, capture.aabb)
+            or points_capture.meta.get("scenario") != capture.meta.get("scenario")):
+        raise ConfigError("the points capture must have the training capture's scenario, bounds, poses and split "
                           f"({points_capture.meta.get('capture_dir')} vs {capture.meta.get('capture_dir')})")
     return points_capture
 
