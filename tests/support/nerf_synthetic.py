@@ -17,7 +17,13 @@ import torch
 import torch.nn.functional as F
 
 from nerf_nav.config_utils import doc_field, require
+from nerf_nav.nerf.model import ModelConfig
 from nerf_nav.sim.geometry import forward_from_yaw_pitch, look_along, opencv_to_opengl_c2w
+
+
+#: A small radiance field for fitting the synthetic captures in tests (seconds per run).
+SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, height_levels=5,
+                          n_search_samples=16, n_samples=8)
 
 
 @dataclasses.dataclass(frozen=True)

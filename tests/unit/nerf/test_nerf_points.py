@@ -10,14 +10,10 @@ import torch
 from nerf_nav.errors import ConfigError, InputError
 from nerf_nav.nerf import train as train_mod
 from nerf_nav.nerf.capture import load_capture
-from nerf_nav.nerf.model import ModelConfig
 from nerf_nav.nerf.points import (PointsConfig, _fundamental, _project, _projection, sampson_px, select_pairs,
                                   surface_points)
-from nerf_nav.nerf.train import TrainConfig, fit
-from support.nerf_synthetic import SyntheticConfig, write_synthetic_capture
-
-SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, height_levels=5,
-                          n_search_samples=16, n_samples=8)
+from nerf_nav.nerf.train import TrainConfig, fit, prior_points
+from support.nerf_synthetic import SMALL_MODEL, SyntheticConfig, write_synthetic_capture
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +147,7 @@ def test_points_from_a_sharper_capture_of_the_same_poses(textured, tmp_path):
     sharp = load_capture(sharp_dir, with_depth=False)
     cfg = TrainConfig(model=SMALL_MODEL, n_steps=3, rays_per_step=128, checkpoint_every=0, device="cpu", threads=1,
                       point_prior_weight=0.01, point_batch=64)
-    _, metrics = fit(cap, cfg, progress=False, points_capture=sharp)
+    _, metrics = fit(cap, cfg, progress=False, points=prior_points(cap, cfg, sharp))
     assert metrics["points"]["capture_hash"] == sharp.meta["capture_hash"] != cap.meta["capture_hash"]
     assert metrics["points"]["n_points"] == len(surface_points(sharp))
     assert metrics["points"]["n_points"] != len(surface_points(cap))
@@ -163,13 +159,13 @@ def test_points_capture_must_share_the_poses(textured, terrain_capture_dir, tmp_
     cfg = TrainConfig(model=SMALL_MODEL, n_steps=2, rays_per_step=64, checkpoint_every=0, device="cpu", threads=1,
                       point_prior_weight=0.01)
     with pytest.raises(ConfigError, match="poses and split"):
-        fit(cap, cfg, progress=False, points_capture=other)  # another frame count
+        prior_points(cap, cfg, other)  # another frame count
     moved = cap.c2w.copy()
     moved[:, 0, 3] += 0.5
     with pytest.raises(ConfigError, match="poses and split"):
-        fit(cap, cfg, progress=False, points_capture=dataclasses.replace(cap, c2w=moved))  # same frames, moved
+        prior_points(cap, cfg, dataclasses.replace(cap, c2w=moved))  # same frames, moved
     with pytest.raises(ConfigError, match="bounds"):
-        fit(cap, cfg, progress=False, points_capture=dataclasses.replace(cap, aabb=cap.aabb + 1.0))
+        prior_points(cap, cfg, dataclasses.replace(cap, aabb=cap.aabb + 1.0))
     with pytest.raises(ConfigError, match="prior is off"):
         train_mod.train_nerf(terrain_capture_dir, TrainConfig(model=SMALL_MODEL, n_steps=1), tmp_path / "m.nerfmap",
                              progress=False, points_capture_dir=terrain_capture_dir)

@@ -15,9 +15,8 @@ from nerf_nav.nerf.evaluate import evaluate_map
 from nerf_nav.nerf.map import NerfMap
 from nerf_nav.nerf.model import ModelConfig
 from nerf_nav.nerf.train import TrainConfig, active_levels, fit, preset, progress_at, sharpness_at, train_nerf
+from support.nerf_synthetic import SMALL_MODEL
 
-SMALL_MODEL = ModelConfig(color_cell_m=0.25, color_levels=5, height_cell_m=0.5, height_levels=5,
-                          n_search_samples=16, n_samples=8)
 
 
 @pytest.fixture(autouse=True)

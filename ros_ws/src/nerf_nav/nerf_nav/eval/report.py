@@ -30,6 +30,11 @@ def _json(root: Path, rel: str):
     return json.loads(p.read_text())
 
 
+def _num(v, fmt: str) -> str:
+    """`v` formatted, or n/a when it is None."""
+    return "n/a" if v is None else format(v, fmt)
+
+
 def _missing(rel: str) -> str:
     return f"_(no result file `{rel}` yet: run the command named above)_\n"
 
@@ -183,15 +188,12 @@ def surface_points(r) -> str:
              "field rocks' height [m] | "
              + " | ".join(f"sigma_z < {s:g} m: per field cell / per outside cell" for s in sig) + " |",
              "|---|---|---|---|---|---|---|---|" + "---|" * len(sig)]
-    def num(v, fmt: str) -> str:
-        return "n/a" if v is None else format(v, fmt)
-
     for m in r["sites"]:
         rocks = "n/a" if not m.get("rock_height_m") else f"{m['rock_height_m'][0]:.2f}-{m['rock_height_m'][1]:.2f}"
         size = "x".join(str(v) for v in m["image_size"]) if m.get("image_size") else "n/a"
-        lines.append(f"| {m['site']} | {size} | {m['triangulation']['n_pairs']} | {m['n_points']} | {num(m['median_sigma_z_m'], '.2f')} | "
-                     f"{num(m['abs_error_m']['median'], '.2f')} ({num(m['abs_error_m']['p90'], '.2f')}) | "
-                     f"{num(m['within_2_sigma'], '.2f')} | "
+        lines.append(f"| {m['site']} | {size} | {m['triangulation']['n_pairs']} | {m['n_points']} | {_num(m['median_sigma_z_m'], '.2f')} | "
+                     f"{_num(m['abs_error_m']['median'], '.2f')} ({_num(m['abs_error_m']['p90'], '.2f')}) | "
+                     f"{_num(m['within_2_sigma'], '.2f')} | "
                      f"{rocks} | "
                      + " | ".join(f"{b['per_field_cell']:.4f} / {b['per_outside_cell']:.4f}" for b in m["by_sigma"]) + " |")
     lines += ["", "By the capture altitude of each point's lower view:", "",
@@ -208,9 +210,6 @@ def surface_points(r) -> str:
 def route_breakdown(r) -> str:
     """Per group (results directory, site, map build) and method: where the true cost came from
     (`scripts/eval_routes.py`, nerf_nav.eval.routes)."""
-    def num(v, fmt: str) -> str:
-        return "n/a" if v is None else format(v, fmt)
-
     lines = ["| results | site | map | method | runs | reached | stopped by a field rock | entered a field | "
              "true cost | path [m] | in a field [m] | terrain cost in fields | terrain cost outside | "
              "closest approach to a field [m] | residual | largest abs. residual |",
@@ -218,11 +217,11 @@ def route_breakdown(r) -> str:
     for g in r["groups"].values():
         for method, m in g["methods"].items():
             lines.append(f"| {g['label']} | {g['scenario']} | {g['map_hash']} | {method} | {m['n']} | {m['reached']} | "
-                         f"{m['stuck_on_field_rock']} | {m['entered_field']} | {num(m['median_true_cost'], '.1f')} | "
-                         f"{num(m['median_path_m'], '.0f')} | {num(m['median_field_m'], '.1f')} | "
-                         f"{num(m['median_terrain_cost_field'], '.1f')} | {num(m['median_terrain_cost_outside'], '.1f')} | "
-                         f"{num(m['median_min_field_distance_m'], '.1f')} | {num(m['median_true_cost_residual'], '+.1f')} | "
-                         f"{num(m['max_abs_true_cost_residual'], '.1f')} |")
+                         f"{m['stuck_on_field_rock']} | {m['entered_field']} | {_num(m['median_true_cost'], '.1f')} | "
+                         f"{_num(m['median_path_m'], '.0f')} | {_num(m['median_field_m'], '.1f')} | "
+                         f"{_num(m['median_terrain_cost_field'], '.1f')} | {_num(m['median_terrain_cost_outside'], '.1f')} | "
+                         f"{_num(m['median_min_field_distance_m'], '.1f')} | {_num(m['median_true_cost_residual'], '+.1f')} | "
+                         f"{_num(m['max_abs_true_cost_residual'], '.1f')} |")
     return ("\n".join(lines) + f"\n\n_Counts and medians over each group's terminal runs; `{r['command']}`. The "
             f"trajectory is priced along chords between its recorded poses, every {r['step_m']:g} m; residual = "
             "recorded true cost - (terrain cost + one contact cost per passable rock touched)._\n")

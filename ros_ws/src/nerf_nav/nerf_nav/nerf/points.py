@@ -86,7 +86,8 @@ class SurfacePoints:
 
     xyz (N, 3) float64 [m]; sigma_z (N,) standard deviation used for the height (the
     two-view error along the rays, an upper bound of the vertical one) [m]; views (N, 2)
-    the capture frame indices of the pair that gave each point; stats: counts and times.
+    the capture frame indices of the pair that gave each point; stats: the capture's hash,
+    counts and times.
     """
 
     xyz: np.ndarray
@@ -264,6 +265,7 @@ def surface_points(cap: Capture, cfg: PointsConfig | None = None, indices: np.nd
     sig = np.concatenate(out_sig) if out_sig else np.zeros(0)
     views = np.concatenate(out_views).astype(np.int64) if out_views else np.zeros((0, 2), np.int64)
     stats = {
+        "capture_hash": cap.meta.get("capture_hash"),
         "n_views": int(len(indices)),
         "n_pairs": len(pairs),
         "n_keypoints": int(sum(len(f[0]) for f in feats.values())),

@@ -253,13 +253,12 @@ def fit(
     ckpt_path: Path | None = None,
     resume: bool = True,
     progress: bool = True,
-    points_capture: Capture | None = None,
+    points: SurfacePoints | None = None,
 ) -> tuple[TerrainField, dict[str, Any]]:
     """Fit a TerrainField to the capture's training split; returns (model, metrics).
 
-    points_capture: with the elevation prior on, triangulate its points from this capture
-    instead (the same poses and split, e.g. the survey's full-resolution images while the
-    colour is fitted at a lower resolution).
+    points: the elevation prior's points when it is on (`prior_points`; default: those of
+    `capture` itself).
     """
     if cfg.auto_outer_margin:
         margin = math.ceil(frustum_margin_m(capture, cfg.max_outer_margin_m))
@@ -270,13 +269,13 @@ def fit(
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     try:
-        return _fit(capture, cfg, device, ckpt_path, resume, progress, points_capture)
+        return _fit(capture, cfg, device, ckpt_path, resume, progress, points)
     finally:
         torch.set_num_threads(threads_before)
 
 
 def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Path | None, resume: bool,
-         progress: bool, points_capture: Capture | None = None) -> tuple[TerrainField, dict[str, Any]]:
+         progress: bool, points: SurfacePoints | None = None) -> tuple[TerrainField, dict[str, Any]]:
     torch.manual_seed(cfg.seed)
     gen = torch.Generator(device=device)
     gen.manual_seed(cfg.seed)
@@ -288,13 +287,14 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
     source = RayBatchSource.from_capture(capture, train_idx, device)
     prior = None
     if cfg.point_prior_weight > 0:
-        prior = _PointPrior.from_capture(_same_poses(capture, points_capture), train_idx, cfg, device)
+        prior = _PointPrior.from_points(points if points is not None else prior_points(capture, cfg), device)
+    points_hash = prior.points.stats["capture_hash"] if prior is not None else None
     start, elapsed = 0, 0.0
     if resume and ckpt_path is not None and ckpt_path.is_file():
         ck = torch.load(ckpt_path, map_location=device, weights_only=False)
         if (ck.get("version") == CKPT_VERSION and ck.get("config") == _config_key(cfg)
                 and ck.get("capture_hash") == capture.meta.get("capture_hash")
-                and ck.get("points_capture_hash") == _points_hash(cfg, capture, points_capture)):
+                and ck.get("points_capture_hash") == points_hash):
             model.load_state_dict(ck["model"])
             opt.load_state_dict(ck["optim"])
             gen.set_state(ck["generator"])
@@ -334,7 +334,7 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         elapsed = time.perf_counter() - t_start
         done = step + 1
         if ckpt_path is not None and cfg.checkpoint_every and done % cfg.checkpoint_every == 0 and done < cfg.n_steps:
-            _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture, _points_hash(cfg, capture, points_capture))
+            _save_ckpt(ckpt_path, model, opt, gen, done, elapsed, cfg, capture, points_hash)
         if cfg.time_budget_s and elapsed >= cfg.time_budget_s:
             log = LOG.info if cfg.schedule_by_time else LOG.warning
             log("time budget %.0f s reached at step %d of %d", cfg.time_budget_s, done, cfg.n_steps)
@@ -355,29 +355,30 @@ def _fit(capture: Capture, cfg: TrainConfig, device: torch.device, ckpt_path: Pa
         "threads": torch.get_num_threads(),
     }
     if prior is not None:
-        metrics["points"] = dict(prior.points.stats, **prior.residuals(model),
-                                 capture_hash=_points_hash(cfg, capture, points_capture))
+        metrics["points"] = dict(prior.points.stats, **prior.residuals(model))
     return model, metrics
 
 
-def _points_hash(cfg: TrainConfig, capture: Capture, points_capture: Capture | None) -> str | None:
-    """The capture the prior's points come from (None with the prior off)."""
-    if cfg.point_prior_weight <= 0:
-        return None
-    return (points_capture or capture).meta.get("capture_hash")
+def prior_points(capture: Capture, cfg: TrainConfig, points_capture: Capture | None = None) -> SurfacePoints:
+    """The elevation prior's points, triangulated from the training views of `points_capture`
+    (default: `capture`), which must have `capture`'s scenario, bounds, poses and split (e.g.
+    the survey's full-resolution images while the colour is fitted at a lower resolution).
 
-
-def _same_poses(capture: Capture, points_capture: Capture | None) -> Capture:
-    """The capture to triangulate from: `points_capture` when it has the training capture's poses and split."""
-    if points_capture is None:
-        return capture
-    if (len(points_capture.split) != len(capture.split) or points_capture.split != capture.split
+    Raises:
+        ConfigError: another scenario, bounds, poses or split; no point triangulated.
+    """
+    source = capture if points_capture is None else points_capture
+    if points_capture is not None and (
+            points_capture.split != capture.split
             or not np.allclose(points_capture.c2w, capture.c2w, atol=1e-9)
             or not np.allclose(points_capture.aabb, capture.aabb)
             or points_capture.meta.get("scenario") != capture.meta.get("scenario")):
         raise ConfigError("the points capture must have the training capture's scenario, bounds, poses and split "
                           f"({points_capture.meta.get('capture_dir')} vs {capture.meta.get('capture_dir')})")
-    return points_capture
+    pts = surface_points(source, cfg.points, indices=capture.indices("train"))
+    if len(pts) == 0:
+        raise ConfigError("point_prior_weight > 0 but no point could be triangulated from the training views")
+    return pts
 
 
 @dataclasses.dataclass
@@ -390,10 +391,7 @@ class _PointPrior:
     sigma: torch.Tensor  # (N,)
 
     @classmethod
-    def from_capture(cls, capture: Capture, train_idx: np.ndarray, cfg: TrainConfig, device: torch.device) -> "_PointPrior":
-        pts = surface_points(capture, cfg.points, indices=train_idx)
-        if len(pts) == 0:
-            raise ConfigError("point_prior_weight > 0 but no point could be triangulated from the training views")
+    def from_points(cls, pts: SurfacePoints, device: torch.device) -> "_PointPrior":
         t = lambda a: torch.as_tensor(a, dtype=torch.float32, device=device)  # noqa: E731
         return cls(pts, t(pts.xyz[:, :2]), t(pts.xyz[:, 2]), t(pts.sigma_z))
 
@@ -441,7 +439,8 @@ def train_nerf(
     """Train on a capture directory and save the map file at `out_path`.
 
     points_capture_dir: triangulate the elevation prior's points from this capture of the
-    same poses (see `fit`); only with `point_prior_weight > 0`.
+    same poses (`prior_points`); only with `point_prior_weight > 0`. It is read, triangulated
+    and let go before training starts.
 
     Returns the training metrics (train_s, steps, train_psnr_db, n_params, ...).
     The checkpoint `<out_path>.ckpt` is removed once the map is written.
@@ -454,9 +453,10 @@ def train_nerf(
     capture = load_capture(capture_dir, with_depth=False)
     if points_capture_dir is not None and config.point_prior_weight <= 0:
         raise ConfigError("points_capture_dir is given but point_prior_weight is 0 (the prior is off)")
-    points_capture = load_capture(points_capture_dir, with_depth=False) if points_capture_dir is not None else None
+    points = (prior_points(capture, config, load_capture(points_capture_dir, with_depth=False))
+              if points_capture_dir is not None else None)
     ckpt = out_path.with_suffix(out_path.suffix + ".ckpt")
-    model, metrics = fit(capture, config, ckpt, resume=resume, progress=progress, points_capture=points_capture)
+    model, metrics = fit(capture, config, ckpt, resume=resume, progress=progress, points=points)
     nmap = NerfMap.from_model(model, metadata=_metadata(capture, config, metrics))
     nmap.save(out_path)
     ckpt.unlink(missing_ok=True)
