@@ -163,3 +163,18 @@ def test_a_blocked_frame_backs_up_with_the_reason_when_the_recovery_is_on():
         out = c.command(1, local_grid(cost=LETHAL))
         assert out.log == expect and "no admissible arc" in out.message
         assert (out.v_m_s < 0.0 and out.omega_rad_s == 0.0) if expect == "backup" else out.v_m_s == 0.0
+
+
+def test_a_frame_driven_on_a_slow_tier_is_logged_with_its_reason():
+    wall = local_grid()
+    data = wall.data.copy()
+    data[:, 12] = LETHAL  # x = 42 m, 10 m ahead: every 17.5 m arc meets it (grown by the footprint), 8.75 m ones not
+    wall = wall.with_data(data)
+    for tiers, expect in ((0, "blocked"), (2, "slow")):
+        c = cycle(lockstep=False, slow_arc_tiers=tiers, rotate_in_place_rad=0.0)
+        c.set_goal((100.0, 30.0))
+        c.add_pose(1, (32.0, 30.0, 0.0))
+        c.add_plan(1, np.array([[32.0, 30.0], [100.0, 30.0]]))
+        out = c.command(1, wall)
+        assert out.log == expect and "no admissible arc" in out.message
+        assert out.v_m_s == (0.0 if expect == "blocked" else 1.75)

@@ -1,4 +1,5 @@
 """Arc geometry and arc selection."""
+import dataclasses
 import math
 
 import numpy as np
@@ -264,3 +265,58 @@ def test_arc_selector_back_up_ends_when_the_rover_does_not_move_or_the_global_ma
         ArcSelectorConfig(backup_distance_m=-1.0)
     with pytest.raises(ConfigError, match="backup_speed_m_s"):
         ArcSelectorConfig(backup_speed_m_s=0.0)
+
+
+def _marks_ahead(x_m: float, pose=(0.0, 0.0)):
+    """A local map with a lethal wall across the whole fan x_m ahead (one cell thick, y -20..20)."""
+    m = _local_map(pose)
+    d = m.data.copy()
+    d[:, int(x_m + 20.0)] = ArcSelectorConfig().lethal_cost
+    return m.with_data(d)
+
+
+def test_arc_selector_slow_tiers_drive_the_clear_first_metres_of_a_blocked_fan():
+    wall = _marks_ahead(10.0)  # every 17.5 m arc meets it; the 8.75 m arcs of half speed do not
+    off = ArcSelector(ArcSelectorConfig(rotate_in_place_rad=0.0)).select(wall, (0.0, 0.0, 0.0), (30.0, 0.0))
+    assert off.mode == "blocked" and off.v_m_s == 0.0
+    cfg = ArcSelectorConfig(rotate_in_place_rad=0.0, slow_arc_tiers=2, slow_arc_ratio=0.5)
+    ch = ArcSelector(cfg).select(wall, (0.0, 0.0, 0.0), (30.0, 0.0))
+    assert ch.mode == "slow" and ch.v_m_s == pytest.approx(1.75) and ch.index == cfg.n_arcs // 2
+    assert ch.speed_scale == pytest.approx(0.5) and "1.75 m/s arc" in ch.reason
+    reach = np.hypot(*(ch.arcs_xy[:, -1, :] - 0.0).T)  # the tier's arcs, as scored: 8.75 m long
+    assert reach.max() == pytest.approx(8.75, abs=0.05)
+    assert np.all(wall.sample(ch.arcs_xy[ch.index]) < cfg.lethal_cost)
+    # nearer marks: the half-speed fan (tightest arc reaching 5.8 m ahead) is blocked too, the quarter-speed one not
+    near = ArcSelector(cfg).select(_marks_ahead(5.0), (0.0, 0.0, 0.0), (30.0, 0.0))
+    assert near.mode == "slow" and near.v_m_s == pytest.approx(0.875)
+    # one tier only: blocked there, and the recovery reports the full-speed fan
+    one = ArcSelector(dataclasses.replace(cfg, slow_arc_tiers=1)).select(_marks_ahead(5.0), (0.0, 0.0, 0.0),
+                                                                         (30.0, 0.0))
+    assert one.mode == "blocked" and one.v_m_s == 0.0 and "no admissible arc (15/15 lethal" in one.reason
+
+
+def test_arc_selector_slow_tiers_change_nothing_when_the_full_speed_fan_is_free():
+    m = _local_map((0, 0))
+    d = m.data.copy()
+    d[19:21, 26:29] = ArcSelectorConfig().lethal_cost  # blocks the straight arc only
+    m = m.with_data(d)
+    base = ArcSelector(ArcSelectorConfig()).select(m, (0.0, 0.0, 0.0), (17.5, 0.0))
+    tiers = ArcSelector(ArcSelectorConfig(slow_arc_tiers=2)).select(m, (0.0, 0.0, 0.0), (17.5, 0.0))
+    assert (tiers.index, tiers.v_m_s, tiers.omega_rad_s, tiers.reason, tiers.mode) == (
+        base.index, base.v_m_s, base.omega_rad_s, base.reason, "arc")
+    np.testing.assert_array_equal(tiers.scores, base.scores)
+
+
+def test_arc_selector_slow_tier_keeps_the_seen_clear_cap_and_rejects_bad_tiers():
+    cfg = ArcSelectorConfig(rotate_in_place_rad=0.0, slow_arc_tiers=1, sensor_period_s=2.0, stop_margin_m=2.0)
+    m = _marks_ahead(10.0)
+    d = m.data.copy()
+    d[:, 20 + 6] = 6.0  # costly (>= slow_cost 5) 6 m ahead: seen clear ~5.9 m, so at most ~1.95 m/s: tier speed holds
+    ch = ArcSelector(cfg).select(m.with_data(d), (0.0, 0.0, 0.0), (30.0, 0.0))
+    assert ch.mode == "slow" and ch.v_m_s <= 1.75 + 1e-9
+    d[:, 20 + 3] = 6.0  # costly 3 m ahead: the cap's floor, min_speed_ratio * v_m_s = 1.05 m/s
+    ch = ArcSelector(cfg).select(m.with_data(d), (0.0, 0.0, 0.0), (30.0, 0.0))
+    assert ch.v_m_s == pytest.approx(1.05) and "seen clear" in ch.reason
+    for bad in ({"slow_arc_tiers": -1}, {"slow_arc_tiers": 1.5}, {"slow_arc_ratio": 1.0}, {"slow_arc_ratio": 0.0}):
+        with pytest.raises(ConfigError):
+            ArcSelectorConfig(**bad)

@@ -35,6 +35,10 @@ arc_selector:
     backup_distance_m: 0.0
     # reverse speed of the back-up recovery [m/s]
     backup_speed_m_s: 1.0
+    # when no arc is admissible at v_m_s, try the fan at v_m_s * slow_arc_ratio^i, i = 1..this, before any recovery (shorter, tighter arcs); 0: off [count]
+    slow_arc_tiers: 0
+    # speed ratio between successive slow-arc tiers [fraction]
+    slow_arc_ratio: 0.5
     # 'max': sample cost = max(local, global costmap) (Nav2 static layer); 'none': the local costmap alone (the paper)
     global_layer: max
     # halo of the global costmap's lethal cells for arc scoring (planning/inflation.py): no lethal growth,

@@ -416,6 +416,9 @@ ACROSS_SECTIONS = {
     "clear_heldout_vs_full": ("experiment_full", "experiment_clear_heldout", "(clear around)"),
     "full_recheck_vs_full": ("experiment_full", "experiment_full_recheck", "(recheck)"),
     "perception_heldout_vs_full": ("experiment_full", "experiment_perception_heldout", "(perception)"),
+    "slow_arc_pilot_vs_perception": ("experiment_perception", "experiment_slow_arc_pilot", "(slow arcs)"),
+    "slow_arc_heldout_vs_perception_heldout": ("experiment_perception_heldout", "experiment_slow_arc_heldout",
+                                               "(slow arcs)"),
 }
 
 
@@ -1264,6 +1267,9 @@ SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_prici
             "field_evidence_pilot_outcomes": _blocked_outcomes("experiment_field_evidence_pilot"),
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
+            "slow_arc_pilot_outcomes": _blocked_outcomes("experiment_slow_arc_pilot"),
+            "slow_arc_heldout_outcomes": _blocked_outcomes("experiment_slow_arc_heldout",
+                                                           "experiment_perception_heldout"),
             "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
             "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium",
                                                             "experiment_rock_model_medium_base"),

@@ -160,6 +160,8 @@ class ArcSelectorNode(Node):
             log.warning(out.message, throttle_duration_sec=5.0)
         elif out.log == "rotate":
             log.info(out.message, throttle_duration_sec=5.0)
+        elif out.log == "slow":
+            log.info(out.message, throttle_duration_sec=5.0)
         cmd = Twist()
         cmd.linear.x, cmd.angular.z = out.v_m_s, out.omega_rad_s
         return cmd

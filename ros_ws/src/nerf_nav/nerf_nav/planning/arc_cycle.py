@@ -168,7 +168,7 @@ class ArcCycle:
             choice = self.selector.select(grid, pose, local_goal, self.global_layer(key, pose))
         except NerfNavError as exc:
             return FrameCommand(log="failed", message=f"arc selection failed, stopping: {exc}")
-        log = choice.mode if choice.mode in ("blocked", "backup", "rotate") else ""
+        log = choice.mode if choice.mode in ("blocked", "backup", "rotate", "slow") else ""
         return FrameCommand(float(choice.v_m_s), float(choice.omega_rad_s), log, choice.reason if log else "")
 
     def global_layer(self, key: Hashable, pose) -> Grid2D | None:

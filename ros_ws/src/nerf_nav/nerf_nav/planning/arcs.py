@@ -63,8 +63,16 @@ straight-back path is checked against the global costmap instead, and a lethal c
 there, or a frame in which the rover did not move back, ends the back-up. It is done once
 per episode; an admissible arc ends the episode. Why: a rover that has driven a few metres
 into a rock field sees lethal cells on every forward arc, and turning in place there
-never frees one. ``ArcChoice.reason`` says what was done. The selector therefore holds this
-much state between frames; ``reset()`` clears it.
+never frees one. Slower arcs (slow_arc_tiers > 0, off by default; DWB's velocity
+samples reduced to a ladder): when no arc of the fan is admissible at v_m_s, the same
+turn rates are tried at v_m_s * slow_arc_ratio^i for i = 1..slow_arc_tiers, over the
+same horizon, so each tier's arcs are shorter and turn tighter; the first tier with an
+admissible arc is driven (at its speed, with the same speed regulation). Why: the fan's
+arcs are v_m_s * arc_horizon_s (17.5 m) long, so among a rock field's lethal marks every
+one of them meets a mark within its length, although the rover could drive the first few
+metres between them; it then turned in place until its time ran out. Only when every
+tier is blocked do the back-up and the turn follow. ``ArcChoice.reason`` says what was
+done. The selector holds the recovery state between frames; ``reset()`` clears it.
 """
 from __future__ import annotations
 
@@ -120,6 +128,9 @@ class ArcSelectorConfig:
     backup_distance_m: float = doc_field(0.0, "when no arc is admissible, first reverse straight back this far "
                                               "(Nav2 BackUp) before turning; 0: off [m]")
     backup_speed_m_s: float = doc_field(1.0, "reverse speed of the back-up recovery [m/s]")
+    slow_arc_tiers: int = doc_field(0, "when no arc is admissible at v_m_s, try the fan at v_m_s * slow_arc_ratio^i, "
+                                       "i = 1..this, before any recovery (shorter, tighter arcs); 0: off [count]")
+    slow_arc_ratio: float = doc_field(0.5, "speed ratio between successive slow-arc tiers [fraction]")
     global_layer: str = doc_field("max", "'max': sample cost = max(local, global costmap) (Nav2 static layer); "
                                          "'none': the local costmap alone (the paper)")
     rotate_in_place_rad: float = doc_field(1.2, "local goal bearing beyond which the rover turns in place toward it "
@@ -159,6 +170,10 @@ class ArcSelectorConfig:
         require(isinstance(self.recovery_drive_frames, int) and self.recovery_drive_frames >= 0, n,
                 "recovery_drive_frames", self.recovery_drive_frames, "must be an int >= 0")
         require(self.no_arc_action in ("turn", "stop"), n, "no_arc_action", self.no_arc_action, "'turn' or 'stop'")
+        require(isinstance(self.slow_arc_tiers, int) and self.slow_arc_tiers >= 0, n, "slow_arc_tiers",
+                self.slow_arc_tiers, "must be an int >= 0")
+        require(isinstance(self.slow_arc_ratio, (int, float)) and 0.0 < self.slow_arc_ratio < 1.0, n,
+                "slow_arc_ratio", self.slow_arc_ratio, "must be in (0, 1)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -176,8 +191,9 @@ class ArcChoice:
         admissible: (K,) bool.
         arcs_xy: (K, T, 2) arc polylines in the costmap frame (map) [m], t = dt..horizon.
         reason: '' when an arc was chosen at full speed; otherwise why not and what was done.
-        mode: 'arc' (an arc was chosen), 'rotate' (turning in place toward a local goal
-            behind), 'blocked' (no admissible arc), 'backup' (no admissible arc: reversing).
+        mode: 'arc' (an arc was chosen), 'slow' (an arc of a slower tier: none was admissible
+            at v_m_s), 'rotate' (turning in place toward a local goal behind), 'blocked' (no
+            admissible arc), 'backup' (no admissible arc: reversing).
         speed_scale: the cost-regulated scale of v and omega of the chosen arc [fraction].
     """
 
@@ -193,6 +209,20 @@ class ArcChoice:
     reason: str = ""
     mode: str = "arc"
     speed_scale: float = 1.0
+
+
+@dataclasses.dataclass(frozen=True)
+class _Fan:
+    """One speed's fan of arcs, scored (the arrays of ArcChoice, before a choice)."""
+
+    arcs: np.ndarray
+    cost: np.ndarray
+    unknown: np.ndarray
+    lethal: np.ndarray
+    admissible: np.ndarray
+    trav: np.ndarray
+    dist: np.ndarray
+    scores: np.ndarray
 
 
 def arc_points(v: float, omega, horizon: float, dt: float, x: float, y: float, yaw: float) -> np.ndarray:
@@ -286,26 +316,18 @@ class ArcSelector:
         gx, gy = float(local_goal[0]), float(local_goal[1])
         if not all(math.isfinite(v) for v in (x, y, yaw, gx, gy)):
             raise InputError(f"pose {pose} / goal {local_goal} must be finite")
-        arcs = arc_points(c.v_m_s, self.omegas_rad_s, c.arc_horizon_s, c.dt_s, x, y, yaw)  # (K, T, 2)
-        cost = local_costmap.sample(arcs).astype(np.float64)  # (K, T), NaN unknown/outside
-        unknown = np.isnan(cost)
-        with np.errstate(invalid="ignore"):
-            lethal = np.any(cost >= c.lethal_cost, axis=1)
-        fill = 0.0 if c.unknown_policy == "allow" else c.unknown_cost
-        cost = np.where(unknown, fill, cost)
-        if global_costmap is not None and c.global_layer == "max":
-            g = np.nan_to_num(global_costmap.sample(arcs).astype(np.float64), nan=0.0)
-            lethal |= np.any(g >= c.lethal_cost, axis=1)
-            cost = np.maximum(cost, g)
-        admissible = ~lethal
-        if c.unknown_policy == "reject":
-            admissible &= unknown.mean(axis=1) <= c.max_unknown_fraction
-        ds = c.v_m_s * c.dt_s
-        trav = cost.sum(axis=1) * ds
-        end = arcs[:, -1, :]
-        dist = np.hypot(end[:, 0] - gx, end[:, 1] - gy)
-        scores = c.w_steer * np.abs(self.omegas_rad_s) + c.w_trav * trav + c.w_goal * dist
-        scores = np.where(admissible, scores, np.inf)
+        v_fan = c.v_m_s
+        fan = self._score_fan(v_fan, local_costmap, global_costmap, x, y, yaw, gx, gy)
+        tier = 0
+        while not np.any(fan.admissible) and tier < c.slow_arc_tiers:
+            tier += 1
+            slower = c.v_m_s * c.slow_arc_ratio ** tier
+            tried = self._score_fan(slower, local_costmap, global_costmap, x, y, yaw, gx, gy)
+            if np.any(tried.admissible):
+                v_fan, fan = slower, tried
+        arcs, cost, unknown, lethal, admissible = fan.arcs, fan.cost, fan.unknown, fan.lethal, fan.admissible
+        trav, dist, scores = fan.trav, fan.dist, fan.scores
+        ds = v_fan * c.dt_s
         bearing = _wrap(math.atan2(gy - y, gx - x) - yaw)
         recovering = self._recovery_frames_left > 0
         if np.any(admissible):
@@ -332,11 +354,14 @@ class ArcSelector:
                     bad = bad | (unknown[k] & (s_arc > c.blind_zone_m))
                 d_clear = float(s_arc[int(np.argmax(bad))] - ds) if bad.any() else float(s_arc[-1])
                 v_cap = max(c.min_speed_ratio * c.v_m_s, (d_clear - c.stop_margin_m) / c.sensor_period_s)
-                if v_cap < scale * c.v_m_s:
-                    scale = v_cap / c.v_m_s
-                    why = f"seen clear {d_clear:.1f} m ahead: speed x{scale:.2f}"
-            return ArcChoice(scale * c.v_m_s, scale * float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(),
-                             scores, trav, dist, admissible, arcs, why, speed_scale=scale)
+                if v_cap < scale * v_fan:
+                    scale = v_cap / v_fan
+                    why = f"seen clear {d_clear:.1f} m ahead: speed x{scale * v_fan / c.v_m_s:.2f}"
+            if tier:
+                why = f"no admissible arc at {c.v_m_s:g} m/s: a {v_fan:g} m/s arc" + (f"; {why}" if why else "")
+            return ArcChoice(scale * v_fan, scale * float(self.omegas_rad_s[k]), k, self.omegas_rad_s.copy(),
+                             scores, trav, dist, admissible, arcs, why, "slow" if tier else "arc",
+                             speed_scale=scale * v_fan / c.v_m_s)
         n_leth = int(lethal.sum())
         why = f"no admissible arc ({n_leth}/{len(lethal)} lethal, {len(lethal) - n_leth} too unknown)"
         v_back, backed = self._backup_speed(x, y, yaw, global_costmap)
@@ -361,6 +386,30 @@ class ArcSelector:
         else:
             why += "; stopping"
         return ArcChoice(0.0, omega, -1, self.omegas_rad_s.copy(), scores, trav, dist, admissible, arcs, why, "blocked")
+
+    def _score_fan(self, v: float, local_costmap: Grid2D, global_costmap: Grid2D | None, x: float, y: float,
+                   yaw: float, gx: float, gy: float) -> _Fan:
+        """The fan of arcs at speed v over the horizon from (x, y, yaw), scored against the goal (gx, gy)."""
+        c = self.config
+        arcs = arc_points(v, self.omegas_rad_s, c.arc_horizon_s, c.dt_s, x, y, yaw)  # (K, T, 2)
+        cost = local_costmap.sample(arcs).astype(np.float64)  # (K, T), NaN unknown/outside
+        unknown = np.isnan(cost)
+        with np.errstate(invalid="ignore"):
+            lethal = np.any(cost >= c.lethal_cost, axis=1)
+        fill = 0.0 if c.unknown_policy == "allow" else c.unknown_cost
+        cost = np.where(unknown, fill, cost)
+        if global_costmap is not None and c.global_layer == "max":
+            g = np.nan_to_num(global_costmap.sample(arcs).astype(np.float64), nan=0.0)
+            lethal |= np.any(g >= c.lethal_cost, axis=1)
+            cost = np.maximum(cost, g)
+        admissible = ~lethal
+        if c.unknown_policy == "reject":
+            admissible &= unknown.mean(axis=1) <= c.max_unknown_fraction
+        trav = cost.sum(axis=1) * v * c.dt_s
+        end = arcs[:, -1, :]
+        dist = np.hypot(end[:, 0] - gx, end[:, 1] - gy)
+        scores = c.w_steer * np.abs(self.omegas_rad_s) + c.w_trav * trav + c.w_goal * dist
+        return _Fan(arcs, cost, unknown, lethal, admissible, trav, dist, np.where(admissible, scores, np.inf))
 
     def _backup_speed(self, x: float, y: float, yaw: float, global_costmap: Grid2D | None) -> tuple[float, float]:
         """(reverse speed [m/s], distance backed so far [m]) of this blocked frame's back-up; speed 0 once
