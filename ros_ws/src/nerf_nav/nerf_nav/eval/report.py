@@ -419,6 +419,8 @@ ACROSS_SECTIONS = {
     "slow_arc_pilot_vs_perception": ("experiment_perception", "experiment_slow_arc_pilot", "(slow arcs)"),
     "slow_arc_heldout_vs_perception_heldout": ("experiment_perception_heldout", "experiment_slow_arc_heldout",
                                                "(slow arcs)"),
+    "slow_arc_medium_heldout_vs_perception_heldout": ("experiment_perception_heldout",
+                                                      "experiment_slow_arc_medium_heldout", "(slow arcs)"),
 }
 
 
@@ -1267,6 +1269,12 @@ SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_prici
             "field_evidence_pilot_outcomes": _blocked_outcomes("experiment_field_evidence_pilot"),
             "field_evidence_heldout_outcomes": _blocked_outcomes("experiment_field_evidence_heldout"),
             "rock_model_pilot_outcomes": _blocked_outcomes("experiment_rock_model_pilot"),
+            "slow_arc_pilot": _table_against("docs/results/experiment_slow_arc_pilot/runs.csv", ("krr_position",)),
+            "slow_arc_heldout": _table_against("docs/results/experiment_slow_arc_heldout/runs.csv", ("krr_position",)),
+            "slow_arc_medium_heldout": _table_against("docs/results/experiment_slow_arc_medium_heldout/runs.csv",
+                                                      ("krr_position",)),
+            "slow_arc_medium_heldout_outcomes": _blocked_outcomes("experiment_slow_arc_medium_heldout",
+                                                                  "experiment_perception_heldout"),
             "slow_arc_pilot_outcomes": _blocked_outcomes("experiment_slow_arc_pilot"),
             "slow_arc_heldout_outcomes": _blocked_outcomes("experiment_slow_arc_heldout",
                                                            "experiment_perception_heldout"),
