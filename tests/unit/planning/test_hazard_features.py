@@ -155,3 +155,83 @@ def test_shared_model_name_is_checked():
         GlobalCostmapConfig(method="krr_nerf_hazard", shared_model="spline")
     with pytest.raises(ConfigError, match="isotonic_beyond_support"):
         GlobalCostmapConfig(method="krr_nerf_hazard", isotonic_beyond_support="clamp")
+
+
+def _risk_site(rng, **kw):
+    """The 40 x 80 site of _isotonic_site with krr_nerf and the field-evidence floor's share read off the
+    NeRF roughness ('nerf_roughness'), or off each window ('window')."""
+    h, w = 40, 80
+    field = np.zeros((h, w), bool)
+    field[10:30, 30:50] = True
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    cfg = dict(method="krr_nerf", prior_calibration="none", max_observed_cost=9.9, field_evidence_radius_m=3.0,
+               field_evidence_cost=6.0, field_evidence_share=0.1, field_evidence_model="nerf_roughness",
+               field_evidence_bins=16, field_evidence_min_support=10)
+    cfg.update(kw)
+    rays = _rays(h, w, field, rng).reshape(h, w, 9, 4)
+    rays[..., 3] += rng.normal(0.0, 0.005, (h, w, 9))  # open ground a little rough too, as a NeRF's is
+    up = GlobalCostmapUpdater(GlobalCostmapConfig(**cfg), prior, np.zeros((h, w), np.int64), rays.reshape(h, w, 36))
+    return field, prior, up
+
+
+def _edge_view(field, upto_col):
+    """Observed cells west of upto_col: open ground costs 1 with two lone false marks, the field a mark in
+    every third cell (share 1/3) and 3 between them."""
+    ii, jj = np.nonzero(np.arange(field.shape[1])[None, :].repeat(field.shape[0], 0) < upto_col)
+    cost = np.where(field[ii, jj], np.where((ii + jj) % 3 == 0, 10.0, 3.0), 1.0)
+    cost[(ii == 5) & (jj == 5)] = 10.0
+    cost[(ii == 35) & (jj == 12)] = 10.0
+    return ii, jj, cost
+
+
+def test_nerf_roughness_floor_prices_the_unseen_part_of_a_field_from_the_marks_at_its_edge():
+    rng = np.random.default_rng(5)
+    field, prior, up = _risk_site(rng)
+    ii, jj, cost = _edge_view(field, 36)  # open ground and the field's west edge (columns 30-35)
+    up.update(prior.cell_centers_map()[ii, jj], cost)
+    floor, c = up.field_evidence, up.costmap.data
+    # the field's unseen part (columns 40-49, rough as its seen edge) takes the full floor, before it is seen
+    assert np.allclose(floor[13:27, 40:48], 6.0) and np.all(c[13:27, 40:48] >= 6.0 - 1e-6)
+    # open ground, seen or not, mostly keeps the lone marks' share, far below it; the bin of the roughest
+    # open ground also holds the field's blurred margin next to the seen marks, and is priced with it
+    for open_ground in (floor[:, 60:], floor[0:8, 0:20]):
+        assert np.median(open_ground) < 0.5 and np.mean(open_ground < 1.0) > 0.85
+    assert up.field_evidence_model_["bins_fitted"] >= 2
+    # the window model prices only the windows it has seen: nothing east of column 38
+    _, _, win = _risk_site(np.random.default_rng(5), field_evidence_model="window")
+    win.update(prior.cell_centers_map()[ii, jj], cost)
+    assert np.all(win.field_evidence[:, 39:] == 0.0) and win.field_evidence[13:27, 40:48].max() == 0.0
+
+
+def test_nerf_roughness_floor_does_not_invent_a_field_from_open_ground_alone():
+    """Only open ground seen: the field, rougher than any evidence, takes the share of the roughest seen
+    ground (the lone marks'), not a field's; once its edge is seen, the rest of it follows."""
+    rng = np.random.default_rng(6)
+    field, prior, up = _risk_site(rng)
+    ii, jj, cost = _edge_view(field, 22)
+    up.update(prior.cell_centers_map()[ii, jj], cost)
+    assert up.field_evidence[field].max() < 1.0
+    ii, jj, cost = _edge_view(field, 36)
+    up.update(prior.cell_centers_map()[ii, jj], cost)
+    assert np.allclose(up.field_evidence[13:27, 40:48], 6.0)
+
+
+def test_nerf_roughness_floor_without_enough_evidence_gives_no_floor():
+    rng = np.random.default_rng(7)
+    field, prior, up = _risk_site(rng, field_evidence_min_support=10_000)
+    ii, jj, cost = _edge_view(field, 36)
+    up.update(prior.cell_centers_map()[ii, jj], cost)
+    assert np.all(up.field_evidence == 0.0) and up.field_evidence_model_ == {"bins_fitted": 0}
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(method="krr_position", field_evidence_radius_m=3.0), "needs the NeRF feature raster"),
+    (dict(method="krr_nerf", field_evidence_radius_m=0.0), "needs the floor on"),
+    (dict(method="krr_nerf", field_evidence_radius_m=3.0, field_evidence_bins=1), "field_evidence_bins"),
+    (dict(method="krr_nerf", field_evidence_radius_m=3.0, field_evidence_min_support=0), "field_evidence_min_support"),
+])
+def test_nerf_roughness_floor_config_is_checked(kw, match):
+    with pytest.raises(ConfigError, match=match):
+        GlobalCostmapConfig(field_evidence_model="nerf_roughness", **kw)
+    with pytest.raises(ConfigError, match="field_evidence_model"):
+        GlobalCostmapConfig(field_evidence_model="density")

@@ -56,6 +56,14 @@ costmap_updater:
     field_evidence_share: 0.1
     # a window with fewer observed cells gives no floor [count]
     field_evidence_min_observed: 10
+    # where the floor's lethal share comes from: 'window' (each window's observed cells) or 'nerf_roughness'
+    # (an isotonic function of the NeRF's 5 m roughness fitted on the windows with evidence, read for every
+    # cell, seen or not: the marks at a field's edge price the rest of the field; needs krr_nerf or krr_nerf_hazard) [-]
+    field_evidence_model: window
+    # 'nerf_roughness': quantile bins of the map's NeRF roughness [count]
+    field_evidence_bins: 64
+    # 'nerf_roughness': a bin enters the fit once this many of its cells have window evidence [count]
+    field_evidence_min_support: 50
     clusters:
       # 'kmeans' (features + k-means + connected components) or 'felzenszwalb'
       method: kmeans

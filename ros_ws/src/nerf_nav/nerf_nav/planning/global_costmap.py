@@ -49,6 +49,18 @@ mark among ~50 observed cells adds about nothing, a field's cluster of marks pri
 gaps and a margin of r around it. It never makes a cell lethal. The floor is recomputed
 from all observations at every update and kept apart from the map it raises, so it
 falls again where later views show the marks were few.
+With field_evidence_model 'nerf_roughness' (needs the NeRF feature raster: 'krr_nerf'
+or 'krr_nerf_hazard'; off by default) the share is not read off each window but
+predicted from the NeRF: the map's cells are put in field_evidence_bins quantile bins of
+the NeRF's 5 m roughness (planning/hazard_features.py, rough_win), the windows with
+evidence give each bin the mean lethal share of its cells' windows, an isotonic fit
+(scipy.optimize.isotonic_regression, weighted by the cells) makes that share a
+non-decreasing function of the roughness over the bins holding at least
+field_evidence_min_support such cells, held constant beyond the roughest and below the
+smoothest of them, and every cell, seen or not, takes the floor of its bin's share. So
+the marks the rover has seen at a field's edge price the rest of the field, which the
+NeRF shows as equally rough, before the rover sees it: the stop risk is spread by the
+NeRF, not by position. The control 'krr_position' has no NeRF and cannot use it.
 
 Regressors of 'krr_nerf' (``depth_features``): the paper's Phi holds each ray's
 colour and depth. The absolute depth is the cell's altitude below the virtual camera,
@@ -118,6 +130,7 @@ logger = logging.getLogger(__name__)
 METHODS = ("krr_nerf", "krr_nerf_hazard", "none", "naive", "krr_position", "oracle")
 SHARED_MODELS = ("linear", "isotonic")
 BEYOND_SUPPORT = ("prior", "extend")
+FIELD_EVIDENCE_MODELS = ("window", "nerf_roughness")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,6 +186,13 @@ class GlobalCostmapConfig:
     field_evidence_share: float = doc_field(0.1, "share of lethal marks among a window's observed cells that gives "
                                             "the full floor; less gives a proportional floor [fraction]")
     field_evidence_min_observed: int = doc_field(10, "a window with fewer observed cells gives no floor [count]")
+    field_evidence_model: str = doc_field("window", "where the floor's lethal share comes from: 'window' (each "
+                                          "window's observed cells) or 'nerf_roughness' (an isotonic function of "
+                                          "the NeRF's 5 m roughness fitted on the windows with evidence, for every "
+                                          "cell; module docstring) [-]")
+    field_evidence_bins: int = doc_field(64, "'nerf_roughness': quantile bins of the map's NeRF roughness [count]")
+    field_evidence_min_support: int = doc_field(50, "'nerf_roughness': a bin enters the fit once this many of its "
+                                                "cells have window evidence [count]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -214,6 +234,18 @@ class GlobalCostmapConfig:
                 "field_evidence_share", self.field_evidence_share, "must be in (0, 1]")
         require(isinstance(self.field_evidence_min_observed, int) and self.field_evidence_min_observed >= 1, n,
                 "field_evidence_min_observed", self.field_evidence_min_observed, "int >= 1")
+        require(self.field_evidence_model in FIELD_EVIDENCE_MODELS, n, "field_evidence_model",
+                self.field_evidence_model, f"one of {FIELD_EVIDENCE_MODELS}")
+        if self.field_evidence_model == "nerf_roughness":
+            require(self.method in ("krr_nerf", "krr_nerf_hazard"), n, "field_evidence_model",
+                    self.field_evidence_model, f"needs the NeRF feature raster: method 'krr_nerf' or "
+                    f"'krr_nerf_hazard', not {self.method!r}")
+            require(self.field_evidence_radius_m > 0, n, "field_evidence_model", self.field_evidence_model,
+                    "needs the floor on (field_evidence_radius_m > 0)")
+        require(isinstance(self.field_evidence_bins, int) and self.field_evidence_bins >= 2, n,
+                "field_evidence_bins", self.field_evidence_bins, "int >= 2")
+        require(isinstance(self.field_evidence_min_support, int) and self.field_evidence_min_support >= 1, n,
+                "field_evidence_min_support", self.field_evidence_min_support, "int >= 1")
         require(math.isfinite(self.max_predicted_cost) and 0 <= self.max_predicted_cost <= self.lethal_cost, n,
                 "max_predicted_cost", self.max_predicted_cost, "must be in [0, lethal_cost]")
         require(math.isfinite(self.max_observed_cost) and 0 <= self.max_observed_cost <= self.lethal_cost, n,
@@ -289,6 +321,7 @@ class GlobalCostmapUpdater:
         self.labels = labels.astype(np.int64)
         m = config.method
         self._hazard = None
+        self._rough_bin: np.ndarray | None = None  # 'nerf_roughness': each cell's roughness bin (H * W,)
         if m in ("krr_nerf_hazard", "krr_nerf"):
             if features is None:
                 raise InputError(f"method {m!r} needs the feature raster")
@@ -297,6 +330,11 @@ class GlobalCostmapUpdater:
                 raise InputError(f"features must be (H, W, D) with (H, W)={(h, w)}, got {f.shape}")
             if not np.all(np.isfinite(f)):
                 raise InputError("features hold NaN/inf")
+            if config.field_evidence_model == "nerf_roughness":
+                rough = hazard_features(f, prior.resolution_m, config.hazard_window_m)[
+                    ..., HAZARD_NAMES.index("rough_win")].ravel()
+                inner = np.linspace(0.0, 1.0, config.field_evidence_bins + 1)[1:-1]
+                self._rough_bin = np.searchsorted(np.quantile(rough, inner), rough, side="right").astype(np.int64)
             if m == "krr_nerf_hazard":
                 raw = hazard_features(f, prior.resolution_m, config.hazard_window_m)
                 if config.shared_model == "isotonic":
@@ -336,6 +374,7 @@ class GlobalCostmapUpdater:
         self._predicted = np.zeros(h * w, bool)  # cells written by a cluster prediction
         self.shared_model_: dict | None = None  # 'krr_nerf_hazard': the last shared fit (weights, offsets, n)
         self._evidence: np.ndarray | None = None  # the field-evidence floor (H * W,), step 6
+        self.field_evidence_model_: dict | None = None  # 'nerf_roughness': the last fit (bins, shares)
 
     @property
     def costmap(self) -> Grid2D:
@@ -517,9 +556,30 @@ class GlobalCostmapUpdater:
         # window sums (mean * cells; outside the grid counts as unobserved)
         n_seen = uniform_filter(seen, size, mode="constant") * size * size
         n_lethal = uniform_filter(lethal.astype(np.float64), size, mode="constant") * size * size
-        share = np.divide(n_lethal, n_seen, out=np.zeros(shape), where=n_seen >= cfg.field_evidence_min_observed - 0.5)
+        has = n_seen >= cfg.field_evidence_min_observed - 0.5
+        share = np.divide(n_lethal, n_seen, out=np.zeros(shape), where=has)
+        if self._rough_bin is not None:
+            share = self._share_from_roughness(share.ravel(), has.ravel())
         floor = cfg.field_evidence_cost * np.minimum(1.0, share / cfg.field_evidence_share)
         return floor.astype(np.float32).ravel()
+
+    def _share_from_roughness(self, share: np.ndarray, has: np.ndarray) -> np.ndarray:
+        """'nerf_roughness': the windows' lethal share as a non-decreasing function of the NeRF roughness
+        bin, fitted on the cells with window evidence and read for every cell (module docstring)."""
+        cfg = self.config
+        n_bins = cfg.field_evidence_bins
+        b = self._rough_bin[has]
+        count = np.bincount(b, minlength=n_bins).astype(np.float64)
+        total = np.bincount(b, share[has], minlength=n_bins)
+        ok = np.flatnonzero(count >= cfg.field_evidence_min_support)
+        if ok.size == 0:
+            self.field_evidence_model_ = {"bins_fitted": 0}
+            return np.zeros_like(share)
+        fit = isotonic_regression(total[ok] / count[ok], weights=count[ok], increasing=True).x
+        per_bin = np.interp(np.arange(n_bins), ok, fit)  # held at the ends beyond the fitted bins
+        self.field_evidence_model_ = {"bins_fitted": int(ok.size), "share_range": [float(fit[0]), float(fit[-1])],
+                                      "roughest_bin_fitted": int(ok[-1])}
+        return per_bin[self._rough_bin]
 
     def _rank_of(self, cells: np.ndarray) -> np.ndarray:
         if not hasattr(self, "_rank"):
