@@ -245,7 +245,8 @@ def _write_runs_csv(path, rows):
     ("field_evidence_pilot_vs_perception", "experiment_field_evidence_pilot", "(field evidence)"),
     ("field_evidence_heldout_vs_perception", "experiment_field_evidence_heldout", "(field evidence)"),
     ("rock_model_pilot_vs_perception", "experiment_rock_model_pilot", "(rock classifier)"),
-    ("rock_model_heldout_vs_perception", "experiment_rock_model_heldout", "(rock classifier)")])
+    ("rock_model_heldout_vs_perception", "experiment_rock_model_heldout", "(rock classifier)"),
+    ("nerf_risk_pilot_vs_perception", "experiment_nerf_risk_pilot", "(NeRF risk)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
@@ -493,6 +494,32 @@ def test_extend_pilot_sections_pair_the_variant_against_the_isotonic_pilots_meth
                                                                                    tmp_path)
 
 
+def test_nerf_risk_pilot_sections_pair_its_krr_nerf_with_each_bases_nerf_and_position_runs(tmp_path):
+    from nerf_nav.experiment.aggregate import write_csv
+
+    names = ("nerf_risk_pilot_vs_field_evidence", "nerf_risk_pilot_vs_perception_position",
+             "nerf_risk_pilot_vs_field_evidence_position")
+    for name in names:
+        assert "no result file" in render(name, tmp_path)
+    results = tmp_path / "docs" / "results"
+
+    def row(method, seed, cost, reached=1):
+        return {"scenario": "small_rocks", "method": method, "seed": seed, "map_seed": 1, "map_hash": "aaaa",
+                "reached": reached, "stuck": 0, "outcome": "reached" if reached else "timeout", "true_cost": cost,
+                "distance_m": 500.0, "set": "tune"}
+
+    for base, nerf, position in (("experiment_perception", 100.0, 130.0),
+                                 ("experiment_field_evidence_pilot", 110.0, 150.0)):
+        write_csv([row("krr_nerf", k, nerf) for k in range(5)] + [row("krr_position", k, position, int(k > 1))
+                                                                  for k in range(5)], results / base / "runs.csv")
+    write_csv([row("krr_nerf", k, 90.0) for k in range(5)], results / "experiment_nerf_risk_pilot" / "runs.csv")
+    assert "| small_rocks | krr_nerf (NeRF risk) | krr_nerf | 5 | 5 / 5 | 1 | -20.00" in render(names[0], tmp_path)
+    assert "| small_rocks | krr_nerf (NeRF risk) | krr_position | 5 | 5 / 3 | 0.5 | -40.00" in render(names[1],
+                                                                                                     tmp_path)
+    assert "| small_rocks | krr_nerf (NeRF risk) | krr_position | 5 | 5 / 3 | 0.5 | -60.00" in render(names[2],
+                                                                                                     tmp_path)
+
+
 def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):
     from nerf_nav.eval.report import terminal_summaries
 
@@ -700,3 +727,20 @@ def test_surface_points_section_tables_sites_sigma_thresholds_and_altitudes(tmp_
     assert "| site_a | 320x240 | 12 | 40 | 0.50 | 0.20 (0.90) | 0.95 | 0.06-0.12 | 0.0012 / 0.0000 | 0.0500 / 0.0100 |" in out, out
     assert "| site_b | 320x240 | 12 | 0 | n/a | n/a (n/a) | n/a |" in out, out
     assert "| site_a | 320x240 | 10 | 4 | 0.14 | 0.03 |" in out, out
+
+
+def test_bench_mission_section_gives_each_site_and_profile_against_the_target(tmp_path):
+    assert "no result file `docs/results/bench_mission.json`" in render("bench_mission", tmp_path)
+    group = {"site": "small_rocks", "profile": "perception", "runs": 3, "outcomes": ["reached", "reached", "stuck"],
+             "wall_median_s": 41.0, "wall_max_s": 75.5, "frames_median": 237, "wall_per_frame_ms": 171.2,
+             "cycle_p95_ms_median": 138.0, "load_1min_before_max": 0.4}
+    fast = dict(group, profile="default", wall_max_s=30.0)
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    (tmp_path / "docs" / "results" / "bench_mission.json").write_text(json.dumps(
+        {"target_wall_s": 60.0, "method": "krr_nerf", "cpus": 2, "cpu": "x86_64", "date": "2026-12-25",
+         "command": "scripts/bench_mission.py --sites small_rocks", "groups": [fast, group],
+         "runs": [{"load_1min_before": 0.3}]}))
+    out = render("bench_mission", tmp_path)
+    assert "1-min load 0.30 before the first run" in out, out
+    assert "| small_rocks | perception | 3 | 2 reached, 1 stuck | 41.0 / 75.5, **missed** | 237 | 171 | 138 |" in out, out
+    assert "| small_rocks | default | 3 | 2 reached, 1 stuck | 41.0 / 30.0, met |" in out, out

@@ -270,6 +270,26 @@ def bench_sim(r) -> str:
     return "\n".join(lines) + "\n"
 
 
+@_section("docs/results/bench_mission.json")
+def bench_mission(r) -> str:
+    """The whole-mission wall time of the graph alone (scripts/bench_mission.py) against its target."""
+    target = r["target_wall_s"]
+    first = f"{r['runs'][0]['load_1min_before']:.2f}" if r.get("runs") else "n/a"
+    lines = [f"`{r['command']} --out docs/results/bench_mission.json` ({r['date']}, {r['cpus']} CPUs, {r['cpu']}; "
+             f"`{r['method']}`, one lockstep run at a time; 1-min load {first} before the first run, later ones "
+             "include the previous run's graph):", "",
+             f"| site | profile | runs | outcomes | wall time median / max [s] (target <= {target:g}) | frames (median) "
+             "| wall per frame [ms] | cycle p95 [ms] |", "|---|---|---|---|---|---|---|---|"]
+    for g in r["groups"]:
+        verdict = "met" if g["wall_max_s"] <= target else "**missed**"
+        outcomes = ", ".join(f"{n} {o}" for o, n in sorted(
+            {o: g["outcomes"].count(o) for o in g["outcomes"]}.items()))
+        lines.append(f"| {g['site']} | {g['profile']} | {g['runs']} | {outcomes} | {g['wall_median_s']:.1f} / "
+                     f"{g['wall_max_s']:.1f}, {verdict} | {g['frames_median']:.0f} | {g['wall_per_frame_ms']:.0f} | "
+                     f"{g['cycle_p95_ms_median']:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
 def _fresh_clone_table(r: dict) -> list[str]:
     load = f"with `{r['load']}` beside each test run" if r.get("load") else "no added load"
     lines = [f"Fresh clones of {r['commit']} ({r['date']}, {r['cpus']} CPUs, {load}; "
@@ -421,6 +441,9 @@ ACROSS_SECTIONS = {
                                                "(slow arcs)"),
     "slow_arc_medium_heldout_vs_perception_heldout": ("experiment_perception_heldout",
                                                       "experiment_slow_arc_medium_heldout", "(slow arcs)"),
+    "nerf_risk_pilot_vs_perception": ("experiment_perception", "experiment_nerf_risk_pilot", "(NeRF risk)"),
+    "nerf_risk_pilot_vs_field_evidence": ("experiment_field_evidence_pilot", "experiment_nerf_risk_pilot",
+                                          "(NeRF risk)"),
 }
 
 
@@ -1226,7 +1249,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
+SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
@@ -1278,6 +1301,11 @@ SECTIONS = {"bench_sim": bench_sim, "field_pricing": field_pricing, "field_prici
             "slow_arc_pilot_outcomes": _blocked_outcomes("experiment_slow_arc_pilot"),
             "slow_arc_heldout_outcomes": _blocked_outcomes("experiment_slow_arc_heldout",
                                                            "experiment_perception_heldout"),
+            "nerf_risk_pilot_outcomes": _blocked_outcomes("experiment_nerf_risk_pilot"),
+            **{f"nerf_risk_pilot_vs_{tag}_position": _against_base(base, "experiment_nerf_risk_pilot", "(NeRF risk)",
+                                                                   "krr_position")
+               for tag, base in (("perception", "experiment_perception"),
+                                 ("field_evidence", "experiment_field_evidence_pilot"))},
             "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
             "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium",
                                                             "experiment_rock_model_medium_base"),
