@@ -26,11 +26,11 @@ import argparse
 import datetime
 import json
 import os
-import statistics
 import tempfile
 from pathlib import Path
 
 from nerf_nav.experiment import runner
+from nerf_nav.experiment.aggregate import wall_time_groups
 from nerf_nav.experiment.spec import RunJob, map_path
 from nerf_nav.machine import cpu_model
 from nerf_nav.paths import REPO_ROOT
@@ -75,7 +75,7 @@ def main() -> int:
                     runs.append(row)
                     print(f"{site} map {map_seed} {profile:>10} seed {seed}: {row['outcome']}, "
                           f"wall {_fmt(row['wall_s'])} s, {row['frames']} frames, load {load:.2f}", flush=True)
-    groups = summarise(runs)
+    groups = wall_time_groups(runs)
     print(f"\n{'site':>13} {'profile':>10} {'runs':>4} {'wall median / max [s]':>22} {'target':>7} "
           f"{'frames':>7} {'wall per frame [ms]':>19} {'cycle p95 [ms]':>15}")
     for g in groups:
@@ -92,25 +92,6 @@ def main() -> int:
             "groups": groups, "runs": runs}, indent=1) + "\n")
         print(f"wrote {args.out}")
     return 0 if all(r["outcome"] not in ("crashed", "failed") for r in runs) else 1
-
-
-def summarise(runs: list[dict]) -> list[dict]:
-    """Per (site, profile): median and max wall time, median frames, wall per frame and cycle p95."""
-    out = []
-    keys = sorted({(r["site"], r["profile"]) for r in runs}, key=lambda k: (k[0], k[1]))
-    for site, profile in keys:
-        members = [r for r in runs if (r["site"], r["profile"]) == (site, profile) and r.get("wall_s") is not None]
-        if not members:
-            continue
-        walls = [r["wall_s"] for r in members]
-        out.append({"site": site, "profile": profile, "runs": len(members),
-                    "outcomes": sorted(r["outcome"] for r in members),
-                    "wall_median_s": statistics.median(walls), "wall_max_s": max(walls),
-                    "frames_median": statistics.median(r["frames"] for r in members),
-                    "wall_per_frame_ms": 1000.0 * statistics.median(r["wall_s"] / max(1, r["frames"]) for r in members),
-                    "cycle_p95_ms_median": statistics.median(r["cycle_p95_ms"] for r in members),
-                    "load_1min_before_max": max(r["load_1min_before"] for r in members)})
-    return out
 
 
 def _fmt(v) -> str:

@@ -76,3 +76,21 @@ def test_resume_skips_only_runs_finished_in_this_checkout(tmp_path):
     assert not run_experiment.finished_here(run_dir("crashed", {"outcome": "crashed"}))
     assert not run_experiment.finished_here(run_dir("killed_mid_write", '{"outcome": "rea'))
     assert not run_experiment.finished_here(run_dir("never_started", None))
+
+
+def test_wall_time_groups_give_each_site_and_profile_its_medians_and_maximum():
+    from nerf_nav.experiment.aggregate import wall_time_groups
+
+    def run(site, profile, wall, frames, outcome="reached"):
+        return {"site": site, "profile": profile, "wall_s": wall, "frames": frames, "cycle_p95_ms": frames / 2.0,
+                "outcome": outcome, "load_1min_before": wall / 100.0}
+
+    runs = [run("b", "default", 10.0, 100), run("b", "default", 30.0, 100, "stuck"), run("b", "default", 20.0, 400),
+            run("a", "perception", 50.0, 250), {**run("a", "perception", 0.0, 0, "crashed"), "wall_s": None}]
+    a, b = wall_time_groups(runs)
+    assert (a["site"], a["profile"], a["runs"], a["outcomes"], a["wall_max_s"]) == ("a", "perception", 1, ["reached"],
+                                                                                   50.0)
+    assert b["runs"] == 3 and b["outcomes"] == ["reached", "reached", "stuck"]
+    assert (b["wall_median_s"], b["wall_max_s"], b["frames_median"]) == (20.0, 30.0, 100.0)
+    assert b["wall_per_frame_ms"] == 100.0  # per-run ratios 100, 300 and 50 ms: the median, not a ratio of medians
+    assert b["cycle_p95_ms_median"] == 50.0 and b["load_1min_before_max"] == 0.3

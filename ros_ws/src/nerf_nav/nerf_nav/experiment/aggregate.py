@@ -217,3 +217,23 @@ def load_rows(runs_dir: Path) -> list[dict]:
         if summary.get("outcome") in TERMINAL:
             rows.append(row_from_summary(summary))
     return rows
+
+
+def wall_time_groups(runs: list[dict]) -> list[dict]:
+    """scripts/bench_mission.py's medians: per (site, profile), over the runs that have a wall time, the
+    median and maximum wall time, the median frames, wall time per frame and cycle p95, and the outcomes."""
+    out = []
+    for site, profile in sorted({(r["site"], r["profile"]) for r in runs}):
+        members = [r for r in runs if (r["site"], r["profile"]) == (site, profile) and r.get("wall_s") is not None]
+        if not members:
+            continue
+        walls = [r["wall_s"] for r in members]
+        out.append({"site": site, "profile": profile, "runs": len(members),
+                    "outcomes": sorted(r["outcome"] for r in members),
+                    "wall_median_s": float(np.median(walls)), "wall_max_s": float(max(walls)),
+                    "frames_median": float(np.median([r["frames"] for r in members])),
+                    "wall_per_frame_ms": 1000.0 * float(np.median([r["wall_s"] / max(1, r["frames"])
+                                                                   for r in members])),
+                    "cycle_p95_ms_median": float(np.median([r["cycle_p95_ms"] for r in members])),
+                    "load_1min_before_max": max(r["load_1min_before"] for r in members)})
+    return out
