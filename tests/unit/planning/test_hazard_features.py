@@ -235,3 +235,16 @@ def test_nerf_roughness_floor_config_is_checked(kw, match):
         GlobalCostmapConfig(field_evidence_model="nerf_roughness", **kw)
     with pytest.raises(ConfigError, match="field_evidence_model"):
         GlobalCostmapConfig(field_evidence_model="density")
+
+
+def test_nerf_roughness_floor_works_beside_the_shared_hazard_model():
+    """'krr_nerf_hazard' computes the hazard features once for its own model and for the floor: the floor
+    is the one 'krr_nerf' gets from the same view."""
+    floors = []
+    for method in ("krr_nerf", "krr_nerf_hazard"):
+        field, prior, up = _risk_site(np.random.default_rng(5), method=method, shared_model="isotonic")
+        ii, jj, cost = _edge_view(field, 36)
+        up.update(prior.cell_centers_map()[ii, jj], cost)
+        floors.append(up.field_evidence)
+    np.testing.assert_array_equal(floors[0], floors[1])
+    assert np.allclose(floors[1][13:27, 40:48], 6.0)

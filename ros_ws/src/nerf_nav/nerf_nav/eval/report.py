@@ -13,6 +13,7 @@ generated section is always the committed result file's.
 """
 from __future__ import annotations
 
+import collections
 import functools
 import json
 import logging
@@ -282,8 +283,7 @@ def bench_mission(r) -> str:
              "| wall per frame [ms] | cycle p95 [ms] |", "|---|---|---|---|---|---|---|---|"]
     for g in r["groups"]:
         verdict = "met" if g["wall_max_s"] <= target else "**missed**"
-        outcomes = ", ".join(f"{n} {o}" for o, n in sorted(
-            {o: g["outcomes"].count(o) for o in g["outcomes"]}.items()))
+        outcomes = ", ".join(f"{n} {o}" for o, n in sorted(collections.Counter(g["outcomes"]).items()))
         lines.append(f"| {g['site']} | {g['profile']} | {g['runs']} | {outcomes} | {g['wall_median_s']:.1f} / "
                      f"{g['wall_max_s']:.1f}, {verdict} | {g['frames_median']:.0f} | {g['wall_per_frame_ms']:.0f} | "
                      f"{g['cycle_p95_ms_median']:.0f} |")

@@ -330,13 +330,14 @@ class GlobalCostmapUpdater:
                 raise InputError(f"features must be (H, W, D) with (H, W)={(h, w)}, got {f.shape}")
             if not np.all(np.isfinite(f)):
                 raise InputError("features hold NaN/inf")
+            # the hazard features, once, for the shared model and the NeRF-spread floor alike
+            raw = (hazard_features(f, prior.resolution_m, config.hazard_window_m)
+                   if m == "krr_nerf_hazard" or config.field_evidence_model == "nerf_roughness" else None)
             if config.field_evidence_model == "nerf_roughness":
-                rough = hazard_features(f, prior.resolution_m, config.hazard_window_m)[
-                    ..., HAZARD_NAMES.index("rough_win")].ravel()
+                rough = raw[..., HAZARD_NAMES.index("rough_win")].ravel()
                 inner = np.linspace(0.0, 1.0, config.field_evidence_bins + 1)[1:-1]
                 self._rough_bin = np.searchsorted(np.quantile(rough, inner), rough, side="right").astype(np.int64)
             if m == "krr_nerf_hazard":
-                raw = hazard_features(f, prior.resolution_m, config.hazard_window_m)
                 if config.shared_model == "isotonic":
                     self._hazard = raw[..., HAZARD_NAMES.index("rough_win")].ravel().astype(np.float64)
                 else:
