@@ -31,7 +31,7 @@ from nerf_nav.paths import REPO_ROOT, recorded_scenario  # noqa: E402
 
 DEFAULT_RESULTS = REPO_ROOT / "docs" / "results" / "experiment"
 
-COLORS = {"none": "tab:red", "krr_nerf": "tab:green", "naive": "tab:orange", "krr_position": "tab:purple",
+COLORS = {"none": "tab:red", "krr_nerf": "tab:green", "krr_nerf_position": "tab:olive", "naive": "tab:orange", "krr_position": "tab:purple",
           "oracle": "tab:blue"}
 
 

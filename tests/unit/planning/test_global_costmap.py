@@ -111,6 +111,58 @@ def test_global_costmap_krr_position_fits_plane():
     assert np.allclose(r.costmap.data[labels == 0], truth[labels == 0], atol=1e-3)
 
 
+def test_krr_nerf_position_regresses_on_the_rays_and_the_cell_position_together():
+    """Cost = features . w + a plane in the position: neither method alone recovers it, the joint one does."""
+    prior, labels, feats = _toy(d=3, seed=5)
+    centers = prior.cell_centers_map()
+    truth = feats @ np.array([2.0, -1.0, 1.5]) + 0.1 * (centers[..., 0] - 100.0) + 3.0
+    ii, jj = np.mgrid[0:20:2, 0:10:2]  # sparse samples in cluster 0
+    xy, c = _xy(prior, ii, jj), truth[ii, jj].ravel()
+    err = {}
+    for m in ("krr_nerf", "krr_position", "krr_nerf_position"):
+        up = GlobalCostmapUpdater(_cfg(method=m, lambda_=1e-6, max_predicted_cost=10.0, prior_calibration="none"),
+                                  prior, labels, feats)
+        out = up.update(xy, c).costmap.data
+        err[m] = float(np.abs(out - np.clip(truth, 0, 10))[labels == 0].max())
+        assert np.array_equal(out[labels != 0], prior.data[labels != 0])  # the cluster restriction holds
+    assert err["krr_nerf_position"] < 1e-3 < 0.2 < min(err["krr_nerf"], err["krr_position"])
+
+
+def test_krr_nerf_position_prices_an_unseen_patch_the_rays_flag_and_a_trend_the_rays_miss():
+    """In one cluster: a patch whose NeRF features say 'rough' far from the seen cells takes the cost
+    of the seen rough cells (position alone cannot), and a cost trend with flat features is
+    extrapolated along the position (the rays alone cannot)."""
+    h, w = 20, 60
+    rng = np.random.default_rng(6)
+    labels = np.zeros((h, w), np.int32)
+    prior = Grid2D(np.full((h, w), 0.05, np.float32), 1.0, 0.0, 0.0, 0.0)
+    feats = rng.normal(0.0, 0.01, (h, w, 2)).astype(np.float32)
+    rough = np.zeros((h, w), bool)
+    rough[5:10, 10:14] = rough[5:10, 50:54] = True  # a seen rough patch and an unseen one 40 m east
+    feats[rough, 0] = 1.0
+    cost = np.where(rough, 6.0, 1.0)
+    ii, jj = np.mgrid[0:h, 0:20]  # the west third is seen
+    cfg = dict(lambda_=1e-3, prior_calibration="none")
+    up = GlobalCostmapUpdater(_cfg(method="krr_nerf_position", **cfg), prior, labels, feats)
+    pos = GlobalCostmapUpdater(_cfg(method="krr_position", **cfg), prior, labels, feats)
+    joint, plane = (u.update(_xy(prior, ii, jj), cost[ii, jj].ravel()).costmap.data for u in (up, pos))
+    far = rough.copy()
+    far[:, :20] = False
+    assert joint[far].mean() > 5.0 > 2.0 > plane[far].mean()
+    open_far = ~rough
+    open_far[:, :40] = False
+    assert abs(float(joint[open_far].mean()) - 1.0) < 0.5
+    # a trend with flat features: cost rising eastward over the seen third
+    trend = 1.0 + 0.1 * np.arange(w)[None, :].repeat(h, 0)
+    flat = np.zeros((h, w, 2), np.float32)
+    joint_t = GlobalCostmapUpdater(_cfg(method="krr_nerf_position", **cfg), prior, labels, flat).update(
+        _xy(prior, ii, jj), trend[ii, jj].ravel()).costmap.data
+    rays_t = GlobalCostmapUpdater(_cfg(method="krr_nerf", **cfg), prior, labels, flat).update(
+        _xy(prior, ii, jj), trend[ii, jj].ravel()).costmap.data
+    assert np.allclose(joint_t[:, 40:], trend[:, 40:], atol=0.05)
+    assert rays_t[:, 40:].mean() < trend[:, 40:].mean() - 2.0
+
+
 def test_global_costmap_newest_sample_wins_and_history_bound():
     prior, labels, feats = _toy()
     cfg = _cfg(max_samples_per_cluster=6, min_samples_to_fit=1)

@@ -1,7 +1,7 @@
 # Global costmap updater (nerf_nav.planning.global_costmap.GlobalCostmapConfig; clusters.* = nerf_nav.planning.clusters.ClusterConfig); defaults mirror the dataclasses.
 costmap_updater:
   ros__parameters:
-    # 'krr_nerf' (the paper: per-cluster KRR on NeRF rays), 'krr_nerf_hazard' (shared regression on NeRF hazard features), 'none' (baseline), 'naive', 'krr_position', 'oracle'
+    # 'krr_nerf' (the paper: per-cluster KRR on NeRF rays), 'krr_nerf_hazard' (shared regression on NeRF hazard features), 'krr_nerf_position' (per-cluster KRR on NeRF rays and the cell position), 'none' (baseline), 'naive', 'krr_position', 'oracle'
     method: krr_nerf
     # ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)
     lambda_: 1.0

@@ -103,7 +103,10 @@ lone cheap one prices it low).
 Methods (the experiment's switch): 'krr_nerf' (the paper: per-cluster KRR on the
 raw ray colour and depth),
 'krr_position' (the same KRR on features (x, y) of the cell centre in map metres,
-i.e. a plane per cluster; no NeRF), 'naive' (only step 5: observed cells),
+i.e. a plane per cluster; no NeRF), 'krr_nerf_position' (experimental: the same KRR on
+both, krr_nerf's regressors with the cell centre appended, so a cluster's fit is a plane
+in the position plus a linear function of the rays; against 'krr_position' the difference
+is the NeRF's), 'naive' (only step 5: observed cells),
 'none' (baseline: the prior, never changed), 'oracle' (the true cost from the start).
 """
 from __future__ import annotations
@@ -127,7 +130,9 @@ from nerf_nav.planning.krr import LinearKRR
 
 logger = logging.getLogger(__name__)
 
-METHODS = ("krr_nerf", "krr_nerf_hazard", "none", "naive", "krr_position", "oracle")
+METHODS = ("krr_nerf", "krr_nerf_hazard", "krr_nerf_position", "none", "naive", "krr_position", "oracle")
+NERF_METHODS = ("krr_nerf", "krr_nerf_hazard", "krr_nerf_position")  # the methods that read the NeRF raster
+KRR_METHODS = ("krr_nerf", "krr_nerf_position", "krr_position")  # the per-cluster LinearKRR methods
 SHARED_MODELS = ("linear", "isotonic")
 BEYOND_SUPPORT = ("prior", "extend")
 FIELD_EVIDENCE_MODELS = ("window", "nerf_roughness")
@@ -138,7 +143,8 @@ class GlobalCostmapConfig:
     """Parameters of the global costmap updater (docs/method.md section 7)."""
 
     method: str = doc_field("krr_nerf", "'krr_nerf' (the paper: per-cluster KRR on NeRF rays), 'krr_nerf_hazard' "
-                            "(shared regression on NeRF hazard features), 'none' (baseline), 'naive', 'krr_position', 'oracle'")
+                            "(shared regression on NeRF hazard features), 'krr_nerf_position' (per-cluster KRR on NeRF "
+                            "rays and the cell position), 'none' (baseline), 'naive', 'krr_position', 'oracle'")
     lambda_: float = doc_field(1.0, "ridge penalty of the per-cluster linear KRR [cost^2 per feature^2] (authors: 1)")
     fit_intercept: bool = doc_field(True, "fit an unregularised bias per cluster (False = sklearn KernelRidge) [-]")
     merge_policy: str = doc_field("replace", "prediction vs prior in a touched cluster: 'replace' (authors) or 'max'")
@@ -237,9 +243,9 @@ class GlobalCostmapConfig:
         require(self.field_evidence_model in FIELD_EVIDENCE_MODELS, n, "field_evidence_model",
                 self.field_evidence_model, f"one of {FIELD_EVIDENCE_MODELS}")
         if self.field_evidence_model == "nerf_roughness":
-            require(self.method in ("krr_nerf", "krr_nerf_hazard"), n, "field_evidence_model",
-                    self.field_evidence_model, f"needs the NeRF feature raster: method 'krr_nerf' or "
-                    f"'krr_nerf_hazard', not {self.method!r}")
+            require(self.method in NERF_METHODS, n, "field_evidence_model",
+                    self.field_evidence_model, f"needs the NeRF feature raster: a method of {NERF_METHODS}, "
+                    f"not {self.method!r}")
             require(self.field_evidence_radius_m > 0, n, "field_evidence_model", self.field_evidence_model,
                     "needs the floor on (field_evidence_radius_m > 0)")
         require(isinstance(self.field_evidence_bins, int) and self.field_evidence_bins >= 2, n,
@@ -306,7 +312,7 @@ class GlobalCostmapUpdater:
         config: GlobalCostmapConfig.
         prior: the initial global costmap (map frame).
         labels: (H, W) int cluster label per cell.
-        features: (H, W, D) float32 features per cell ('krr_nerf', 'krr_nerf_hazard'; may be None otherwise).
+        features: (H, W, D) float32 features per cell (the NERF_METHODS; may be None otherwise).
         oracle_cost: (H, W) true cost ('oracle' only).
     """
 
@@ -322,7 +328,7 @@ class GlobalCostmapUpdater:
         m = config.method
         self._hazard = None
         self._rough_bin: np.ndarray | None = None  # 'nerf_roughness': each cell's roughness bin (H * W,)
-        if m in ("krr_nerf_hazard", "krr_nerf"):
+        if m in NERF_METHODS:
             if features is None:
                 raise InputError(f"method {m!r} needs the feature raster")
             f = np.asarray(features, dtype=np.float32)
@@ -345,6 +351,8 @@ class GlobalCostmapUpdater:
                 f = None
             elif config.depth_features == "relative":
                 f = relative_depth_features(f)
+            if m == "krr_nerf_position":
+                f = np.concatenate([f.reshape(h, w, -1), prior.cell_centers_map().astype(np.float32)], axis=-1)
         elif m == "krr_position":
             f = prior.cell_centers_map().astype(np.float32)
         else:
@@ -423,7 +431,7 @@ class GlobalCostmapUpdater:
         if m == "krr_nerf_hazard":
             if self._fit_shared():
                 touched = [int(k) for k in np.unique(self.labels.ravel()[cells])]
-        elif m in ("krr_nerf", "krr_position"):
+        elif m in KRR_METHODS:
             labs = self.labels.ravel()[cells]
             for lab in np.unique(labs):
                 if lab == self.config.ignore_label:
