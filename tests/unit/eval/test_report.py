@@ -520,6 +520,31 @@ def test_nerf_risk_pilot_sections_pair_its_krr_nerf_with_each_bases_nerf_and_pos
                                                                                                      tmp_path)
 
 
+def test_nerf_position_sections_pair_the_joint_method_with_the_bases_nerf_and_position_runs(tmp_path):
+    from nerf_nav.experiment.aggregate import write_csv
+
+    results = tmp_path / "docs" / "results"
+
+    def row(method, seed, cost, reached=1):
+        return {"scenario": "generated_101_small", "method": method, "seed": seed, "map_seed": 0, "map_hash": "bbbb",
+                "reached": reached, "stuck": 0, "outcome": "reached" if reached else "timeout", "true_cost": cost,
+                "distance_m": 500.0, "set": "report"}
+
+    for spec, base in (("pilot", "experiment_perception"), ("heldout", "experiment_perception_heldout")):
+        names = [f"nerf_position_{spec}_vs_{m}" for m in ("krr_nerf", "krr_position")]
+        for name in names:
+            assert "no result file" in render(name, tmp_path)
+        write_csv([row("krr_nerf", k, 100.0, int(k > 2)) for k in range(5)]
+                  + [row("krr_position", k, 130.0) for k in range(5)], results / base / "runs.csv")
+        write_csv([row("krr_nerf_position", k, 90.0) for k in range(5)],
+                  results / f"experiment_nerf_position_{spec}" / "runs.csv")
+        label = "(pilot)" if spec == "pilot" else "(held out)"
+        assert (f"| generated_101_small | krr_nerf_position {label} | krr_nerf | 5 | 5 / 2 | 0.25 | -10.00"
+                in render(names[0], tmp_path))
+        assert (f"| generated_101_small | krr_nerf_position {label} | krr_position | 5 | 5 / 5 | 1 | -40.00"
+                in render(names[1], tmp_path))
+
+
 def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):
     from nerf_nav.eval.report import terminal_summaries
 

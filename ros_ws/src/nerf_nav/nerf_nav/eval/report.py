@@ -1306,6 +1306,10 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
                                                                    "krr_position")
                for tag, base in (("perception", "experiment_perception"),
                                  ("field_evidence", "experiment_field_evidence_pilot"))},
+            **{f"nerf_position_{spec}_vs_{base}": _against_base(a, f"experiment_nerf_position_{spec}", "(pilot)"
+                                                               if spec == "pilot" else "(held out)", base)
+               for spec, a in (("pilot", "experiment_perception"), ("heldout", "experiment_perception_heldout"))
+               for base in ("krr_nerf", "krr_position")},
             "rock_model_heldout_outcomes": _blocked_outcomes("experiment_rock_model_heldout"),
             "rock_model_medium_outcomes": _blocked_outcomes("experiment_rock_model_medium",
                                                             "experiment_rock_model_medium_base"),
