@@ -106,7 +106,8 @@ raw ray colour and depth),
 i.e. a plane per cluster; no NeRF), 'krr_nerf_position' (experimental: the same KRR on
 both, krr_nerf's regressors with the cell centre appended, so a cluster's fit is a plane
 in the position plus a linear function of the rays; against 'krr_position' the difference
-is the NeRF's), 'naive' (only step 5: observed cells),
+is the NeRF's; its closed-loop measurements are in docs/planning.md, "The rays and the
+position together"), 'naive' (only step 5: observed cells),
 'none' (baseline: the prior, never changed), 'oracle' (the true cost from the start).
 """
 from __future__ import annotations
