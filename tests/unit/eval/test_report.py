@@ -274,7 +274,13 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("clear_pilot_vs_full", _FULL_BASE, "experiment_clear_pilot", "(clear around)", "5 / 4"),
     ("clear_heldout_vs_full", _FULL_BASE, "experiment_clear_heldout", "(clear around)", "5 / 4"),
     ("full_recheck_vs_full", _FULL_BASE, "experiment_full_recheck", "(recheck)", "5 / 4"),
-    ("perception_heldout_vs_full", _FULL_BASE, "experiment_perception_heldout", "(perception)", "5 / 4")])
+    ("perception_heldout_vs_full", _FULL_BASE, "experiment_perception_heldout", "(perception)", "5 / 4"),
+    ("nerf_risk_heldout_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
+     "experiment_nerf_risk_heldout", "(NeRF risk)", "5 / 4"),
+    ("nerf_risk_heldout_vs_window", ("experiment_field_evidence_map0", _FULL_BASE[1]),
+     "experiment_nerf_risk_heldout", "(NeRF risk)", "5 / 4"),
+    ("field_evidence_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
+     "experiment_field_evidence_map0", "(field evidence)", "5 / 4")])
 def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
                                                                                  label, counts):
     results = tmp_path / "docs" / "results"
@@ -543,6 +549,16 @@ def test_nerf_position_sections_pair_the_joint_method_with_the_bases_nerf_and_po
                 in render(names[0], tmp_path))
         assert (f"| generated_101_small | krr_nerf_position {label} | krr_position | 5 | 5 / 5 | 1 | -40.00"
                 in render(names[1], tmp_path))
+
+
+def test_nerf_risk_heldout_is_read_against_the_held_out_specs_position_runs(tmp_path):
+    results = tmp_path / "docs" / "results"
+    assert "no result file" in render("nerf_risk_heldout_vs_position", tmp_path)
+    _write_runs_csv(results / "experiment_perception_heldout" / "runs.csv", _FULL_BASE[1])
+    _write_runs_csv(results / "experiment_nerf_risk_heldout" / "runs.csv",
+                    [("site", "krr_nerf", s, 1, "reached", 1, 0, 100.0, 520.0) for s in range(5)])
+    out = render("nerf_risk_heldout_vs_position", tmp_path)
+    assert "| site | krr_nerf (NeRF risk) | krr_position | 5 | 5 / 4 | 1 | -20.00" in out, out
 
 
 def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):

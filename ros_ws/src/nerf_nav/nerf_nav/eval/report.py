@@ -444,6 +444,11 @@ ACROSS_SECTIONS = {
     "nerf_risk_pilot_vs_perception": ("experiment_perception", "experiment_nerf_risk_pilot", "(NeRF risk)"),
     "nerf_risk_pilot_vs_field_evidence": ("experiment_field_evidence_pilot", "experiment_nerf_risk_pilot",
                                           "(NeRF risk)"),
+    "nerf_risk_heldout_vs_perception_heldout": ("experiment_perception_heldout", "experiment_nerf_risk_heldout",
+                                                "(NeRF risk)"),
+    "nerf_risk_heldout_vs_window": ("experiment_field_evidence_map0", "experiment_nerf_risk_heldout", "(NeRF risk)"),
+    "field_evidence_map0_vs_perception_heldout": ("experiment_perception_heldout", "experiment_field_evidence_map0",
+                                                  "(field evidence)"),
 }
 
 
@@ -1302,6 +1307,10 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "slow_arc_heldout_outcomes": _blocked_outcomes("experiment_slow_arc_heldout",
                                                            "experiment_perception_heldout"),
             "nerf_risk_pilot_outcomes": _blocked_outcomes("experiment_nerf_risk_pilot"),
+            "nerf_risk_heldout_outcomes": _blocked_outcomes("experiment_nerf_risk_heldout",
+                                                            "experiment_perception_heldout"),
+            "nerf_risk_heldout_vs_position": _against_base("experiment_perception_heldout",
+                                                           "experiment_nerf_risk_heldout", "(NeRF risk)", "krr_position"),
             **{f"nerf_risk_pilot_vs_{tag}_position": _against_base(base, "experiment_nerf_risk_pilot", "(NeRF risk)",
                                                                    "krr_position")
                for tag, base in (("perception", "experiment_perception"),
