@@ -432,6 +432,30 @@ def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_a
     assert "targets: medium_rocks 2 of 3 (highest precision 0.80); gen_medium 0 of 3 (highest precision 0.70)" in out
 
 
+def test_field_marks_section_sets_field_and_open_quantiles_side_by_side_with_the_medium_vs_small_aucs(tmp_path):
+    assert "no result file `docs/results/field_marks.json`" in render("field_marks", tmp_path)
+
+    def site(set_name, rocks, lo):
+        qs = {f"{k}_quantiles_{kind}": [lo + d for d in (0.0, 0.05, 0.1, 0.15, 0.2)] if kind == "field" else [0.0] * 5
+              for k in ("frame", "window", "step_q90") for kind in ("field", "open")}
+        return {"set": set_name, "rocks": rocks, "n_field_poses": 7, **qs, "auc_frame_field_vs_open": 0.9,
+                "auc_window_field_vs_open": 0.85, "auc_step_q90_field_vs_open": math.nan}
+    out_file = tmp_path / "docs" / "results" / "field_marks.json"
+    out_file.parent.mkdir(parents=True)
+    out_file.write_text(json.dumps({
+        "stereo_config": {"w_contrast": 6.0, "contrast_lethal": 0.15, "fused_step_ratio": 0.3}, "window_m": 7,
+        "min_observed": 10, "max_range_m": 10.0, "poses_per_site": "all",
+        "sites": {"med": site("tune", "medium", 0.4), "gen_small": site("report", "small", 0.3)},
+        "medium_vs_small": {"tune": {"frame": 0.62, "window": 0.7, "step_q90": 0.5}}}))
+    out = render("field_marks", tmp_path)
+    assert ("| med | tune | medium | 7 | 0.40 / 0.50 / 0.60 ; 0.00 / 0.00 / 0.00 | 0.40 / 0.50 / 0.60 ; "
+            "0.00 / 0.00 / 0.00 | 0.40 / 0.50 / 0.60 ; 0.00 / 0.00 / 0.00 | 0.90, 0.85, n/a |") in out, out
+    assert "| gen_small | report | small | 7 | 0.30 / 0.40 / 0.50 ;" in out
+    assert "_Tune sites, P(a medium-rock field frame's figure > a small-rock field frame's): frame share 0.62, " \
+           "window share 0.70, step ratio q90 0.50" in out
+    assert "Report sites" not in out  # no pair of report sites in this file: no line invented
+
+
 def test_isotonic_pilot_sections_pair_the_pilot_within_itself_and_against_the_full_specs_none(tmp_path):
     from nerf_nav.experiment.aggregate import write_csv
 

@@ -468,3 +468,62 @@ def _paired_interval(stat, n: int, n_resamples: int = 2000, seed: int = 0) -> di
     draws = draws[np.isfinite(draws)]
     ci = np.percentile(draws, [2.5, 97.5]) if draws.size else [float("nan")] * 2
     return {"value": value, "ci95": [float(ci[0]), float(ci[1])], "n_defined": int(draws.size)}
+
+
+def mark_shares(frames: dict, config: StereoCostmapConfig, disparities: dict, radius_m: float = 3.0,
+                min_observed: int = 10, max_range_m: float = 10.0) -> dict:
+    """How densely stereo marks a field's seen edge lethal, per frame of render_frames' output.
+
+    This is what the global map's field-evidence floor reads (planning/global_costmap.py, step 6): the
+    share of lethal marks among observed cells. Per field-edge frame, over its known cells within
+    `max_range_m` of the rover: 'frame' is the lethal share of the field cells, 'window' the largest
+    lethal share of a (2 radius_m + 1) m square window of map cells (the floor's window; a window needs
+    `min_observed` observed cells) centred on a field cell. Per open-ground twin the same over all its
+    cells. NaN where a frame has too few cells. Returns {'field': {'frame': [...], 'window': [...]},
+    'open': {...}} in frame order.
+    """
+    from scipy.ndimage import uniform_filter
+
+    gt = frames["world"].ground_truth(1.0)
+    if disparities.get("matcher") != _matcher_key(config):
+        raise ValueError("disparities were computed with other SGBM parameters than this config's")
+    if not (radius_m >= 0 and min_observed >= 1 and max_range_m > 0):
+        raise ValueError(f"need radius_m >= 0, min_observed >= 1, max_range_m > 0; got {radius_m}, "
+                         f"{min_observed}, {max_range_m}")
+    core = StereoCostmap(config)
+    half = int(round(radius_m))
+    size = 2 * half + 1
+    out = {}
+    for kind in ("field", "open"):
+        shares = {"frame": [], "window": [], "step_q90": []}
+        for i, f in enumerate(frames[kind]):
+            fc = frame_cells(f, core, gt, disparity=disparities[kind][i], geometric=False)
+            near = fc.range_m < max_range_m
+            target = near & fc.in_field if kind == "field" else near & ~fc.in_field
+            lethal = fc.cost >= core.config.lethal_cost
+            enough = target.sum() >= min_observed
+            shares["frame"].append(float(lethal[target].mean()) if enough else math.nan)
+            step = fc.step_ratio[target]
+            step = step[np.isfinite(step)]
+            shares["step_q90"].append(float(np.quantile(step, 0.9)) if enough and step.size else math.nan)
+            # the frame's cells on 1 m map cells, as the global map takes them (the mean of the samples)
+            ix, iy = np.floor(fc.x[near]).astype(np.int64), np.floor(fc.y[near]).astype(np.int64)
+            if ix.size == 0:
+                shares["window"].append(math.nan)
+                continue
+            ix, iy = ix - ix.min() + half, iy - iy.min() + half
+            shape = (int(iy.max()) + half + 1, int(ix.max()) + half + 1)
+            n = np.zeros(shape)
+            np.add.at(n, (iy, ix), 1.0)
+            total = np.zeros(shape)
+            np.add.at(total, (iy, ix), fc.cost[near])
+            is_target = np.zeros(shape)
+            np.add.at(is_target, (iy, ix), target[near].astype(float))
+            seen = n > 0
+            cell_lethal = seen & (np.divide(total, n, out=np.zeros(shape), where=seen) >= core.config.lethal_cost)
+            n_seen = uniform_filter(seen.astype(float), size, mode="constant") * size * size
+            n_lethal = uniform_filter(cell_lethal.astype(float), size, mode="constant") * size * size
+            ok = (n_seen >= min_observed - 0.5) & seen & (is_target > 0.5 * n)
+            shares["window"].append(float(np.max(n_lethal[ok] / n_seen[ok])) if ok.any() else math.nan)
+        out[kind] = shares
+    return out

@@ -664,6 +664,40 @@ def rock_model(r) -> str:
     return "\n".join(lines)
 
 
+@_section("docs/results/field_marks.json")
+def field_marks(r) -> str:
+    """Stereo's lethal-mark density and step ratio at field edges, medium against small rocks
+    (scripts/bench_field_marks.py)."""
+    cfg = r["stereo_config"]
+
+    def f(v):
+        return "n/a" if v is None or not math.isfinite(v) else f"{v:.2f}"
+
+    def q(v):
+        return f"{v[0]:.2f} / {v[2]:.2f} / {v[4]:.2f}" if v else "n/a"
+    lines = [f"`docs/results/field_marks.json`: {r['poses_per_site']} field-edge poses per site and their open-ground "
+             f"twins; stereo with the contrast term {cfg['w_contrast']:g} and the fused lethal rule "
+             f"({cfg['contrast_lethal']:g}, {cfg['fused_step_ratio']:g}); per frame, the cells within "
+             f"{r['max_range_m']:g} m: 'frame' = the lethal share of its field cells (open-ground twin: of all its "
+             f"cells), 'window' = the largest lethal share of a {r['window_m']} x {r['window_m']} m window on such a "
+             f"cell (at least {r['min_observed']} observed cells), 'step' = the 0.9 quantile of those cells' step "
+             "ratio (step / lethal step at the range); quantiles q10 / q50 / q90 over the frames; AUC = P(a field "
+             "frame's figure > an open-ground frame's).", "",
+             "| site | set | rocks | field frames | frame share: field / open | window share: field / open | "
+             "step ratio q90: field / open | AUC field vs open: frame, window, step |", "|---|---|---|---|---|---|---|---|"]
+    for name, site in r["sites"].items():
+        lines.append(f"| {name} | {site['set']} | {site['rocks']} | {site['n_field_poses']} | "
+                     + " | ".join(f"{q(site[f'{k}_quantiles_field'])} ; {q(site[f'{k}_quantiles_open'])}"
+                                  for k in ("frame", "window", "step_q90"))
+                     + " | " + ", ".join(f(site.get(f"auc_{k}_field_vs_open"))
+                                         for k in ("frame", "window", "step_q90")) + " |")
+    for set_name, m in r.get("medium_vs_small", {}).items():
+        lines += ["", f"_{set_name.capitalize()} sites, P(a medium-rock field frame's figure > a small-rock field "
+                      f"frame's): frame share {f(m['frame'])}, window share {f(m['window'])}, "
+                      f"step ratio q90 {f(m['step_q90'])} (0.5 = not told apart)._"]
+    return "\n".join(lines)
+
+
 @_section("docs/results/lethal_rule.json")
 def lethal_rule(r) -> str:
     """The fused lethal rule: the profile's and the tune-set choice per site (scripts/bench_lethal_rule.py)."""
@@ -1254,7 +1288,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
+SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),

@@ -353,7 +353,7 @@ class GlobalCostmapUpdater:
             elif config.depth_features == "relative":
                 f = relative_depth_features(f)
             if m == "krr_nerf_position":
-                f = np.concatenate([f.reshape(h, w, -1), prior.cell_centers_map().astype(np.float32)], axis=-1)
+                f = np.concatenate([f, prior.cell_centers_map().astype(np.float32)], axis=-1)
         elif m == "krr_position":
             f = prior.cell_centers_map().astype(np.float32)
         else:
