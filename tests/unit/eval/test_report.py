@@ -280,7 +280,15 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("nerf_risk_heldout_vs_window", ("experiment_field_evidence_map0", _FULL_BASE[1]),
      "experiment_nerf_risk_heldout", "(NeRF risk)", "5 / 4"),
     ("field_evidence_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
-     "experiment_field_evidence_map0", "(field evidence)", "5 / 4")])
+     "experiment_field_evidence_map0", "(field evidence)", "5 / 4"),
+    ("field_price_map0_vs_nerf_risk", ("experiment_nerf_risk_heldout", _FULL_BASE[1]),
+     "experiment_field_price_map0", "(NeRF risk at 9)", "5 / 4"),
+    ("field_price_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
+     "experiment_field_price_map0", "(NeRF risk at 9)", "5 / 4"),
+    ("field_price_map0_vs_window", ("experiment_field_price_window_map0", _FULL_BASE[1]),
+     "experiment_field_price_map0", "(NeRF risk at 9)", "5 / 4"),
+    ("field_price_window_map0_vs_field_evidence_map0", ("experiment_field_evidence_map0", _FULL_BASE[1]),
+     "experiment_field_price_window_map0", "(window at 9)", "5 / 4")])
 def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
                                                                                  label, counts):
     results = tmp_path / "docs" / "results"
@@ -575,14 +583,17 @@ def test_nerf_position_sections_pair_the_joint_method_with_the_bases_nerf_and_po
                 in render(names[1], tmp_path))
 
 
-def test_nerf_risk_heldout_is_read_against_the_held_out_specs_position_runs(tmp_path):
+@pytest.mark.parametrize("section, pilot_dir, label", [
+    ("nerf_risk_heldout_vs_position", "experiment_nerf_risk_heldout", "(NeRF risk)"),
+    ("field_price_map0_vs_position", "experiment_field_price_map0", "(NeRF risk at 9)")])
+def test_held_out_floor_runs_are_read_against_the_held_out_specs_position_runs(tmp_path, section, pilot_dir, label):
     results = tmp_path / "docs" / "results"
-    assert "no result file" in render("nerf_risk_heldout_vs_position", tmp_path)
+    assert "no result file" in render(section, tmp_path)
     _write_runs_csv(results / "experiment_perception_heldout" / "runs.csv", _FULL_BASE[1])
-    _write_runs_csv(results / "experiment_nerf_risk_heldout" / "runs.csv",
+    _write_runs_csv(results / pilot_dir / "runs.csv",
                     [("site", "krr_nerf", s, 1, "reached", 1, 0, 100.0, 520.0) for s in range(5)])
-    out = render("nerf_risk_heldout_vs_position", tmp_path)
-    assert "| site | krr_nerf (NeRF risk) | krr_position | 5 | 5 / 4 | 1 | -20.00" in out, out
+    out = render(section, tmp_path)
+    assert f"| site | krr_nerf {label} | krr_position | 5 | 5 / 4 | 1 | -20.00" in out, out
 
 
 def test_a_summary_without_an_integer_seed_is_left_out_not_fatal(tmp_path):

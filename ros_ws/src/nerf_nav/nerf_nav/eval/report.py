@@ -449,6 +449,14 @@ ACROSS_SECTIONS = {
     "nerf_risk_heldout_vs_window": ("experiment_field_evidence_map0", "experiment_nerf_risk_heldout", "(NeRF risk)"),
     "field_evidence_map0_vs_perception_heldout": ("experiment_perception_heldout", "experiment_field_evidence_map0",
                                                   "(field evidence)"),
+    "field_price_map0_vs_nerf_risk": ("experiment_nerf_risk_heldout", "experiment_field_price_map0",
+                                      "(NeRF risk at 9)"),
+    "field_price_map0_vs_perception_heldout": ("experiment_perception_heldout", "experiment_field_price_map0",
+                                               "(NeRF risk at 9)"),
+    "field_price_map0_vs_window": ("experiment_field_price_window_map0", "experiment_field_price_map0",
+                                   "(NeRF risk at 9)"),
+    "field_price_window_map0_vs_field_evidence_map0": ("experiment_field_evidence_map0",
+                                                       "experiment_field_price_window_map0", "(window at 9)"),
 }
 
 
@@ -1343,6 +1351,11 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "nerf_risk_pilot_outcomes": _blocked_outcomes("experiment_nerf_risk_pilot"),
             "nerf_risk_heldout_outcomes": _blocked_outcomes("experiment_nerf_risk_heldout",
                                                             "experiment_perception_heldout"),
+            "field_price_map0_vs_position": _against_base("experiment_perception_heldout",
+                                                          "experiment_field_price_map0", "(NeRF risk at 9)",
+                                                          "krr_position"),
+            "field_price_map0_outcomes": _blocked_outcomes("experiment_field_price_map0",
+                                                           "experiment_perception_heldout"),
             "nerf_risk_heldout_vs_position": _against_base("experiment_perception_heldout",
                                                            "experiment_nerf_risk_heldout", "(NeRF risk)", "krr_position"),
             **{f"nerf_risk_pilot_vs_{tag}_position": _against_base(base, "experiment_nerf_risk_pilot", "(NeRF risk)",
