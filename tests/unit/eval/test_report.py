@@ -638,8 +638,9 @@ def test_run_cpu_section_gives_each_processs_median_and_share(tmp_path):
     assert "| site | none | 1 | - | - | 0.0 | 0.0 | 20.0 |" in out, out
 
 
-def test_field_pricing_section_reads_each_recorded_run(tmp_path):
-    assert "no result file `docs/results/field_pricing.json`" in render("field_pricing", tmp_path)
+@pytest.mark.parametrize("section", ["field_pricing", "field_pricing_small", "field_pricing_price9"])
+def test_field_pricing_section_reads_each_recorded_run(tmp_path, section):
+    assert f"no result file `docs/results/{section}.json`" in render(section, tmp_path)
     frame = {"t": 10.0, "field_median": 2.9, "ring_median": 2.6, "auc_field_vs_ring": 0.63, "plan_field_share": 0.13}
     run = {"scenario": "site", "map_hash": "aaaa", "method": "krr_nerf", "seed": 0, "outcome": "stuck",
            "summary": {"frames": 100, "near_frames": 40, "entered_field_at_s": 326.0, "last_before_entry": frame,
@@ -655,9 +656,9 @@ def test_field_pricing_section_reads_each_recorded_run(tmp_path):
                          "near_medians": {
                  "field_median": 10.0, "ring_median": 2.0, "auc_field_vs_ring": 1.0, "plan_field_share": None}}}
     (tmp_path / "docs" / "results").mkdir(parents=True)
-    (tmp_path / "docs" / "results" / "field_pricing.json").write_text(json.dumps(
+    (tmp_path / "docs" / "results" / f"{section}.json").write_text(json.dumps(
         {"command": "scripts/eval_field_pricing.py X", "ring_m": 15.0, "near_m": 15.0, "runs": [run, never]}))
-    out = render("field_pricing", tmp_path)
+    out = render(section, tmp_path)
     assert ("| site | aaaa | krr_nerf | 0 | stuck | 40 / 100 | 326 | 2.90 / 2.60 | 0.63 | 0.13 | 2.90 / 2.60, 0.63, 0.13 | "
             "224 (5), 7.00 -> 2.40, 0.76 -> 0.48 | 24 m, +3.3 / 0 m |") in out, out
     assert "| oracle | 0 | reached | 40 / 100 | - | 10.00 / 2.00 | 1.00 | n/a |" in out and "| none | n/a / 0 m |\n" in out, out

@@ -559,6 +559,7 @@ def _field_pricing(rel: str):
 
 field_pricing = _field_pricing("docs/results/field_pricing.json")
 field_pricing_small = _field_pricing("docs/results/field_pricing_small.json")
+field_pricing_price9 = _field_pricing("docs/results/field_pricing_price9.json")
 
 
 def exit_failures(root: Path) -> str:
@@ -1296,7 +1297,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
+SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "field_pricing_price9": field_pricing_price9, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
