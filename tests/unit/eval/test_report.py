@@ -440,6 +440,38 @@ def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_a
     assert "targets: medium_rocks 2 of 3 (highest precision 0.80); gen_medium 0 of 3 (highest precision 0.70)" in out
 
 
+@pytest.mark.parametrize("section, spec_dir", [("field_price_map0", "experiment_field_price_map0"),
+                                               ("field_price_window_map0", "experiment_field_price_window_map0")])
+def test_a_spec_table_section_is_the_sweeps_own_table_file(tmp_path, section, spec_dir):
+    assert f"no result file `docs/results/{spec_dir}/table.md`" in render(section, tmp_path)
+    table = tmp_path / "docs" / "results" / spec_dir / "table.md"
+    table.parent.mkdir(parents=True)
+    table.write_text("| scenario | method |\n|---|---|\n| site | krr_nerf |\n")
+    assert render(section, tmp_path).startswith("| scenario | method |\n|---|---|\n| site | krr_nerf |")
+
+
+def test_stop_places_box_where_a_rock_stopped_the_method_on_that_map_per_spec(tmp_path):
+    assert "no result file" in render("field_price_map0_stops", tmp_path)
+    base = {"scenario": "generated_102_medium", "map_seed": 0, "map_hash": "h", "method": "krr_nerf"}
+    runs = {"experiment_perception_heldout": [
+                dict(base, seed=0, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 252.0, 164.0]]),
+                dict(base, seed=1, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 254.5, 170.25]]),
+                dict(base, seed=2, outcome="reached", trajectory=[[0.0, 100.0, 100.0], [2.0, 470.0, 138.0]]),
+                dict(base, seed=3, outcome="stuck", method="krr_position", trajectory=[[0.0, 1.0, 1.0]]),
+                dict(base, seed=4, outcome="stuck", map_seed=1, trajectory=[[0.0, 1.0, 1.0]])],
+            "experiment_field_price_map0": [dict(base, seed=0, outcome="timeout", trajectory=[[0.0, 5.0, 5.0]])]}
+    for spec, summaries in runs.items():
+        for k, summary in enumerate(summaries):
+            d = tmp_path / "docs" / "results" / spec / "runs" / f"r{k}"
+            d.mkdir(parents=True)
+            (d / "summary.json").write_text(json.dumps(summary))
+    out = render("field_price_map0_stops", tmp_path)
+    # another method and another map are left out; a reached run is not a stop
+    assert "| `experiment_perception_heldout` | 3 | 2 | 252.0 - 254.5 | 164.0 - 170.2 |" in out, out
+    assert "| `experiment_field_price_map0` | 1 | 0 | - | - |" in out, out
+    assert "experiment_nerf_risk_heldout" not in out  # no runs there: no row
+
+
 def test_field_marks_section_sets_field_and_open_quantiles_side_by_side_with_the_medium_vs_small_aucs(tmp_path):
     assert "no result file `docs/results/field_marks.json`" in render("field_marks", tmp_path)
 

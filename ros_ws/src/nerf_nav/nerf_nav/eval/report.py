@@ -855,6 +855,29 @@ def _map_seed_key(value):
     return None if value in (None, "") else int(value)
 
 
+def _stop_places(specs: tuple[str, ...], site: str, map_seed: int, method: str):
+    """Where a rock stopped `method` on `site`'s map `map_seed`, per spec (docs/results/<spec>/runs): the
+    stopped runs' last trajectory poses, as the box that holds them all."""
+    def render_stop_places(root: Path) -> str:
+        lines = [f"Runs of `{method}` on {site} map {map_seed} that a rock stopped: where each stopped (the last pose "
+                 "of its `summary.json` trajectory), as the box that holds them all.", "",
+                 "| runs of | terminal runs | stopped by a rock | stops: x range [m] | stops: y range [m] |",
+                 "|---|---|---|---|---|"]
+        found = False
+        for spec in specs:
+            runs = [v for k, v in terminal_summaries(root / "docs" / "results" / spec / "runs").items()
+                    if k[0] == site and k[1] == map_seed and k[3] == method]
+            if not runs:
+                continue
+            found = True
+            stops = [r["trajectory"][-1][1:3] for r in runs if r.get("outcome") == "stuck" and r.get("trajectory")]
+            xs, ys = [float(p[0]) for p in stops], [float(p[1]) for p in stops]
+            box = f"{min(xs):.1f} - {max(xs):.1f} | {min(ys):.1f} - {max(ys):.1f}" if stops else "- | -"
+            lines.append(f"| `{spec}` | {len(runs)} | {len(stops)} | {box} |")
+        return "\n".join(lines) if found else _missing(f"docs/results/{specs[0]}/runs")
+    return render_stop_places
+
+
 def terminal_summaries(runs_dir: Path) -> dict[tuple, dict]:
     """Terminal run summaries under runs_dir by (site, map seed, map hash, method, seed); none if it is
     absent. The map hash is part of the key (as in `experiment.stats.pair_key`), so a section that pairs
@@ -1323,6 +1346,12 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "hazard_isotonic_pilot_vs_none": _against_base("experiment_full", "experiment_hazard_isotonic_pilot",
                                                            "(profile)"),
             "hazard_extend_pilot": _table("docs/results/experiment_hazard_extend_pilot/table.md"),
+            "field_price_map0": _table("docs/results/experiment_field_price_map0/table.md"),
+            "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
+                                                    "experiment_field_evidence_map0", "experiment_field_price_map0",
+                                                    "experiment_field_price_window_map0"),
+                                                   "generated_102_medium", 0, "krr_nerf"),
+            "field_price_window_map0": _table("docs/results/experiment_field_price_window_map0/table.md"),
             **{f"hazard_extend_pilot_vs_{base}": _against_base("experiment_hazard_isotonic_pilot",
                                                                "experiment_hazard_extend_pilot", "(extend)", base)
                for base in ("krr_nerf", "krr_position", "krr_nerf_hazard")},
@@ -1355,8 +1384,6 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "field_price_map0_vs_position": _against_base("experiment_perception_heldout",
                                                           "experiment_field_price_map0", "(NeRF risk at 9)",
                                                           "krr_position"),
-            "field_price_map0_outcomes": _blocked_outcomes("experiment_field_price_map0",
-                                                           "experiment_perception_heldout"),
             "nerf_risk_heldout_vs_position": _against_base("experiment_perception_heldout",
                                                            "experiment_nerf_risk_heldout", "(NeRF risk)", "krr_position"),
             **{f"nerf_risk_pilot_vs_{tag}_position": _against_base(base, "experiment_nerf_risk_pilot", "(NeRF risk)",
