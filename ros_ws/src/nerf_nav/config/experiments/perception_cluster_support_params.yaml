@@ -1,7 +1,7 @@
 # Parameter overrides of the exploratory `cluster_support_map0` run (config/experiments/cluster_support_map0.yaml):
 # the perception profile (perception_params.yaml) with a cluster predicted only once at least 200 of
-# its cells have been observed (min_samples_to_fit, 5 in the profile). On generated_102_medium map 0
-# the price of the field's purest cluster fell in one update while the rover was still about 100 m
+# its cells have been observed (min_samples_to_fit: 5 in the shipped defaults and the profile).
+# On generated_102_medium map 0 the price of the field's purest cluster fell in one update while the rover was still about 100 m
 # away (docs/planning.md, "Where the held-out medium runs stop": the largest fall of the field's
 # median). If that fall came from a few of that cluster's cells seen far from the field, a cluster
 # that keeps its wary prior until more of it is seen keeps the field's interior costly. 200 is about
