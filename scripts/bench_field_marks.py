@@ -35,6 +35,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_perception import REPORT, TUNE, generated, write_result  # noqa: E402  (the same sites and poses)
 
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
+#: the floor's window half-width and evidence (perception_field_evidence_params.yaml), stereo's 10 m range
+RADIUS_M, MIN_OBSERVED, MAX_RANGE_M = 3.0, 10, 10.0
 
 
 def quantiles(v) -> list:
@@ -51,7 +53,8 @@ def main(argv=None) -> int:
     cfg = StereoCostmapConfig(w_contrast=6.0, contrast_lethal=0.15, fused_step_ratio=0.3)
     result = {"stereo_config": {"w_contrast": cfg.w_contrast, "contrast_lethal": cfg.contrast_lethal,
                                 "fused_step_ratio": cfg.fused_step_ratio},
-              "window_m": 7, "min_observed": 10, "max_range_m": 10.0, "quantiles": list(QUANTILES),
+              "window_m": int(2 * RADIUS_M + 1), "min_observed": MIN_OBSERVED, "max_range_m": MAX_RANGE_M,
+              "quantiles": list(QUANTILES),
               "poses_per_site": args.poses or "all", "sites": {}}
     sites = [("tune", scenario_path(f"{n}.yaml")) for n in TUNE] + [("report", generated(s, r)) for s, r in REPORT]
     print("| site | set | rocks | field frames | frame share, field: q10 / q50 / q90 | open | "
@@ -63,7 +66,8 @@ def main(argv=None) -> int:
         rocks = "medium" if "medium" in sc.name else "small"
         t0 = time.perf_counter()
         frames = render_frames(sc, max_poses=args.poses or None)
-        s = mark_shares(frames, cfg, stereo_disparities(frames, cfg))
+        s = mark_shares(frames, cfg, stereo_disparities(frames, cfg), radius_m=RADIUS_M, min_observed=MIN_OBSERVED,
+                        max_range_m=MAX_RANGE_M)
         r = result["sites"][sc.name] = {
             "set": set_name, "rocks": rocks, "n_field_poses": len(frames["field"]), **s,
             **{f"{k}_quantiles_{kind}": quantiles(s[kind][k]) for k in ("frame", "window", "step_q90") for kind in ("field", "open")},

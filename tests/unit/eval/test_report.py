@@ -17,6 +17,25 @@ def test_committed_generated_sections_are_up_to_date():
     assert not stale, f"run scripts/write_results.py: stale generated sections in {stale}"
 
 
+def test_every_opening_marker_in_the_docs_is_a_rendered_section():
+    import re
+
+    from nerf_nav.eval.report import MARK, SECTIONS
+
+    for f in targets(REPO_ROOT):
+        text = f.read_text()
+        opened = re.findall(r"<!-- generated:(\S+) -->", text)
+        matched = [m.group("name") for m in MARK.finditer(text)]
+        assert opened == matched, f"{f.name}: markers the generator does not match: {sorted(set(opened) - set(matched))}"
+        assert set(matched) <= set(SECTIONS), f"{f.name}: unknown sections {sorted(set(matched) - set(SECTIONS))}"
+
+
+def test_a_section_name_with_digits_is_rendered(tmp_path):
+    text = "<!-- generated:field_price_map0 -->\n<!-- /generated:field_price_map0 -->\n"
+    out = update_text(text, tmp_path)
+    assert "no result file `docs/results/experiment_field_price_map0/table.md`" in out, out
+
+
 def test_update_replaces_only_marked_sections(tmp_path):
     (tmp_path / "docs" / "results").mkdir(parents=True)
     (tmp_path / "docs" / "results" / "hazard_features.json").write_text(json.dumps(
@@ -288,6 +307,8 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("field_price_map0_vs_window", ("experiment_field_price_window_map0", _FULL_BASE[1]),
      "experiment_field_price_map0", "(NeRF risk at 9)", "5 / 4"),
     ("field_price_window_map0_vs_field_evidence_map0", ("experiment_field_evidence_map0", _FULL_BASE[1]),
+     "experiment_field_price_window_map0", "(window at 9)", "5 / 4"),
+    ("field_price_window_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
      "experiment_field_price_window_map0", "(window at 9)", "5 / 4")])
 def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
                                                                                  label, counts):
@@ -450,16 +471,18 @@ def test_a_spec_table_section_is_the_sweeps_own_table_file(tmp_path, section, sp
     assert render(section, tmp_path).startswith("| scenario | method |\n|---|---|\n| site | krr_nerf |")
 
 
-def test_stop_places_box_where_a_rock_stopped_the_method_on_that_map_per_spec(tmp_path):
+def test_stop_places_say_where_a_rock_stopped_the_method_on_that_map_per_spec(tmp_path):
     assert "no result file" in render("field_price_map0_stops", tmp_path)
     base = {"scenario": "generated_102_medium", "map_seed": 0, "map_hash": "h", "method": "krr_nerf"}
     runs = {"experiment_perception_heldout": [
-                dict(base, seed=0, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 252.0, 164.0]]),
+                dict(base, seed=0, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 240.0, 150.0]]),
                 dict(base, seed=1, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 254.5, 170.25]]),
                 dict(base, seed=2, outcome="reached", trajectory=[[0.0, 100.0, 100.0], [2.0, 470.0, 138.0]]),
                 dict(base, seed=3, outcome="stuck", method="krr_position", trajectory=[[0.0, 1.0, 1.0]]),
                 dict(base, seed=4, outcome="stuck", map_seed=1, trajectory=[[0.0, 1.0, 1.0]])],
-            "experiment_field_price_map0": [dict(base, seed=0, outcome="timeout", trajectory=[[0.0, 5.0, 5.0]])]}
+            "experiment_field_price_map0": [dict(base, seed=0, outcome="timeout", trajectory=[[0.0, 5.0, 5.0]])],
+            "experiment_field_price_window_map0": [
+                dict(base, seed=0, outcome="stuck", trajectory=[[0.0, 100.0, 100.0], [2.0, 255.0, 170.5]])]}
     for spec, summaries in runs.items():
         for k, summary in enumerate(summaries):
             d = tmp_path / "docs" / "results" / spec / "runs" / f"r{k}"
@@ -467,8 +490,10 @@ def test_stop_places_box_where_a_rock_stopped_the_method_on_that_map_per_spec(tm
             (d / "summary.json").write_text(json.dumps(summary))
     out = render("field_price_map0_stops", tmp_path)
     # another method and another map are left out; a reached run is not a stop
-    assert "| `experiment_perception_heldout` | 3 | 2 | 252.0 - 254.5 | 164.0 - 170.2 |" in out, out
-    assert "| `experiment_field_price_map0` | 1 | 0 | - | - |" in out, out
+    assert "The median of all 3 stops below is (254.5, 170.2) [m]." in out, out
+    assert "| `experiment_perception_heldout` | 3 | 2 | (247.2, 160.1) | 1 of 2 |" in out, out
+    assert "| `experiment_field_price_window_map0` | 1 | 1 | (255.0, 170.5) | 1 of 1 |" in out, out
+    assert "| `experiment_field_price_map0` | 1 | 0 | - | 0 of 0 |" in out, out
     assert "experiment_nerf_risk_heldout" not in out  # no runs there: no row
 
 

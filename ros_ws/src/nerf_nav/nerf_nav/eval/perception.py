@@ -474,13 +474,16 @@ def mark_shares(frames: dict, config: StereoCostmapConfig, disparities: dict, ra
                 min_observed: int = 10, max_range_m: float = 10.0) -> dict:
     """How densely stereo marks a field's seen edge lethal, per frame of render_frames' output.
 
-    This is what the global map's field-evidence floor reads (planning/global_costmap.py, step 6): the
-    share of lethal marks among observed cells. Per field-edge frame, over its known cells within
-    `max_range_m` of the rover: 'frame' is the lethal share of the field cells, 'window' the largest
-    lethal share of a (2 radius_m + 1) m square window of map cells (the floor's window; a window needs
-    `min_observed` observed cells) centred on a field cell. Per open-ground twin the same over all its
-    cells. NaN where a frame has too few cells. Returns {'field': {'frame': [...], 'window': [...]},
-    'open': {...}} in frame order.
+    The global map's field-evidence floor (planning/global_costmap.py, step 6) reads the share of lethal
+    marks among a window's observed cells. Per field-edge frame, over its known cells within `max_range_m`
+    of the rover: 'window' is the floor's figure, the largest lethal share of a (2 radius_m + 1) m square
+    window of 1 m map cells (the global map's resolution; a cell is lethal when the mean of its samples is,
+    as there, and a window needs `min_observed` observed cells) centred on a field cell; 'frame' is the
+    lethal share of the frame's field cells, one window as large as the view; 'step_q90' is the 0.9
+    quantile of those cells' step ratio (the step over the lethal step at the cell's range: how tall the
+    rocks stereo sees are, whatever the lethal rule). Per open-ground twin the same over its cells outside
+    every field. NaN where a frame has too few cells. Returns {'field': {'frame': [...], 'window': [...],
+    'step_q90': [...]}, 'open': {...}} in frame order.
     """
     from scipy.ndimage import uniform_filter
 

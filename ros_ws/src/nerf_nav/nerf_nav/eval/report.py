@@ -21,7 +21,7 @@ import math
 import re
 from pathlib import Path
 
-MARK = re.compile(r"(<!-- generated:(?P<name>[a-z_]+) -->\n)(?P<body>.*?)(<!-- /generated:(?P=name) -->)", re.S)
+MARK = re.compile(r"(<!-- generated:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /generated:(?P=name) -->)", re.S)
 
 
 def _json(root: Path, rel: str):
@@ -455,6 +455,8 @@ ACROSS_SECTIONS = {
                                                "(NeRF risk at 9)"),
     "field_price_map0_vs_window": ("experiment_field_price_window_map0", "experiment_field_price_map0",
                                    "(NeRF risk at 9)"),
+    "field_price_window_map0_vs_perception_heldout": ("experiment_perception_heldout",
+                                                      "experiment_field_price_window_map0", "(window at 9)"),
     "field_price_window_map0_vs_field_evidence_map0": ("experiment_field_evidence_map0",
                                                        "experiment_field_price_window_map0", "(window at 9)"),
 }
@@ -687,9 +689,10 @@ def field_marks(r) -> str:
     lines = [f"`docs/results/field_marks.json`: {r['poses_per_site']} field-edge poses per site and their open-ground "
              f"twins; stereo with the contrast term {cfg['w_contrast']:g} and the fused lethal rule "
              f"({cfg['contrast_lethal']:g}, {cfg['fused_step_ratio']:g}); per frame, the cells within "
-             f"{r['max_range_m']:g} m: 'frame' = the lethal share of its field cells (open-ground twin: of all its "
-             f"cells), 'window' = the largest lethal share of a {r['window_m']} x {r['window_m']} m window on such a "
-             f"cell (at least {r['min_observed']} observed cells), 'step' = the 0.9 quantile of those cells' step "
+             f"{r['max_range_m']:g} m: 'frame' = the lethal share of its field cells (open-ground twin: of its "
+             f"cells outside the fields), 'window' = the largest lethal share of a {r['window_m']} x "
+             f"{r['window_m']} m window on such a cell (at least {r['min_observed']} observed 1 m cells; the "
+             "floor's figure), 'step' = the 0.9 quantile of those cells' step "
              "ratio (step / lethal step at the range); quantiles q10 / q50 / q90 over the frames; AUC = P(a field "
              "frame's figure > an open-ground frame's).", "",
              "| site | set | rocks | field frames | frame share: field / open | window share: field / open | "
@@ -855,26 +858,35 @@ def _map_seed_key(value):
     return None if value in (None, "") else int(value)
 
 
-def _stop_places(specs: tuple[str, ...], site: str, map_seed: int, method: str):
+def _stop_places(specs: tuple[str, ...], site: str, map_seed: int, method: str, near_m: float = 10.0):
     """Where a rock stopped `method` on `site`'s map `map_seed`, per spec (docs/results/<spec>/runs): the
-    stopped runs' last trajectory poses, as the box that holds them all."""
+    stopped runs' last trajectory poses, their median, and how many lie within `near_m` of the median of
+    every listed spec's stops."""
+    import statistics
+
     def render_stop_places(root: Path) -> str:
-        lines = [f"Runs of `{method}` on {site} map {map_seed} that a rock stopped: where each stopped (the last pose "
-                 "of its `summary.json` trajectory), as the box that holds them all.", "",
-                 "| runs of | terminal runs | stopped by a rock | stops: x range [m] | stops: y range [m] |",
-                 "|---|---|---|---|---|"]
-        found = False
+        stops = {}
         for spec in specs:
             runs = [v for k, v in terminal_summaries(root / "docs" / "results" / spec / "runs").items()
                     if k[0] == site and k[1] == map_seed and k[3] == method]
-            if not runs:
-                continue
-            found = True
-            stops = [r["trajectory"][-1][1:3] for r in runs if r.get("outcome") == "stuck" and r.get("trajectory")]
-            xs, ys = [float(p[0]) for p in stops], [float(p[1]) for p in stops]
-            box = f"{min(xs):.1f} - {max(xs):.1f} | {min(ys):.1f} - {max(ys):.1f}" if stops else "- | -"
-            lines.append(f"| `{spec}` | {len(runs)} | {len(stops)} | {box} |")
-        return "\n".join(lines) if found else _missing(f"docs/results/{specs[0]}/runs")
+            if runs:
+                stops[spec] = (len(runs), [(float(r["trajectory"][-1][1]), float(r["trajectory"][-1][2])) for r in runs
+                                           if r.get("outcome") == "stuck" and r.get("trajectory")])
+        if not stops:
+            return _missing(f"docs/results/{specs[0]}/runs")
+        pooled = [p for _, ps in stops.values() for p in ps]
+        centre = (statistics.median(p[0] for p in pooled), statistics.median(p[1] for p in pooled)) if pooled else None
+        where = f"({centre[0]:.1f}, {centre[1]:.1f})" if centre else "n/a"
+        lines = [f"Runs of `{method}` on {site} map {map_seed} that a rock stopped: where each stopped (the last pose "
+                 f"of its `summary.json` trajectory). The median of all {len(pooled)} stops below is {where} [m].", "",
+                 f"| runs of | terminal runs | stopped by a rock | median stop (x, y) [m] | stops within {near_m:g} m "
+                 "of the median of all |", "|---|---|---|---|---|"]
+        for spec, (n, ps) in stops.items():
+            med = (f"({statistics.median(p[0] for p in ps):.1f}, {statistics.median(p[1] for p in ps):.1f})"
+                   if ps else "-")
+            near = sum(math.hypot(p[0] - centre[0], p[1] - centre[1]) <= near_m for p in ps) if ps else 0
+            lines.append(f"| `{spec}` | {n} | {len(ps)} | {med} | {near} of {len(ps)} |")
+        return "\n".join(lines)
     return render_stop_places
 
 
