@@ -309,7 +309,9 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("field_price_window_map0_vs_field_evidence_map0", ("experiment_field_evidence_map0", _FULL_BASE[1]),
      "experiment_field_price_window_map0", "(window at 9)", "5 / 4"),
     ("field_price_window_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
-     "experiment_field_price_window_map0", "(window at 9)", "5 / 4")])
+     "experiment_field_price_window_map0", "(window at 9)", "5 / 4"),
+    ("cluster_support_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
+     "experiment_cluster_support_map0", "(cluster support 200)", "5 / 4")])
 def test_runs_read_against_the_spec_they_extend_pair_by_site_map_method_and_seed(tmp_path, section, base, pilot_dir,
                                                                                  label, counts):
     results = tmp_path / "docs" / "results"
@@ -462,7 +464,8 @@ def test_lethal_rule_section_sets_the_profile_and_the_tune_choice_side_by_side_a
 
 
 @pytest.mark.parametrize("section, spec_dir", [("field_price_map0", "experiment_field_price_map0"),
-                                               ("field_price_window_map0", "experiment_field_price_window_map0")])
+                                               ("field_price_window_map0", "experiment_field_price_window_map0"),
+                                               ("cluster_support_map0", "experiment_cluster_support_map0")])
 def test_a_spec_table_section_is_the_sweeps_own_table_file(tmp_path, section, spec_dir):
     assert f"no result file `docs/results/{spec_dir}/table.md`" in render(section, tmp_path)
     table = tmp_path / "docs" / "results" / spec_dir / "table.md"

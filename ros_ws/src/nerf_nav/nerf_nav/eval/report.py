@@ -457,6 +457,8 @@ ACROSS_SECTIONS = {
                                    "(NeRF risk at 9)"),
     "field_price_window_map0_vs_perception_heldout": ("experiment_perception_heldout",
                                                       "experiment_field_price_window_map0", "(window at 9)"),
+    "cluster_support_map0_vs_perception_heldout": ("experiment_perception_heldout", "experiment_cluster_support_map0",
+                                                   "(cluster support 200)"),
     "field_price_window_map0_vs_field_evidence_map0": ("experiment_field_evidence_map0",
                                                        "experiment_field_price_window_map0", "(window at 9)"),
 }
@@ -1364,6 +1366,7 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
                                                     "experiment_field_price_window_map0"),
                                                    "generated_102_medium", 0, "krr_nerf"),
             "field_price_window_map0": _table("docs/results/experiment_field_price_window_map0/table.md"),
+            "cluster_support_map0": _table("docs/results/experiment_cluster_support_map0/table.md"),
             **{f"hazard_extend_pilot_vs_{base}": _against_base("experiment_hazard_isotonic_pilot",
                                                                "experiment_hazard_extend_pilot", "(extend)", base)
                for base in ("krr_nerf", "krr_position", "krr_nerf_hazard")},
