@@ -19,6 +19,7 @@ import numpy as np
 from scipy.stats import mannwhitneyu
 
 from nerf_nav.planning.cell_fusion import CellFusion
+from nerf_nav.planning.global_costmap import window_lethal_share
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig, grid_to_map
 from nerf_nav.sim.scenario import Scenario
@@ -485,8 +486,6 @@ def mark_shares(frames: dict, config: StereoCostmapConfig, disparities: dict, ra
     every field. NaN where a frame has too few cells. Returns {'field': {'frame': [...], 'window': [...],
     'step_q90': [...]}, 'open': {...}} in frame order.
     """
-    from scipy.ndimage import uniform_filter
-
     gt = frames["world"].ground_truth(1.0)
     if disparities.get("matcher") != _matcher_key(config):
         raise ValueError("disparities were computed with other SGBM parameters than this config's")
@@ -495,7 +494,6 @@ def mark_shares(frames: dict, config: StereoCostmapConfig, disparities: dict, ra
                          f"{min_observed}, {max_range_m}")
     core = StereoCostmap(config)
     half = int(round(radius_m))
-    size = 2 * half + 1
     out = {}
     for kind in ("field", "open"):
         shares = {"frame": [], "window": [], "step_q90": []}
@@ -524,9 +522,8 @@ def mark_shares(frames: dict, config: StereoCostmapConfig, disparities: dict, ra
             np.add.at(is_target, (iy, ix), target[near].astype(float))
             seen = n > 0
             cell_lethal = seen & (np.divide(total, n, out=np.zeros(shape), where=seen) >= core.config.lethal_cost)
-            n_seen = uniform_filter(seen.astype(float), size, mode="constant") * size * size
-            n_lethal = uniform_filter(cell_lethal.astype(float), size, mode="constant") * size * size
-            ok = (n_seen >= min_observed - 0.5) & seen & (is_target > 0.5 * n)
-            shares["window"].append(float(np.max(n_lethal[ok] / n_seen[ok])) if ok.any() else math.nan)
+            share, has = window_lethal_share(seen, cell_lethal, half, min_observed)
+            ok = has & seen & (is_target > 0.5 * n)
+            shares["window"].append(float(np.max(share[ok])) if ok.any() else math.nan)
         out[kind] = shares
     return out

@@ -295,6 +295,19 @@ def initial_costmap_from_top_down(rgb: np.ndarray, resolution_m: float, origin_x
     return Grid2D((scale * a.mean(axis=2)).astype(np.float32), resolution_m, origin_x_m, origin_y_m, origin_yaw_rad)
 
 
+def window_lethal_share(seen: np.ndarray, lethal: np.ndarray, half: int, min_observed: int):
+    """(share, has) per cell of a grid: the share of lethal cells among the observed cells of the
+    (2 half + 1)-cell square window around it (outside the grid counts as unobserved), and whether that
+    window holds at least `min_observed` observed cells (share 0 where it does not). `seen` and `lethal`
+    are (H, W) bool. The field-evidence floor's figure (step 6), also measured by eval/perception.py."""
+    size = 2 * half + 1
+    # window sums (mean * cells)
+    n_seen = uniform_filter(np.asarray(seen, np.float64), size, mode="constant") * size * size
+    n_lethal = uniform_filter(np.asarray(lethal, np.float64), size, mode="constant") * size * size
+    has = n_seen >= min_observed - 0.5
+    return np.divide(n_lethal, n_seen, out=np.zeros(n_seen.shape), where=has), has
+
+
 def relative_depth_features(features: np.ndarray) -> np.ndarray:
     """(..., 4 N_rays) NeRF features [r, g, b, d] per ray -> the same with d minus the patch's mean d.
 
@@ -560,14 +573,9 @@ class GlobalCostmapUpdater:
         cfg = self.config
         shape = self.prior.shape
         half = int(round(cfg.field_evidence_radius_m / self.prior.resolution_m))
-        size = 2 * half + 1
-        seen = obs.reshape(shape).astype(np.float64)
-        lethal = (seen > 0) & (np.nan_to_num(self._observed.reshape(shape), nan=0.0) >= cfg.lethal_cost)
-        # window sums (mean * cells; outside the grid counts as unobserved)
-        n_seen = uniform_filter(seen, size, mode="constant") * size * size
-        n_lethal = uniform_filter(lethal.astype(np.float64), size, mode="constant") * size * size
-        has = n_seen >= cfg.field_evidence_min_observed - 0.5
-        share = np.divide(n_lethal, n_seen, out=np.zeros(shape), where=has)
+        seen = obs.reshape(shape)
+        lethal = seen & (np.nan_to_num(self._observed.reshape(shape), nan=0.0) >= cfg.lethal_cost)
+        share, has = window_lethal_share(seen, lethal, half, cfg.field_evidence_min_observed)
         if self._rough_bin is not None:
             share = self._share_from_roughness(share.ravel(), has.ravel())
         floor = cfg.field_evidence_cost * np.minimum(1.0, share / cfg.field_evidence_share)
