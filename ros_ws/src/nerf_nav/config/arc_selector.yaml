@@ -68,5 +68,11 @@ arc_selector:
     blind_zone_m: 3.0
     # distance along the global path of the local goal [m]
     lookahead_m: 15.0
+    # frames a lethal cell stereo saw within lethal_memory_range_m stays lethal for the arcs (planning/lethal_memory.py); 0: off [count]
+    lethal_memory_frames: 0
+    # only lethal cells this near the rover are remembered [m]
+    lethal_memory_range_m: 6.0
+    # a remembered cell seen below lethal from this much nearer than its nearest lethal view is forgotten at once [m]
+    lethal_memory_clear_m: 1.0
     # the mission goal counts as reached within this distance [m] (paper: 10)
     goal_tolerance_m: 10.0

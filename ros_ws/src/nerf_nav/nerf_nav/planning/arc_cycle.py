@@ -11,14 +11,16 @@ frame is ready, which inputs answer it, and what the command is:
   any frame is answered after a wall-clock wait the caller chooses).
 * the answer: the pose of the frame (else the latest pose); no pose or no goal: stop;
   within goal_tolerance_m of the goal: stop; else the local costmap's lethal cells
-  grown by the footprint (local inflation), the local goal from the frame's plan (else
+  (with the lethal cells it remembers from recent frames, `lethal_memory.LethalMemory`,
+  when `lethal_memory_frames` > 0) grown by the footprint (local inflation), the local goal from the frame's plan (else
   the latest plan), and the frame's global map (else the latest, else the prior) with
   its halo added near the rover only (`inflation.inflate_near`, the arcs reach at
   most v * horizon) go to `arcs.ArcSelector`. A NerfNavError on the way stops the rover.
 * each frame is answered once: the newest answered frame asked again (its local
   costmap sent again) gets the same command again, and the selector's state (the
   rotate-in-place recovery) does not advance twice for one frame. An older answered
-  frame asked again means time went back (a replay restarted): answered anew.
+  frame asked again means time went back (a replay restarted): answered anew, with the
+  lethal memory cleared.
 * a global map that comes before the goal is the prior: the launcher sends the goal
   after the prior is published, and the prior shares t = 0 with frame 0's update, so
   it is kept apart and frame 0 waits for its update (determinism).
@@ -37,6 +39,7 @@ from nerf_nav.errors import NerfNavError
 from nerf_nav.planning.arcs import ArcSelector, ArcSelectorConfig, goal_reached, local_goal_from_path
 from nerf_nav.planning.grid import Grid2D
 from nerf_nav.planning.inflation import InflationConfig, inflate, inflate_near
+from nerf_nav.planning.lethal_memory import LethalMemory
 from nerf_nav.stamps import REPEAT, RecentStamps
 
 MAX_PENDING = 20  #: frames waiting for their inputs (a burst of probes must not push a frame out)
@@ -83,6 +86,8 @@ class ArcCycle:
         # costmap of another stamp (a replay, a probe) never displaces a frame's
         self.pending: OrderedDict[Hashable, tuple[object, float]] = OrderedDict()
         self.answered = RecentStamps(MAX_ANSWERED)  # recent answers by frame (nerf_nav.stamps)
+        self.memory = LethalMemory(config.lethal_memory_frames, config.lethal_memory_range_m,
+                                   config.lethal_memory_clear_m, config.lethal_cost)
 
     # --- inputs --------------------------------------------------------------------
     def set_goal(self, xy: tuple[float, float]) -> None:
@@ -147,8 +152,11 @@ class ArcCycle:
     def command(self, key: Hashable, local: Grid2D | Callable[[], Grid2D]) -> FrameCommand:
         """The command answering frame `key` with its local costmap (or a callable making it,
         called only when the arcs are scored). A frame already answered gets its answer again."""
+        handled = key in self.answered
         if self.answered.seen(key) == REPEAT:  # the newest answer, asked again
             return self.answered.result(key)
+        if handled:  # an older frame again: time went back, what was seen after it is not known yet
+            self.memory.reset()
         out = self._command(key, local)
         self.answered.done(key, out)
         return out
@@ -162,6 +170,9 @@ class ArcCycle:
             return FrameCommand(log="reached", message="goal reached: stopping")
         try:
             grid = local() if callable(local) else local
+            if self.memory.enabled:
+                self.memory.update(grid, pose)
+                grid = self.memory.apply(grid)
             grid = inflate(grid, c.lethal_cost, self.local_inflation)
             plan_xy = self.plans.get(key, self.plan_xy)
             local_goal = local_goal_from_path(plan_xy, pose, c.lookahead_m, self.goal_xy)

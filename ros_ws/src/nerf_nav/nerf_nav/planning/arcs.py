@@ -147,6 +147,11 @@ class ArcSelectorConfig:
     blind_zone_m: float = doc_field(3.0, "arc length within which unknown local samples count as seen (the stereo "
                                          "near-field blind zone, covered by the previous frame) [m]")
     lookahead_m: float = doc_field(15.0, "distance along the global path of the local goal [m]")
+    lethal_memory_frames: int = doc_field(0, "frames a lethal cell stereo saw within lethal_memory_range_m stays "
+                                             "lethal for the arcs (planning/lethal_memory.py); 0: off [count]")
+    lethal_memory_range_m: float = doc_field(6.0, "only lethal cells this near the rover are remembered [m]")
+    lethal_memory_clear_m: float = doc_field(1.0, "a remembered cell seen below lethal from this much nearer than "
+                                                  "its nearest lethal view is forgotten at once [m]")
     goal_tolerance_m: float = doc_field(10.0, "the mission goal counts as reached within this distance [m] (paper: 10)")
 
     def __post_init__(self) -> None:
@@ -156,7 +161,8 @@ class ArcSelectorConfig:
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, f, v, "must be finite and > 0")
         for f in ("omega_max_rad_s", "w_steer", "w_trav", "w_goal", "unknown_cost", "turn_in_place_tol_rad",
-                  "rotate_in_place_rad", "sensor_period_s", "stop_margin_m", "blind_zone_m", "backup_distance_m"):
+                  "rotate_in_place_rad", "sensor_period_s", "stop_margin_m", "blind_zone_m", "backup_distance_m",
+                  "lethal_memory_range_m", "lethal_memory_clear_m"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v) and v >= 0, n, f, v, "must be finite and >= 0")
         require(isinstance(self.min_speed_ratio, (int, float)) and 0.0 < self.min_speed_ratio <= 1.0, n,
@@ -170,6 +176,8 @@ class ArcSelectorConfig:
         require(isinstance(self.recovery_drive_frames, int) and self.recovery_drive_frames >= 0, n,
                 "recovery_drive_frames", self.recovery_drive_frames, "must be an int >= 0")
         require(self.no_arc_action in ("turn", "stop"), n, "no_arc_action", self.no_arc_action, "'turn' or 'stop'")
+        require(isinstance(self.lethal_memory_frames, int) and self.lethal_memory_frames >= 0, n,
+                "lethal_memory_frames", self.lethal_memory_frames, "must be an int >= 0")
         require(isinstance(self.slow_arc_tiers, int) and self.slow_arc_tiers >= 0, n, "slow_arc_tiers",
                 self.slow_arc_tiers, "must be an int >= 0")
         require(isinstance(self.slow_arc_ratio, (int, float)) and 0.0 < self.slow_arc_ratio < 1.0, n,
