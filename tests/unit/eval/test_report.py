@@ -265,7 +265,8 @@ def _write_runs_csv(path, rows):
     ("field_evidence_heldout_vs_perception", "experiment_field_evidence_heldout", "(field evidence)"),
     ("rock_model_pilot_vs_perception", "experiment_rock_model_pilot", "(rock classifier)"),
     ("rock_model_heldout_vs_perception", "experiment_rock_model_heldout", "(rock classifier)"),
-    ("nerf_risk_pilot_vs_perception", "experiment_nerf_risk_pilot", "(NeRF risk)")])
+    ("nerf_risk_pilot_vs_perception", "experiment_nerf_risk_pilot", "(NeRF risk)"),
+    ("lethal_memory_pilot_vs_perception", "experiment_lethal_memory_pilot", "(lethal memory)")])
 def test_pilot_vs_perception_pairs_each_method_by_site_map_and_seed(tmp_path, section, pilot_dir, label):
     assert "no result file" in render(section, tmp_path)
     results = tmp_path / "docs" / "results"
@@ -296,6 +297,8 @@ _FULL_BASE = ("experiment_full", [("site", m, s, 1, "rejected_goal" if s == 1 el
     ("perception_heldout_vs_full", _FULL_BASE, "experiment_perception_heldout", "(perception)", "5 / 4"),
     ("nerf_risk_heldout_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
      "experiment_nerf_risk_heldout", "(NeRF risk)", "5 / 4"),
+    ("lethal_memory_heldout_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
+     "experiment_lethal_memory_heldout", "(lethal memory)", "5 / 4"),
     ("nerf_risk_heldout_vs_window", ("experiment_field_evidence_map0", _FULL_BASE[1]),
      "experiment_nerf_risk_heldout", "(NeRF risk)", "5 / 4"),
     ("field_evidence_map0_vs_perception_heldout", ("experiment_perception_heldout", _FULL_BASE[1]),
@@ -881,3 +884,44 @@ def test_bench_mission_section_gives_each_site_and_profile_against_the_target(tm
     assert "1-min load 0.30 before the first run" in out, out
     assert "| small_rocks | perception | 3 | 2 reached, 1 stuck | 41.0 / 75.5, **missed** | 237 | 171 | 138 |" in out, out
     assert "| small_rocks | default | 3 | 2 reached, 1 stuck | 41.0 / 30.0, met |" in out, out
+
+
+def test_outcome_pairs_count_each_units_move_from_the_baselines_outcome(tmp_path):
+    section = "lethal_memory_heldout_outcomes"
+    assert "no result file `docs/results/experiment_perception_heldout/runs.csv`" in render(section, tmp_path)
+    results = tmp_path / "docs" / "results"
+    base = [("g", "krr_nerf", s, 0, "stuck" if s < 3 else "reached", int(s >= 3), int(s < 3), 50.0, 200.0)
+            for s in range(5)]
+    base += [("g", "krr_position", 0, 0, "stuck", 0, 1, 50.0, 200.0)]
+    _write_runs_csv(results / "experiment_perception_heldout" / "runs.csv", base)
+    assert "no result file `docs/results/experiment_lethal_memory_heldout/runs.csv`" in render(section, tmp_path)
+    new = [("g", "krr_nerf", s, 0, {0: "reached", 1: "reached", 2: "stuck", 3: "reached", 4: "timeout"}[s],
+            int(s in (0, 1, 3)), int(s == 2), 90.0, 500.0) for s in range(5)]
+    new += [("g", "krr_nerf", 9, 0, "reached", 1, 0, 90.0, 500.0)]  # no baseline run: not paired
+    _write_runs_csv(results / "experiment_lethal_memory_heldout" / "runs.csv", new)
+    out = render(section, tmp_path)
+    assert "| krr_nerf | 5 | stuck | reached | 2 |" in out, out
+    assert "| krr_nerf | 5 | stuck | stuck | 1 |" in out and "| krr_nerf | 5 | reached | timeout | 1 |" in out, out
+    assert "| krr_nerf | 5 | reached | reached | 1 |" in out and "krr_position" not in out, out
+
+
+def test_stop_views_show_each_stop_frame_by_frame(tmp_path):
+    assert "no result file `docs/results/stop_views.json`" in render("stop_views", tmp_path)
+    view = {"t": 1.0, "range_m": 3.04, "cell_cost": 10.0, "neighbourhood_max": 10.0, "lethal": True}
+    later = {"t": 2.0, "range_m": 3.0, "cell_cost": 3.2, "neighbourhood_max": 3.9, "lethal": False}
+    unseen = {"t": 3.0, "range_m": 1.0, "cell_cost": math.nan, "neighbourhood_max": math.nan, "lethal": False}
+    out_file = tmp_path / "docs" / "results" / "stop_views.json"
+    out_file.parent.mkdir(parents=True)
+    out_file.write_text(json.dumps({"command": "scripts/eval_stop_views.py /tmp/a /tmp/b", "last": 3, "lethal_cost": 10.0,
+                                    "runs": [{"scenario": "g", "method": "krr_nerf", "seed": 0, "outcome": "stuck",
+                                              "params": "x/perception_params.yaml", "rock": 324,
+                                              "views": [view, later, unseen],
+                                              "summary": {"seen_lethal_before_last": True,
+                                                          "frames_from_last_lethal_view": 2,
+                                                          "range_at_last_lethal_view_m": 3.04, "last_frame": unseen}},
+                                             {"scenario": "g", "method": "krr_nerf", "seed": 1, "outcome": "reached",
+                                              "params": None}]}))
+    out = render("stop_views", tmp_path)
+    assert "| g | krr_nerf | 0 | perception_params | stuck | 324 | 3.0 / L / L; 3.0 / 3.2 / 3.9; 1.0 / - / - | yes: 2, 3.0 |" \
+        in out, out
+    assert "| g | krr_nerf | 1 | shipped defaults | reached | - | - | - |" in out, out

@@ -461,6 +461,10 @@ ACROSS_SECTIONS = {
                                                    "(cluster support 200)"),
     "field_price_window_map0_vs_field_evidence_map0": ("experiment_field_evidence_map0",
                                                        "experiment_field_price_window_map0", "(window at 9)"),
+    "lethal_memory_pilot_vs_perception": ("experiment_perception", "experiment_lethal_memory_pilot",
+                                          "(lethal memory)"),
+    "lethal_memory_heldout_vs_perception_heldout": ("experiment_perception_heldout",
+                                                    "experiment_lethal_memory_heldout", "(lethal memory)"),
 }
 
 
@@ -564,6 +568,66 @@ def _field_pricing(rel: str):
 field_pricing = _field_pricing("docs/results/field_pricing.json")
 field_pricing_small = _field_pricing("docs/results/field_pricing_small.json")
 field_pricing_price9 = _field_pricing("docs/results/field_pricing_price9.json")
+
+
+@_section("docs/results/stop_views.json")
+def stop_views(r) -> str:
+    """Per recorded run a rock stopped: how the last local costmaps saw that rock (scripts/eval_stop_views.py)."""
+    def num(v, fmt=".1f"):
+        return "-" if v is None or not math.isfinite(v) else format(v, fmt)
+
+    def profile(run) -> str:
+        return Path(run.get("params") or "").stem or "shipped defaults"
+
+    lines = [f"`docs/results/stop_views.json` (`{r['command']}`): the last {r['last']} local costmaps before each "
+             "stop, oldest first, each as range to the rock [m] / cost of its cell / largest cost of its 3 x 3 "
+             f"neighbourhood (- = not in view; L = lethal, >= {r['lethal_cost']:g}).", "",
+             "| site | method | seed | profile | outcome | rock | the rock in the last frames | seen lethal before the "
+             "last frame: frames before, at range [m] |", "|---|---|---|---|---|---|---|---|"]
+    for run in r["runs"]:
+        if "views" not in run:
+            lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {profile(run)} | {run['outcome']} "
+                         "| - | - | - |")
+            continue
+        views = "; ".join(f"{num(v['range_m'])} / {'L' if v['cell_cost'] >= r['lethal_cost'] else num(v['cell_cost'])}"
+                          f" / {'L' if v['lethal'] else num(v['neighbourhood_max'])}" for v in run["views"])
+        s = run["summary"]
+        seen = (f"yes: {s['frames_from_last_lethal_view']}, {num(s['range_at_last_lethal_view_m'])}"
+                if s["seen_lethal_before_last"] else "no")
+        lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {profile(run)} | {run['outcome']} | "
+                     f"{run['rock']} | {views} | {seen} |")
+    return "\n".join(lines)
+
+
+def _outcome_pairs(a: str, b: str, label: str):
+    """Each unit's outcome in spec `b` against its outcome in spec `a` (docs/results/<spec>/runs.csv, paired by
+    site, map build and seed, per method): a count per (a outcome, b outcome)."""
+    def render_outcome_pairs(root: Path) -> str:
+        from nerf_nav.experiment.aggregate import read_csv
+        from nerf_nav.experiment.stats import pair_key
+
+        rel_a, rel_b = f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv"
+        for rel in (rel_a, rel_b):
+            if not (root / rel).is_file():
+                return _missing(rel)
+        base = {(r["method"], pair_key(r)): r["outcome"] for r in read_csv(root / rel_a)}
+        pairs = collections.Counter()
+        for r in read_csv(root / rel_b):
+            k = (r["method"], pair_key(r))
+            if k in base:
+                pairs[(r["method"], base[k], r["outcome"])] += 1
+        lines = [f"Each unit's outcome in `{b}` {label} against the same unit in `{a}` (same site, map build and "
+                 "seed): how many units went from each outcome to each.", "",
+                 f"| method | pairs | outcome in `{a}` | outcome {label} | units |", "|---|---|---|---|---|"]
+        for method in sorted({m for m, _, _ in pairs}):
+            n = sum(v for (m, _, _), v in pairs.items() if m == method)
+            for (m, oa, ob), v in sorted(pairs.items()):
+                if m == method:
+                    lines.append(f"| {method} | {n} | {oa} | {ob} | {v} |")
+        if not pairs:
+            lines.append("| - | 0 | - | - | - |")
+        return "\n".join(lines)
+    return render_outcome_pairs
 
 
 def exit_failures(root: Path) -> str:
@@ -1334,7 +1398,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "field_pricing_price9": field_pricing_price9, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
+SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "field_pricing_price9": field_pricing_price9, "stop_views": stop_views, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
@@ -1361,6 +1425,10 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
                                                            "(profile)"),
             "hazard_extend_pilot": _table("docs/results/experiment_hazard_extend_pilot/table.md"),
             "field_price_map0": _table("docs/results/experiment_field_price_map0/table.md"),
+            "lethal_memory_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
+                                                             "experiment_lethal_memory_heldout", "(lethal memory)"),
+            "lethal_memory_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_lethal_memory_pilot",
+                                                           "(lethal memory)"),
             "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
                                                     "experiment_field_evidence_map0", "experiment_field_price_map0",
                                                     "experiment_field_price_window_map0"),
