@@ -7,7 +7,8 @@ RUN_DIR is a `scripts/launch.py` run directory recorded with a bag (its summary.
 bag, the scenario and the seed). For a run that a rock stopped (outcome `stuck`: the simulator
 names the rock), nerf_nav.eval.stop_views reports, for each of the last --last local costmaps,
 the rock's range from the rover, the cost of its cell and the largest cost of its 3 x 3
-neighbourhood; a run that was not stopped is listed with its outcome only.
+neighbourhood, and the arc selector's lethal memory of the run (the overrides its bag keeps); a
+run that was not stopped is listed with its outcome only.
 `scripts/write_results.py` renders the JSON.
 """
 from __future__ import annotations
@@ -18,8 +19,11 @@ import re
 import sys
 from pathlib import Path
 
+import yaml
+
 from nerf_nav.eval.stop_views import read_local_frames, rock_views, summarise_views
 from nerf_nav.paths import REPO_ROOT, recorded_scenario
+from nerf_nav.planning.arcs import ArcSelectorConfig
 from nerf_nav.sim.scenario import load_scenario
 from nerf_nav.sim.world import World
 
@@ -38,6 +42,17 @@ def _round(x, digits: int = 3):
     return x
 
 
+def lethal_memory_frames(bag: Path) -> int | None:
+    """The arc selector's lethal_memory_frames of a recorded run: the parameter overrides the bag keeps
+    (nerf_nav_params.yaml; absent: the shipped default, 0); None when the bag is gone."""
+    if not bag.is_dir():
+        return None
+    path = bag / "nerf_nav_params.yaml"
+    overrides = (yaml.safe_load(path.read_text()) or {}) if path.is_file() else {}
+    arc = (overrides.get("arc_selector") or {}).get("ros__parameters") or {}
+    return int(arc.get("lethal_memory_frames", ArcSelectorConfig().lethal_memory_frames))
+
+
 def one_run(run: Path, last: int) -> dict:
     """The stop views of one run directory; ValueError with the reason when it cannot be read."""
     try:
@@ -45,11 +60,11 @@ def one_run(run: Path, last: int) -> dict:
     except (OSError, ValueError) as exc:
         raise ValueError(f"{run}: no readable summary.json ({exc})") from exc
     out = {k: summary.get(k) for k in ("scenario", "method", "seed", "map_hash", "outcome", "message")}
-    out["params"] = summary.get("params")
+    bag = Path(summary.get("bag") or "")
+    out["lethal_memory_frames"] = lethal_memory_frames(bag)
     m = ROCK.search(summary.get("message") or "")
     if summary.get("outcome") != "stuck" or m is None:
         return out
-    bag = Path(summary.get("bag") or "")
     if not summary.get("bag") or not bag.is_dir():
         raise ValueError(f"{run}: the run recorded no bag that is still here ({summary.get('bag')!r}); "
                          "run it again with scripts/launch.py --record DIR")

@@ -914,14 +914,14 @@ def test_stop_views_show_each_stop_frame_by_frame(tmp_path):
     out_file.parent.mkdir(parents=True)
     out_file.write_text(json.dumps({"command": "scripts/eval_stop_views.py /tmp/a /tmp/b", "last": 3, "lethal_cost": 10.0,
                                     "runs": [{"scenario": "g", "method": "krr_nerf", "seed": 0, "outcome": "stuck",
-                                              "params": "x/perception_params.yaml", "rock": 324,
+                                              "lethal_memory_frames": 5, "rock": 324,
                                               "views": [view, later, unseen],
                                               "summary": {"seen_lethal_before_last": True,
                                                           "frames_from_last_lethal_view": 2,
                                                           "range_at_last_lethal_view_m": 3.04, "last_frame": unseen}},
                                              {"scenario": "g", "method": "krr_nerf", "seed": 1, "outcome": "reached",
-                                              "params": None}]}))
+                                              "lethal_memory_frames": 0}]}))
     out = render("stop_views", tmp_path)
-    assert "| g | krr_nerf | 0 | perception_params | stuck | 324 | 3.0 / L / L; 3.0 / 3.2 / 3.9; 1.0 / - / - | yes: 2, 3.0 |" \
+    assert "| g | krr_nerf | 0 | 5 frames | stuck | 324 | 3.0 / L / L; 3.0 / 3.2 / 3.9; 1.0 / - / - | yes: 2, 3.0 |" \
         in out, out
-    assert "| g | krr_nerf | 1 | shipped defaults | reached | - | - | - |" in out, out
+    assert "| g | krr_nerf | 1 | off | reached | - | - | - |" in out, out

@@ -72,6 +72,7 @@ def test_the_cli_reports_a_stop_and_lists_other_outcomes(tmp_path):
     assert sv.main([str(_run_dir(tmp_path, REPO_ROOT / "bags" / "sample")), "--last", "3", "--out", str(out)]) == 0
     run = json.loads(out.read_text())["runs"][0]
     assert run["rock"] == 0 and len(run["views"]) == 3 and all(v["range_m"] >= 0 for v in run["views"])
+    assert run["lethal_memory_frames"] == 0  # the sample bag ran the shipped defaults
     reached = tmp_path / "r"
     reached.mkdir()
     assert sv.main([str(_run_dir(reached, tmp_path / "gone", outcome="reached", message="goal")),
@@ -89,3 +90,11 @@ def test_the_cli_names_a_missing_bag_or_summary_or_a_foreign_rock(tmp_path, caps
     other.mkdir()
     assert sv.main([str(_run_dir(other, REPO_ROOT / "bags" / "sample", message="blocked by rock 999999 (x)"))]) == 2
     assert "is not a rock of" in capsys.readouterr().err
+
+
+def test_the_memory_of_a_run_comes_from_the_overrides_its_bag_keeps(tmp_path):
+    sv = load_script("eval_stop_views.py")
+    assert sv.lethal_memory_frames(tmp_path / "gone") is None
+    assert sv.lethal_memory_frames(tmp_path) == 0
+    (tmp_path / "nerf_nav_params.yaml").write_text("arc_selector:\n  ros__parameters:\n    lethal_memory_frames: 5\n")
+    assert sv.lethal_memory_frames(tmp_path) == 5

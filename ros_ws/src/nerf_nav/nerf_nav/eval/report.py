@@ -576,17 +576,18 @@ def stop_views(r) -> str:
     def num(v, fmt=".1f"):
         return "-" if v is None or not math.isfinite(v) else format(v, fmt)
 
-    def profile(run) -> str:
-        return Path(run.get("params") or "").stem or "shipped defaults"
+    def memory(run) -> str:
+        frames = run.get("lethal_memory_frames")
+        return "n/a" if frames is None else ("off" if frames == 0 else f"{frames} frames")
 
     lines = [f"`docs/results/stop_views.json` (`{r['command']}`): the last {r['last']} local costmaps before each "
              "stop, oldest first, each as range to the rock [m] / cost of its cell / largest cost of its 3 x 3 "
              f"neighbourhood (- = not in view; L = lethal, >= {r['lethal_cost']:g}).", "",
-             "| site | method | seed | profile | outcome | rock | the rock in the last frames | seen lethal before the "
+             "| site | method | seed | arcs' lethal memory | outcome | rock | the rock in the last frames | seen lethal before the "
              "last frame: frames before, at range [m] |", "|---|---|---|---|---|---|---|---|"]
     for run in r["runs"]:
         if "views" not in run:
-            lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {profile(run)} | {run['outcome']} "
+            lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {memory(run)} | {run['outcome']} "
                          "| - | - | - |")
             continue
         views = "; ".join(f"{num(v['range_m'])} / {'L' if v['cell_cost'] >= r['lethal_cost'] else num(v['cell_cost'])}"
@@ -594,7 +595,7 @@ def stop_views(r) -> str:
         s = run["summary"]
         seen = (f"yes: {s['frames_from_last_lethal_view']}, {num(s['range_at_last_lethal_view_m'])}"
                 if s["seen_lethal_before_last"] else "no")
-        lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {profile(run)} | {run['outcome']} | "
+        lines.append(f"| {run['scenario']} | {run['method']} | {run['seed']} | {memory(run)} | {run['outcome']} | "
                      f"{run['rock']} | {views} | {seen} |")
     return "\n".join(lines)
 
