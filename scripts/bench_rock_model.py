@@ -12,16 +12,23 @@ with other terrain, field shapes and suns, are never used for the fit or the ope
 
 It prints the fitted parameters as the stereo_costmap YAML lines to use them.
 
-    python scripts/bench_rock_model.py [--poses N] [--out docs/results/rock_model.json]
+    python scripts/bench_rock_model.py [--poses N] [--cache DIR] [--out docs/results/rock_model.json]
+
+Each site is scored under its own sun (StereoCostmapConfig.sun_elevation_deg, which the launcher sets
+from the mission), the classifier's one input that is the same for every cell of a mission.
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import hashlib
+import pickle
 import sys
 import time
 from pathlib import Path
 
+import nerf_nav.eval.perception as perception_mod
+import nerf_nav.sim as sim_pkg
 from nerf_nav.eval.perception import lethal_differences, lethal_scores, render_frames, stereo_disparities
 from nerf_nav.eval.report import LETHAL_PRECISION_TARGET, LETHAL_RECALL_TARGET
 from nerf_nav.eval.rock_model import FEATURES, RockCells, choose_threshold, fit_logistic, rock_cells, rock_config
@@ -33,11 +40,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_lethal_rule import PROFILE_RULE  # noqa: E402
 from bench_perception import generated, write_result  # noqa: E402
 
-#: shipped sites and one generated medium site (not a site of the experiment specs)
-TRAIN = (("shipped", "medium_rocks"), ("shipped", "small_rocks"), ("generated", (104, "medium")))
-#: the experiment's held-out sites, the perception benches' third site, and a medium site with a high sun
+#: shipped sites and generated medium sites that no experiment spec uses, under a low (104: 9.7 deg) and
+#: two high suns (106: 18.4 deg, 108: 19.3 deg), so the sun term is fitted across the light of the
+#: generated sites (elevations drawn from 8-20 deg) rather than extrapolated from two close suns
+TRAIN = (("shipped", "medium_rocks"), ("shipped", "small_rocks"), ("generated", (104, "medium")),
+         ("generated", (106, "medium")), ("generated", (108, "medium")))
+#: the experiment's held-out sites, the perception benches' third site, a medium site with a high sun, and two
+#: medium sites added with the sun input, before their frames were ever scored (110: 11.5 deg, 112: 16.0 deg)
 REPORT = (("generated", (101, "small")), ("generated", (102, "medium")), ("generated", (103, "small")),
-          ("generated", (105, "medium")))
+          ("generated", (105, "medium")), ("generated", (110, "medium")), ("generated", (112, "medium")))
 L2 = 1e-2
 #: bootstrap resamples of the paired intervals over poses
 N_RESAMPLES = 2000
@@ -47,31 +58,64 @@ def _path(kind, what) -> Path:
     return scenario_path(f"{what}.yaml") if kind == "shipped" else generated(*what)
 
 
+def site_frames(path: Path, poses: int, base: StereoCostmapConfig, cache: Path | None) -> dict:
+    """{'frames', 'disp', 'seconds_render'} of one site: rendered and matched, or loaded from `cache`.
+
+    The cache key is the scenario file's bytes, the pose count, the matcher parameters and the source of
+    the code that renders the frames (the simulator package and eval/perception.py), so a change to one
+    of them renders again (the disparity is OpenCV's SGBM under those matcher parameters); the renders
+    are deterministic, so a cached site equals a fresh one.
+    """
+    h = hashlib.sha256(path.read_bytes())
+    h.update(repr((poses, sorted((f.name, getattr(base, f.name)) for f in dataclasses.fields(base)
+                                 if f.name.startswith("sgbm_")))).encode())
+    pkg = Path(sim_pkg.__file__).resolve().parent
+    for src in sorted(pkg.glob("*.py")) + [Path(perception_mod.__file__)]:
+        h.update(Path(src).read_bytes())
+    key = h.hexdigest()[:16]
+    hit = cache / f"{path.stem}_{key}.pkl" if cache is not None else None
+    if hit is not None and hit.is_file():
+        with hit.open("rb") as fh:
+            return pickle.load(fh)
+    t0 = time.perf_counter()
+    frames = render_frames(load_scenario(path), max_poses=poses or None)
+    out = {"frames": frames, "disp": stereo_disparities(frames, base), "seconds_render": time.perf_counter() - t0}
+    if hit is not None:
+        hit.parent.mkdir(parents=True, exist_ok=True)
+        tmp = hit.with_suffix(".tmp")
+        with tmp.open("wb") as fh:
+            pickle.dump(out, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        tmp.replace(hit)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--poses", type=int, default=0, help="field-edge poses per site (and their twins); 0 = all")
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "docs" / "results" / "rock_model.json")
+    ap.add_argument("--cache", type=Path, default=None,
+                    help="keep each site's rendered frames here and reuse them on the next run (pickles, ~100 MB a site)")
     args = ap.parse_args(argv)
     base = StereoCostmapConfig(w_contrast=6.0)  # the profile's contrast term (never lethal by itself)
     sites = {}
     for set_name, group in (("train", TRAIN), ("report", REPORT)):
         for kind, what in group:
-            sc = load_scenario(_path(kind, what))
-            t0 = time.perf_counter()
-            frames = render_frames(sc, max_poses=args.poses or None)
-            sites[sc.name] = {"set": set_name, "frames": frames, "disp": stereo_disparities(frames, base),
-                              "seconds_render": time.perf_counter() - t0}
-            print(f"rendered {sc.name} ({set_name}): {len(frames['field'])} field-edge poses", flush=True)
-    cells = {name: rock_cells(s["frames"], base, s["disp"]) for name, s in sites.items()}
+            path = _path(kind, what)
+            sc = load_scenario(path)
+            s = site_frames(path, args.poses, base, args.cache)
+            # each site's stereo under its own sun (the mission's ephemeris)
+            sites[sc.name] = {**s, "set": set_name, "sun_elevation_deg": sc.sun.elevation_deg,
+                              "base": dataclasses.replace(base, sun_elevation_deg=sc.sun.elevation_deg)}
+            print(f"rendered {sc.name} ({set_name}): {len(s['frames']['field'])} field-edge poses, sun "
+                  f"{sc.sun.elevation_deg:g} deg", flush=True)
+    cells = {name: rock_cells(s["frames"], s["base"], s["disp"]) for name, s in sites.items()}
     train = [name for name, s in sites.items() if s["set"] == "train"]
     fit_cells = RockCells.concat([cells[n] for n in train])
     bias, weights = fit_logistic(fit_cells.X[fit_cells.decided], fit_cells.rock[fit_cells.decided], L2)
     op = choose_threshold([bias + cells[n].X @ weights for n in train], [cells[n] for n in train],
                           LETHAL_PRECISION_TARGET)
-    model = rock_config(base, bias, weights, op["threshold"])
-    rules = {"geometric": dataclasses.replace(base, contrast_lethal=0.0),
-             "fused_profile": dataclasses.replace(base, contrast_lethal=PROFILE_RULE[0], fused_step_ratio=PROFILE_RULE[1]),
-             "rock_model": model}
+    # the fitted weights (a site's sun is set per site below; any sun makes the config valid here)
+    model = rock_config(sites[train[0]]["base"], bias, weights, op["threshold"])
     result = {"features": list(FEATURES), "l2": L2, "targets": {"precision": LETHAL_PRECISION_TARGET,
                                                                 "recall": LETHAL_RECALL_TARGET},
               "poses_per_site": args.poses or "all", "profile_rule": list(PROFILE_RULE),
@@ -81,14 +125,21 @@ def main(argv=None) -> int:
               "parameters": {"rock_bias": model.rock_bias, "rock_w_step_ratio": model.rock_w_step_ratio,
                              "rock_w_contrast": model.rock_w_contrast,
                              "rock_w_contrast_pooled": model.rock_w_contrast_pooled,
-                             "rock_window_cells": model.rock_window_cells},
+                             "rock_window_cells": model.rock_window_cells,
+                             "rock_w_sun_shadow": model.rock_w_sun_shadow},
               "sites": {}}
     print("| site | set | rule | precision | recall | false marks / field frame | false marks / open frame |")
     print("|---|---|---|---|---|---|---|")
     for name, s in sites.items():
         t0 = time.perf_counter()
+        sun = s["sun_elevation_deg"]
+        rules = {"geometric": dataclasses.replace(s["base"], contrast_lethal=0.0),
+                 "fused_profile": dataclasses.replace(s["base"], contrast_lethal=PROFILE_RULE[0],
+                                                      fused_step_ratio=PROFILE_RULE[1]),
+                 "rock_model": dataclasses.replace(model, sun_elevation_deg=sun)}
         scores = {rule: lethal_scores(s["frames"], cfg, s["disp"], per_frame=True) for rule, cfg in rules.items()}
-        result["sites"][name] = {"set": s["set"], "n_field_poses": len(s["frames"]["field"]), "rules": scores,
+        result["sites"][name] = {"set": s["set"], "sun_elevation_deg": sun,
+                                 "n_field_poses": len(s["frames"]["field"]), "rules": scores,
                                  "rock_model_minus_fused": lethal_differences(scores["fused_profile"],
                                                                               scores["rock_model"], N_RESAMPLES),
                                  "seconds": s["seconds_render"] + time.perf_counter() - t0}
