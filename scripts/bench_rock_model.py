@@ -27,6 +27,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 import nerf_nav.eval.perception as perception_mod
 import nerf_nav.sim as sim_pkg
 from nerf_nav.eval.perception import lethal_differences, lethal_scores, render_frames, stereo_disparities
@@ -116,6 +118,12 @@ def main(argv=None) -> int:
                           LETHAL_PRECISION_TARGET)
     # the fitted weights (a site's sun is set per site below; any sun makes the config valid here)
     model = rock_config(sites[train[0]]["base"], bias, weights, op["threshold"])
+    # the same fit and rule without the sun input: what the sun term adds
+    sunless = len(FEATURES) - 1
+    bias0, weights0 = fit_logistic(fit_cells.X[fit_cells.decided][:, :sunless], fit_cells.rock[fit_cells.decided], L2)
+    op0 = choose_threshold([bias0 + cells[n].X[:, :sunless] @ weights0 for n in train], [cells[n] for n in train],
+                           LETHAL_PRECISION_TARGET)
+    model0 = rock_config(sites[train[0]]["base"], bias0, np.r_[weights0, 0.0], op0["threshold"])
     result = {"features": list(FEATURES), "l2": L2, "targets": {"precision": LETHAL_PRECISION_TARGET,
                                                                 "recall": LETHAL_RECALL_TARGET},
               "poses_per_site": args.poses or "all", "profile_rule": list(PROFILE_RULE),
@@ -127,6 +135,9 @@ def main(argv=None) -> int:
                              "rock_w_contrast_pooled": model.rock_w_contrast_pooled,
                              "rock_window_cells": model.rock_window_cells,
                              "rock_w_sun_shadow": model.rock_w_sun_shadow},
+              "without_sun": {"operating_point": op0,
+                              "parameters": {k: getattr(model0, k) for k in ("rock_bias", "rock_w_step_ratio",
+                                                                              "rock_w_contrast", "rock_w_contrast_pooled")}},
               "sites": {}}
     print("| site | set | rule | precision | recall | false marks / field frame | false marks / open frame |")
     print("|---|---|---|---|---|---|---|")
@@ -136,12 +147,15 @@ def main(argv=None) -> int:
         rules = {"geometric": dataclasses.replace(s["base"], contrast_lethal=0.0),
                  "fused_profile": dataclasses.replace(s["base"], contrast_lethal=PROFILE_RULE[0],
                                                       fused_step_ratio=PROFILE_RULE[1]),
-                 "rock_model": dataclasses.replace(model, sun_elevation_deg=sun)}
+                 "rock_model": dataclasses.replace(model, sun_elevation_deg=sun),
+                 "rock_model_without_sun": dataclasses.replace(model0, sun_elevation_deg=sun)}
         scores = {rule: lethal_scores(s["frames"], cfg, s["disp"], per_frame=True) for rule, cfg in rules.items()}
         result["sites"][name] = {"set": s["set"], "sun_elevation_deg": sun,
                                  "n_field_poses": len(s["frames"]["field"]), "rules": scores,
                                  "rock_model_minus_fused": lethal_differences(scores["fused_profile"],
                                                                               scores["rock_model"], N_RESAMPLES),
+                                 "rock_model_minus_without_sun": lethal_differences(
+                                     scores["rock_model_without_sun"], scores["rock_model"], N_RESAMPLES),
                                  "seconds": s["seconds_render"] + time.perf_counter() - t0}
         for rule, v in scores.items():
             print(f"| {name} | {s['set']} | {rule} | {v['precision']:.2f} | {v['recall']:.2f} | "

@@ -1,5 +1,6 @@
 """The rock classifier's fit (eval/rock_model): logistic weights in raw units, the worst-site operating
 point, the costmap config it gives, and the shipped defaults against the committed bench result."""
+import dataclasses
 import json
 import math
 from types import SimpleNamespace
@@ -39,7 +40,8 @@ def _site(rng, n, rock_mean):
     """One site's cells: a score per cell, rocks scoring around rock_mean, other cells around 0."""
     rock = rng.random(n) < 0.2
     score = np.where(rock, rng.normal(rock_mean, 1.0, n), rng.normal(0.0, 1.0, n))
-    cells = RockCells(np.column_stack([score, np.zeros(n), np.zeros(n)]), rock, np.ones(n, bool), np.zeros(n, bool))
+    cells = RockCells(np.column_stack([score, np.zeros(n), np.zeros(n), np.zeros(n)]), rock, np.ones(n, bool),
+                      np.zeros(n, bool))
     return score, cells
 
 
@@ -71,11 +73,12 @@ def test_the_operating_point_meets_the_precision_on_every_site_with_the_best_wor
 
 def test_rock_config_puts_the_operating_point_at_score_zero():
     base = StereoCostmapConfig(contrast_lethal=0.15)
-    cfg = rock_config(base, -4.0, np.array([1.0, 5.0, 10.0]), 0.5)
-    assert cfg.rock_model and cfg.contrast_lethal == 0.0
-    x = np.array([[1.0, 0.2, 0.1]])
-    raw = -4.0 + x @ np.array([1.0, 5.0, 10.0])
-    assert rock_score(*x.T, cfg) == pytest.approx(raw - 0.5)
+    base = dataclasses.replace(base, sun_elevation_deg=45.0)  # the sun term's input: 1 / tan(45 deg) = 1
+    cfg = rock_config(base, -4.0, np.array([1.0, 5.0, 10.0, -2.0]), 0.5)
+    assert cfg.rock_model and cfg.contrast_lethal == 0.0 and cfg.rock_w_sun_shadow == -2.0
+    x = np.array([[1.0, 0.2, 0.1, 1.0]])
+    raw = -4.0 + x @ np.array([1.0, 5.0, 10.0, -2.0])
+    assert rock_score(*x[:, :3].T, cfg) == pytest.approx(raw - 0.5)
 
 
 def test_rock_cells_keep_the_near_cells_and_what_the_costmap_marks_whatever_the_score(monkeypatch):
@@ -90,10 +93,11 @@ def test_rock_cells_keep_the_near_cells_and_what_the_costmap_marks_whatever_the_
         return perception.FrameCells(cost, sr, sr / 2, rng, rock, rock, rng, rng, sr, sr / 3)
     monkeypatch.setattr(rock_model, "frame_cells", frame_cells)
     frames = {"world": SimpleNamespace(ground_truth=lambda res: None), "field": [object()], "open": [object(), object()]}
-    cells = rock_model.rock_cells(frames, StereoCostmapConfig(contrast_lethal=0.15),
+    cells = rock_model.rock_cells(frames, StereoCostmapConfig(contrast_lethal=0.15, sun_elevation_deg=45.0),
                                   {"field": [None], "open": [None, None]})
-    assert cells.X.shape == (9, 3) and cells.field_frame.tolist() == [True] * 3 + [False] * 6
-    assert cells.X[1].tolist() == pytest.approx([0.8, 0.4, 0.8 / 3]) and cells.rock.tolist() == [False, True, False] * 3
+    assert cells.X.shape == (9, 4) and cells.field_frame.tolist() == [True] * 3 + [False] * 6
+    assert cells.X[1].tolist() == pytest.approx([0.8, 0.4, 0.8 / 3, 1.0])  # the sun: 1 / tan(45 deg)
+    assert cells.rock.tolist() == [False, True, False] * 3
     assert cells.decided.tolist() == [True, True, False] * 3 and cells.fixed.tolist() == [False, False, True] * 3
     # the fixed mark counts against the precision whatever the threshold
     score = np.array([1.0, 2.0, np.nan] * 3)

@@ -151,3 +151,12 @@ def test_launch_description_with_launch_ros(tmp_path):
         files = [arg for arg, is_file in n._Node__expanded_parameter_arguments if is_file]
         assert files[:-1] == expected[name][:-1]
         assert files[-1] == str(tmp_path / "run" / "params" / f"{name}.yaml")
+
+
+def test_the_stereo_node_is_given_the_missions_sun():
+    from nerf_nav.paths import scenario_path
+    from nerf_nav.sim.scenario import load_scenario
+
+    per_node = graph.graph_params(scenario_path("tiny.yaml"), scenario_path("tiny.yaml"), "naive", True, 0, None)
+    sun = load_scenario(scenario_path("tiny.yaml"), seed=0).sun.elevation_deg
+    assert per_node["stereo_costmap"]["sun_elevation_deg"] == pytest.approx(sun) and sun > 0

@@ -366,7 +366,7 @@ def test_rock_model_decides_lethal_by_its_score_instead_of_the_step_rule():
     # lone cells 3 m apart: each pooled window holds only the cell itself
     pts, grey = _bump_cells(rng, [(0.5, 0.08, 0.5), (3.5, 0.08, 0.01), (6.5, 0.4, 0.01)])
     cfg = StereoCostmapConfig(ground_window_cells=1, rock_model=True, rock_bias=-2.0, rock_w_step_ratio=1.0,
-                              rock_w_contrast=8.0, rock_w_contrast_pooled=0.0)
+                              rock_w_contrast=8.0, rock_w_contrast_pooled=0.0, rock_w_sun_shadow=0.0)
     core = StereoCostmap(cfg)
     g = core.grid_from_points(pts, grey)
     i, j, _ = g.world_to_cell(np.array([[5.5, 0.5], [5.5, 3.5], [5.5, 6.5]]))
@@ -387,7 +387,7 @@ def test_rock_model_keeps_steep_cells_lethal_and_validates_its_parameters():
     rng = np.random.default_rng(15)
     x, y = rng.uniform(5.0, 6.0, 400), rng.uniform(0.0, 1.0, 400)
     pts = np.column_stack([x, y, 1.5 * x])  # a 56 deg face
-    cfg = StereoCostmapConfig(rock_model=True, rock_bias=-100.0)
+    cfg = StereoCostmapConfig(rock_model=True, rock_bias=-100.0, sun_elevation_deg=12.0)
     g = StereoCostmap(cfg).grid_from_points(pts, np.full(400, 100.0))
     assert np.nanmax(g.data) == cfg.lethal_cost
     with pytest.raises(ConfigError, match="contrast_lethal"):
@@ -396,3 +396,24 @@ def test_rock_model_keeps_steep_cells_lethal_and_validates_its_parameters():
         StereoCostmapConfig(rock_window_cells=2)
     with pytest.raises(ConfigError, match="rock_w_contrast"):
         StereoCostmapConfig(rock_w_contrast=math.nan)
+    with pytest.raises(ConfigError, match="sun_elevation_deg"):  # the sun term needs the sun
+        StereoCostmapConfig(rock_model=True, rock_w_sun_shadow=-0.2, sun_elevation_deg=0.0)
+    for bad in (-1.0, 91.0, math.nan):
+        with pytest.raises(ConfigError, match="sun_elevation_deg"):
+            StereoCostmapConfig(sun_elevation_deg=bad)
+    StereoCostmapConfig(rock_model=True, rock_w_sun_shadow=0.0, sun_elevation_deg=0.0)  # no sun term: no sun needed
+
+
+def test_the_rock_scores_sun_term_moves_the_operating_point_with_the_light():
+    """score += rock_w_sun_shadow / tan(elevation): one shift per mission, larger for a lower sun."""
+    from nerf_nav.planning.stereo_costmap import rock_score, sun_shadow
+
+    assert sun_shadow(45.0) == pytest.approx(1.0) and sun_shadow(0.0) == 0.0
+    assert sun_shadow(8.0) > sun_shadow(20.0) > 0
+    with pytest.raises(InputError):
+        sun_shadow(95.0)
+    low, high = (StereoCostmapConfig(rock_model=True, rock_w_sun_shadow=-0.5, sun_elevation_deg=e) for e in (8.0, 20.0))
+    x = (np.array([0.5]), np.array([0.3]), np.array([0.2]))
+    off = StereoCostmapConfig(rock_model=True, rock_w_sun_shadow=0.0)
+    assert rock_score(*x, low)[0] == pytest.approx(rock_score(*x, off)[0] - 0.5 / math.tan(math.radians(8.0)))
+    assert rock_score(*x, low)[0] < rock_score(*x, high)[0] < rock_score(*x, off)[0]

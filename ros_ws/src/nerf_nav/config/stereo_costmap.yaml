@@ -85,12 +85,16 @@ stereo_costmap:
     # lethal where the rock score >= 0, instead of the step and fused rules, on cells with a plane fit and a contrast; a slope >= max_slope stays lethal [-]
     rock_model: false
     # rock score at zero step ratio and contrast [-]
-    rock_bias: -1.99733
+    rock_bias: -1.32227
     # rock score per unit of step ratio (step / lethal step at the range) [-]
-    rock_w_step_ratio: -0.0814224
+    rock_w_step_ratio: -0.00735266
     # rock score per unit of the cell's own grey-level std/mean [-]
-    rock_w_contrast: 8.14585
+    rock_w_contrast: 8.36219
     # rock score per unit of the mean contrast of the cell's rock_window_cells window [-]
-    rock_w_contrast_pooled: 5.25589
+    rock_w_contrast_pooled: 6.11169
     # window of the pooled contrast of the rock score, odd [cells]
     rock_window_cells: 3
+    # rock score per unit of the sun's shadow length per metre of height, 1 / tan(sun_elevation_deg) (a lower sun casts longer shadows) [-]
+    rock_w_sun_shadow: -0.155599
+    # the sun's elevation above the horizon during the mission, from the ephemeris (the launcher gives the scenario's); 0: not known [deg]
+    sun_elevation_deg: 0.0

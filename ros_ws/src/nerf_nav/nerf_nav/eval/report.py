@@ -696,49 +696,64 @@ def rock_model(r) -> str:
              f"precision >= {t['precision']:g} on every train site with rock cells, the best worst-site recall "
              f"(there {op['worst_precision']:.2f} / {op['worst_recall']:.2f}"
              f"{'' if op['met'] else ', precision not reached'}). Parameters: {par}.", "",
-             "| site | set | rule | lethal precision / recall (rock cells) | false marks per frame: field edge / "
-             "open ground |", "|---|---|---|---|---|"]
+             "| site | set | sun elevation [deg] | rule | lethal precision / recall (rock cells) | false marks per "
+             "frame: field edge / open ground |", "|---|---|---|---|---|---|"]
     labels = {"geometric": "geometric step", "fused_profile": f"profile fused {tuple(r['profile_rule'])}",
-              "rock_model": "rock classifier"}
-    items = []
+              "rock_model_without_sun": "rock classifier without the sun", "rock_model": "rock classifier"}
+    items, items_sunless = [], []
     for name, site in r["sites"].items():
+        sun = site.get("sun_elevation_deg")
+        sun = "n/a" if sun is None else f"{sun:g}"
         for rule, label in labels.items():
+            if rule not in site["rules"]:  # a result file from before the sun input
+                continue
             s = site["rules"][rule]
             pr = (f"{s['precision']:.2f} / {s['recall']:.2f} ({s['n_rock_cells']})" if s["n_rock_cells"]
                   else f"- ({s['n_rock_cells']})")
-            lines.append(f"| {name} | {site['set']} | {label} | {pr} | {s['false_marks_per_field_frame']:.2f} / "
-                         f"{s['false_marks_per_open_frame']:.2f} |")
-        s = site["rules"]["rock_model"]
-        if s["n_rock_cells"] and site["set"] == "report":
-            items.append((name, bool(s["precision"] >= t["precision"] and s["recall"] >= t["recall"]),
-                          f"{s['precision']:.2f} / {s['recall']:.2f}"))
+            lines.append(f"| {name} | {site['set']} | {sun} | {label} | {pr} | "
+                         f"{s['false_marks_per_field_frame']:.2f} / {s['false_marks_per_open_frame']:.2f} |")
+        for rule, out in (("rock_model", items), ("rock_model_without_sun", items_sunless)):
+            s = site["rules"].get(rule)
+            if s is not None and s["n_rock_cells"] and site["set"] == "report":
+                out.append((name, bool(s["precision"] >= t["precision"] and s["recall"] >= t["recall"]),
+                            f"{s['precision']:.2f} / {s['recall']:.2f}"))
     met, missed = _met_missed(items)
     lines += ["", f"_The rock classifier against the lethal-rock target on the report sites: met on {met}; missed on "
-              f"{missed}._", "",
-              "The classifier minus the profile's fused rule, with 95 % bootstrap intervals over the poses (a "
-              "field-edge pose and its open-ground twin resampled together); * = the interval excludes 0:", "",
-              "| site | set | precision | recall | false marks / field-edge frame | false marks / open-ground frame |",
-              "|---|---|---|---|---|---|"]
+              f"{missed}._"]
+    if items_sunless:
+        met0, missed0 = _met_missed(items_sunless)
+        lines += ["", f"_Without the sun input (the same fit and rule on the first three inputs; "
+                  f"operating point there {r['without_sun']['operating_point']['worst_precision']:.2f} / "
+                  f"{r['without_sun']['operating_point']['worst_recall']:.2f}): met on {met0}; missed on {missed0}._"]
     fewer = {k: 0 for k in ("false_marks_per_field_frame", "false_marks_per_open_frame")}
-    for name, site in r["sites"].items():
-        diff = site["rock_model_minus_fused"]
-        cells = []
-        for fig in ("precision", "recall", "false_marks_per_field_frame", "false_marks_per_open_frame"):
-            d = diff[fig]
-            lo, hi = d["ci95"]
-            if not math.isfinite(d["value"]) or (fig in ("precision", "recall")
-                                                  and not site["rules"]["rock_model"]["n_rock_cells"]):
-                cells.append("-")  # no rock cells: precision and recall say nothing
-                continue
-            sig = math.isfinite(lo) and math.isfinite(hi) and (lo > 0 or hi < 0)
-            if fig in fewer and sig and hi < 0:
-                fewer[fig] += 1
-            cells.append(f"{d['value']:+.2f} [{lo:+.2f}, {hi:+.2f}]{' *' if sig else ''}")
-        lines.append(f"| {name} | {site['set']} | " + " | ".join(cells) + " |")
-    n = len(r["sites"])
-    lines += ["", f"_Significantly fewer false marks than the fused rule: per field-edge frame on "
-              f"{fewer['false_marks_per_field_frame']} of {n} sites, per open-ground frame on "
-              f"{fewer['false_marks_per_open_frame']} of {n}._"]
+    for key, what in (("rock_model_minus_fused", "the profile's fused rule"),
+                      ("rock_model_minus_without_sun", "the classifier without the sun")):
+        if not all(key in site for site in r["sites"].values()):
+            continue
+        lines += ["", f"The classifier minus {what}, with 95 % bootstrap intervals over the poses (a field-edge pose "
+                  "and its open-ground twin resampled together); * = the interval excludes 0:", "",
+                  "| site | set | precision | recall | false marks / field-edge frame | false marks / open-ground "
+                  "frame |", "|---|---|---|---|---|---|"]
+        for name, site in r["sites"].items():
+            diff = site[key]
+            cells = []
+            for fig in ("precision", "recall", "false_marks_per_field_frame", "false_marks_per_open_frame"):
+                d = diff[fig]
+                lo, hi = d["ci95"]
+                if not math.isfinite(d["value"]) or (fig in ("precision", "recall")
+                                                      and not site["rules"]["rock_model"]["n_rock_cells"]):
+                    cells.append("-")  # no rock cells: precision and recall say nothing
+                    continue
+                sig = math.isfinite(lo) and math.isfinite(hi) and (lo > 0 or hi < 0)
+                if key == "rock_model_minus_fused" and fig in fewer and sig and hi < 0:
+                    fewer[fig] += 1
+                cells.append(f"{d['value']:+.2f} [{lo:+.2f}, {hi:+.2f}]{' *' if sig else ''}")
+            lines.append(f"| {name} | {site['set']} | " + " | ".join(cells) + " |")
+        if key == "rock_model_minus_fused":
+            n = len(r["sites"])
+            lines += ["", f"_Significantly fewer false marks than the fused rule: per field-edge frame on "
+                      f"{fewer['false_marks_per_field_frame']} of {n} sites, per open-ground frame on "
+                      f"{fewer['false_marks_per_open_frame']} of {n}._"]
     return "\n".join(lines)
 
 

@@ -2,11 +2,15 @@
 
 Stereo's lethal rules mark a cell from its step alone, or from a weak step plus strong image contrast
 (the fused rule). Each looks at one or two thresholds. The rock classifier is a logistic regression of
-"this 1 m cell holds a rock taller than the clearance" on three per-cell inputs the costmap already has:
+"this 1 m cell holds a rock taller than the clearance" on three per-cell inputs the costmap already has,
+and the sun:
 
     step_ratio       the robust step above the local ground / the lethal step at the cell's range
     contrast         the grey-level std/mean of the cell's own pixels (shadows and lit faces)
     contrast_pooled  the mean contrast of the known cells of its window (a field of rocks, not a lone dark patch)
+    sun_shadow       1 / tan(sun elevation), the shadow length per metre of height: one number per mission
+                     (StereoCostmapConfig.sun_elevation_deg), so it moves the operating point with the light;
+                     a low sun gives regolith long shadows and contrast too, a high sun gives rocks little
 
 A rock is a tall step with a shadow beside it inside a field of contrast; passable small rocks give
 contrast with low steps, regolith noise a lone step without contrast. The fit runs on the cells within
@@ -29,9 +33,9 @@ import numpy as np
 from scipy.optimize import minimize
 
 from nerf_nav.eval.perception import frame_cells
-from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig
+from nerf_nav.planning.stereo_costmap import StereoCostmap, StereoCostmapConfig, sun_shadow
 
-FEATURES = ("step_ratio", "contrast", "contrast_pooled")
+FEATURES = ("step_ratio", "contrast", "contrast_pooled", "sun_shadow")
 
 
 @dataclasses.dataclass
@@ -63,16 +67,20 @@ class RockCells:
 def rock_cells(frames: dict, config: StereoCostmapConfig, disparities: dict, max_range_m: float = 10.0) -> RockCells:
     """Every known cell within max_range_m of render_frames' poses: the rock-score inputs, the truth, and
     whether the costmap marks it lethal whatever the score (`fixed`: the costmap under a rock score that
-    never fires), so an operating point is scored on what the costmap will publish."""
+    never fires), so an operating point is scored on what the costmap will publish. The sun is
+    `config.sun_elevation_deg` (the frames' light)."""
     never = StereoCostmap(dataclasses.replace(config, rock_model=True, contrast_lethal=0.0, rock_bias=-1e9,
-                                              rock_w_step_ratio=0.0, rock_w_contrast=0.0, rock_w_contrast_pooled=0.0))
+                                              rock_w_step_ratio=0.0, rock_w_contrast=0.0, rock_w_contrast_pooled=0.0,
+                                              rock_w_sun_shadow=0.0))
+    shadow = sun_shadow(config.sun_elevation_deg)
     gt = frames["world"].ground_truth(1.0)
     parts = []
     for kind in ("field", "open"):
         for i, f in enumerate(frames[kind]):
             fc = frame_cells(f, never, gt, disparity=disparities[kind][i], geometric=False)
             near = fc.range_m < max_range_m
-            x = np.stack([fc.step_ratio, fc.contrast, fc.contrast_pooled], axis=1)[near]
+            x = np.stack([fc.step_ratio, fc.contrast, fc.contrast_pooled, np.full(fc.contrast.shape, shadow)],
+                         axis=1)[near]
             parts.append(RockCells(x, fc.rock[near].astype(bool), np.full(int(near.sum()), kind == "field"),
                                    fc.cost[near] >= never.config.lethal_cost))
     if not parts:
@@ -157,4 +165,5 @@ def rock_config(config: StereoCostmapConfig, bias: float, weights: np.ndarray, t
     """`config` with the rock classifier on: the fitted logit shifted so that score >= 0 is the operating point."""
     w = [float(v) for v in weights]
     return dataclasses.replace(config, rock_model=True, contrast_lethal=0.0, rock_bias=float(bias - threshold),
-                               rock_w_step_ratio=w[0], rock_w_contrast=w[1], rock_w_contrast_pooled=w[2])
+                               rock_w_step_ratio=w[0], rock_w_contrast=w[1], rock_w_contrast_pooled=w[2],
+                               rock_w_sun_shadow=w[3])

@@ -63,6 +63,14 @@ def scenario_region_m(scenario_file: Path, seed: int | None) -> list[float]:
     return [float(r.x_min), float(r.y_min), float(r.x_max), float(r.y_max)]
 
 
+def scenario_sun_elevation_deg(scenario_file: Path, seed: int | None) -> float:
+    """The sun's elevation of the scenario [deg] (stereo's sun_elevation_deg: a real rover computes it
+    from the ephemeris, its position and the time)."""
+    from nerf_nav.sim.scenario import load_scenario
+
+    return float(load_scenario(scenario_file, seed=seed).sun.elevation_deg)
+
+
 def mission_nodes(bag_path: Path | None) -> tuple[str, ...]:
     """The nodes of a mission, in start order (no recorder without a bag)."""
     return tuple(n for n in ALL_NODES if not (n == "recorder" and bag_path is None))
@@ -83,6 +91,8 @@ def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: boo
         "costmap_updater": {**sim_time, "method": method, "region_m": scenario_region_m(scenario_file, seed)},
         "global_planner": dict(sim_time),
         "arc_selector": {**sim_time, "lockstep": lockstep, **graph_nodes},
-        "stereo_costmap": {**sim_time, **graph_nodes},
+        # the light of the mission (the rock classifier's sun term)
+        "stereo_costmap": {**sim_time, **graph_nodes,
+                           "sun_elevation_deg": scenario_sun_elevation_deg(scenario_file, seed)},
         "recorder": {"bag_path": str(bag_path)},
     }

@@ -58,9 +58,11 @@ Pipeline (all vectorised, no Python loop over cells or pixels):
    recall within 10 m from 0.07 to 0.66 at precision 0.67, but it also marks 10 % of a
    passable small-rock field lethal, which walls in a rover whose global plan crosses
    it (docs/planning.md, "Sensor model").
-   Rock classifier (off by default, rock_model): a logistic score of three per-cell inputs,
+   Rock classifier (off by default, rock_model): a logistic score of three per-cell inputs
+   and the sun,
        score = rock_bias + rock_w_step_ratio * step_ratio + rock_w_contrast * contrast
-               + rock_w_contrast_pooled * mean contrast of the rock_window_cells window,
+               + rock_w_contrast_pooled * mean contrast of the rock_window_cells window
+               + rock_w_sun_shadow / tan(sun_elevation_deg),
    with step_ratio = step / lethal step at the cell's range, decides lethal (score >= 0)
    instead of the step and fused rules, on every cell that has all three inputs; a slope
    >= max_slope stays lethal. The weights are fitted on simulated training sites by
@@ -146,12 +148,16 @@ class StereoCostmapConfig:
     # weights scripts/bench_rock_model.py fits on its training sites (docs/results/rock_model.json).
     rock_model: bool = doc_field(False, "lethal where the rock score >= 0, instead of the step and fused rules, on "
                                  "cells with a plane fit and a contrast; a slope >= max_slope stays lethal [-]")
-    rock_bias: float = doc_field(-1.99733, "rock score at zero step ratio and contrast [-]")
-    rock_w_step_ratio: float = doc_field(-0.0814224, "rock score per unit of step ratio (step / lethal step at the range) [-]")
-    rock_w_contrast: float = doc_field(8.14585, "rock score per unit of the cell's own grey-level std/mean [-]")
-    rock_w_contrast_pooled: float = doc_field(5.25589, "rock score per unit of the mean contrast of the cell's "
+    rock_bias: float = doc_field(-1.32227, "rock score at zero step ratio and contrast [-]")
+    rock_w_step_ratio: float = doc_field(-0.00735266, "rock score per unit of step ratio (step / lethal step at the range) [-]")
+    rock_w_contrast: float = doc_field(8.36219, "rock score per unit of the cell's own grey-level std/mean [-]")
+    rock_w_contrast_pooled: float = doc_field(6.11169, "rock score per unit of the mean contrast of the cell's "
                                               "rock_window_cells window [-]")
     rock_window_cells: int = doc_field(3, "window of the pooled contrast of the rock score, odd [cells]")
+    rock_w_sun_shadow: float = doc_field(-0.155599, "rock score per unit of the sun's shadow length per metre of height, "
+                                              "1 / tan(sun_elevation_deg) (a lower sun casts longer shadows) [-]")
+    sun_elevation_deg: float = doc_field(0.0, "the sun's elevation above the horizon during the mission, from the "
+                                              "ephemeris (the launcher gives the scenario's); 0: not known [deg]")
 
     def __post_init__(self) -> None:
         n = type(self).__name__
@@ -190,7 +196,7 @@ class StereoCostmapConfig:
         require(1 <= self.sgbm_pre_filter_cap <= 63, n, "sgbm_pre_filter_cap", self.sgbm_pre_filter_cap, "1..63")
         require(self.sgbm_mode in _SGBM_MODES, n, "sgbm_mode", self.sgbm_mode, f"one of {sorted(_SGBM_MODES)}")
         require(isinstance(self.rock_model, bool), n, "rock_model", self.rock_model, "must be a bool")
-        for f in ("rock_bias", "rock_w_step_ratio", "rock_w_contrast", "rock_w_contrast_pooled"):
+        for f in ("rock_bias", "rock_w_step_ratio", "rock_w_contrast", "rock_w_contrast_pooled", "rock_w_sun_shadow"):
             v = getattr(self, f)
             require(isinstance(v, (int, float)) and math.isfinite(v), n, f, v, "must be finite")
         require(isinstance(self.rock_window_cells, int) and self.rock_window_cells >= 1
@@ -198,6 +204,13 @@ class StereoCostmapConfig:
                 "must be an odd int >= 1")
         require(not (self.rock_model and self.contrast_lethal > 0), n, "contrast_lethal", self.contrast_lethal,
                 "must be 0 with rock_model (the rock score replaces the fused rule)")
+        require(isinstance(self.sun_elevation_deg, (int, float)) and math.isfinite(self.sun_elevation_deg)
+                and 0.0 <= self.sun_elevation_deg <= 90.0, n, "sun_elevation_deg", self.sun_elevation_deg,
+                "must be in [0, 90]")
+        require(not (self.rock_model and self.rock_w_sun_shadow != 0 and self.sun_elevation_deg <= 0), n,
+                "sun_elevation_deg", self.sun_elevation_deg,
+                "must be > 0 with rock_model and rock_w_sun_shadow != 0 (the rock score's sun term needs the "
+                "sun's elevation)")
 
 
 _SGBM_MODES = {
@@ -433,13 +446,22 @@ class StereoCostmap:
         return self.grid_from_points(pts, grey, geometric=depth <= self.config.max_depth_m)
 
 
+def sun_shadow(elevation_deg: float) -> float:
+    """Shadow length per metre of height, 1 / tan(elevation); 0 for an unknown sun (elevation 0)."""
+    if not (math.isfinite(elevation_deg) and 0.0 <= elevation_deg <= 90.0):
+        raise InputError(f"sun elevation {elevation_deg!r} deg: must be in [0, 90]")
+    return 0.0 if elevation_deg <= 0.0 else 1.0 / math.tan(math.radians(elevation_deg))
+
+
 def rock_score(step_ratio: np.ndarray, contrast: np.ndarray, contrast_pooled: np.ndarray,
                config: StereoCostmapConfig) -> np.ndarray:
     """The rock classifier's logit per cell (>= 0: lethal), NaN where an input is unknown:
         score = rock_bias + rock_w_step_ratio * step_ratio + rock_w_contrast * contrast
-                + rock_w_contrast_pooled * contrast_pooled"""
+                + rock_w_contrast_pooled * contrast_pooled + rock_w_sun_shadow * sun_shadow(sun_elevation_deg)
+    (the sun term is one number per mission: it moves the operating point with the light)"""
     c = config
-    return (c.rock_bias + c.rock_w_step_ratio * np.asarray(step_ratio, float) + c.rock_w_contrast
+    sun = c.rock_w_sun_shadow * sun_shadow(c.sun_elevation_deg) if c.rock_w_sun_shadow else 0.0
+    return (c.rock_bias + sun + c.rock_w_step_ratio * np.asarray(step_ratio, float) + c.rock_w_contrast
             * np.asarray(contrast, float) + c.rock_w_contrast_pooled * np.asarray(contrast_pooled, float))
 
 
