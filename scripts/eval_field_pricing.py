@@ -24,6 +24,7 @@ import yaml
 
 from nerf_nav.config_utils import from_mapping
 from nerf_nav.errors import NerfNavError
+from nerf_nav.eval import rounded
 from nerf_nav.eval.field_pricing import detour_premium, price_run, read_bag_frames, read_goal
 from nerf_nav.paths import REPO_ROOT, node_params, recorded_scenario
 from nerf_nav.planning.astar import AStarConfig
@@ -33,17 +34,6 @@ from nerf_nav.sim.scenario import load_scenario
 
 #: the global planner's lethal cost (config/global_planner.yaml), the OccupancyGrid scale's 100
 LETHAL_COST = 10.0
-
-
-def _rounded(x, digits: int = 4):
-    """Floats of a JSON tree to `digits` decimals (the per-frame series is most of the file)."""
-    if isinstance(x, float):
-        return round(x, digits)
-    if isinstance(x, dict):
-        return {k: _rounded(v, digits) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_rounded(v, digits) for v in x]
-    return x
 
 
 def planner_configs() -> tuple[AStarConfig, InflationConfig]:
@@ -117,7 +107,7 @@ def main(argv=None) -> int:
     out = {"command": "scripts/eval_field_pricing.py " + " ".join(sys.argv[1:] if argv is None else argv),
            "ring_m": args.ring_m, "near_m": args.near_m, "lethal_cost": LETHAL_COST, "runs": results}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(_rounded(out), indent=1) + "\n")
+    args.out.write_text(json.dumps(rounded(out, 4), indent=1) + "\n")
     print(f"wrote {args.out}")
     return 0
 

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import yaml
 
+from nerf_nav.eval import rounded
 from nerf_nav.eval.stop_views import read_local_frames, rock_views, summarise_views
 from nerf_nav.paths import REPO_ROOT, recorded_scenario
 from nerf_nav.planning.arcs import ArcSelectorConfig
@@ -30,16 +31,6 @@ from nerf_nav.sim.world import World
 #: the arc selector's lethal cost (config/arc_selector.yaml), the OccupancyGrid scale's 100
 LETHAL_COST = 10.0
 ROCK = re.compile(r"blocked by rock (\d+)")
-
-
-def _round(x, digits: int = 3):
-    if isinstance(x, float):
-        return round(x, digits)
-    if isinstance(x, dict):
-        return {k: _round(v, digits) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_round(v, digits) for v in x]
-    return x
 
 
 def lethal_memory_frames(bag: Path) -> int | None:
@@ -109,7 +100,7 @@ def main(argv=None) -> int:
     out = {"command": "scripts/eval_stop_views.py " + " ".join(sys.argv[1:] if argv is None else argv),
            "last": args.last, "lethal_cost": LETHAL_COST, "runs": results}
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(_round(out), indent=1, allow_nan=True) + "\n")
+    args.out.write_text(json.dumps(rounded(out, 3), indent=1, allow_nan=True) + "\n")
     print(f"wrote {args.out}")
     return 0
 

@@ -929,3 +929,25 @@ def test_stop_views_show_each_stop_frame_by_frame(tmp_path):
     assert "| g | krr_nerf | 0 | 5 frames | stuck | 324 | 3.0 / L / L; 3.0 / 3.2 / 3.9; 1.0 / - / - | yes: 2, 3.0 |" \
         in out, out
     assert "| g | krr_nerf | 1 | off | reached | - | - | - |" in out, out
+
+
+def test_the_rock_model_section_reads_a_result_from_before_the_sun_input(tmp_path):
+    """An older rock_model.json (no sun, no sunless twin) still renders: no sun column value, no sunless lines."""
+    assert "no result file `docs/results/rock_model.json`" in render("rock_model", tmp_path)
+    fig = {"value": 0.1, "ci95": [0.05, 0.15]}
+    rule = {"precision": 0.7, "recall": 0.65, "n_rock_cells": 100, "false_marks_per_field_frame": 1.0,
+            "false_marks_per_open_frame": 0.5}
+    site = {"set": "report", "rules": {"geometric": rule, "fused_profile": rule, "rock_model": rule},
+            "rock_model_minus_fused": {k: fig for k in ("precision", "recall", "false_marks_per_field_frame",
+                                                        "false_marks_per_open_frame")}}
+    out_file = tmp_path / "docs" / "results" / "rock_model.json"
+    out_file.parent.mkdir(parents=True)
+    out_file.write_text(json.dumps({"operating_point": {"worst_precision": 0.6, "worst_recall": 0.62, "met": True},
+                                    "targets": {"precision": 0.6, "recall": 0.6}, "parameters": {"rock_bias": -2.0},
+                                    "poses_per_site": "all", "n_train_cells": 10, "n_train_rock_cells": 2,
+                                    "features": ["step_ratio", "contrast", "contrast_pooled"],
+                                    "profile_rule": [0.15, 0.3], "sites": {"g": site}}))
+    out = render("rock_model", tmp_path)
+    assert "| g | report | n/a | rock classifier | 0.70 / 0.65 (100) |" in out, out
+    assert "met on 1 of 1" in out and "Without the sun input" not in out and "without the sun, with" not in out
+    assert "rock classifier without the sun" not in out

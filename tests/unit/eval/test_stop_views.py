@@ -98,3 +98,12 @@ def test_the_memory_of_a_run_comes_from_the_overrides_its_bag_keeps(tmp_path):
     assert sv.lethal_memory_frames(tmp_path) == 0
     (tmp_path / "nerf_nav_params.yaml").write_text("arc_selector:\n  ros__parameters:\n    lethal_memory_frames: 5\n")
     assert sv.lethal_memory_frames(tmp_path) == 5
+
+
+def test_result_files_round_every_float_of_the_tree():
+    from nerf_nav.eval import rounded
+
+    tree = {"a": 1.23456, "b": [2.34567, {"c": 3.45678, "n": 7, "s": "x"}], "nan": float("nan")}
+    out = rounded(tree, 2)
+    assert out["a"] == 1.23 and out["b"][0] == 2.35 and out["b"][1] == {"c": 3.46, "n": 7, "s": "x"}
+    assert math.isnan(out["nan"]) and tree["a"] == 1.23456  # a copy; NaN stays NaN
