@@ -65,7 +65,7 @@ def one_run(run: Path, last: int) -> dict:
     rid = int(m.group(1))
     if not 0 <= rid < len(rocks.x):
         raise ValueError(f"{run}: rock {rid} is not a rock of {sc.name}")
-    frames = read_local_frames(bag)
+    frames = read_local_frames(bag, LETHAL_COST)
     if not frames:
         raise ValueError(f"{run}: bag {bag} holds no /local_costmap with an /odom before it")
     rows = rock_views(frames, (float(rocks.x[rid]), float(rocks.y[rid])), LETHAL_COST, last)

@@ -61,7 +61,7 @@ def _run_dir(tmp_path, bag, outcome="stuck", message="blocked by rock 0 (protrud
 
 
 def test_the_sample_bag_is_read_frame_by_frame_with_its_poses():
-    frames = read_local_frames(REPO_ROOT / "bags" / "sample")
+    frames = read_local_frames(REPO_ROOT / "bags" / "sample", LETHAL)
     assert frames and all(np.all(np.isfinite(p)) for _, p, _ in frames)
     assert [t for t, _, _ in frames] == sorted(t for t, _, _ in frames)
 

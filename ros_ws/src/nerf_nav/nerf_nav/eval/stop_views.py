@@ -57,13 +57,12 @@ def summarise_views(rows: list[dict]) -> dict:
             "last_frame": rows[-1]}
 
 
-def read_local_frames(bag) -> list[tuple[float, tuple[float, float, float], Grid2D]]:
-    """(t [s], rover pose, map-frame local Grid2D in cost units) of every /local_costmap of a bag, each with
-    the /odom of the same stamp (else the latest before it), oldest first."""
+def read_local_frames(bag, lethal_cost: float) -> list[tuple[float, tuple[float, float, float], Grid2D]]:
+    """(t [s], rover pose, map-frame local Grid2D in cost units, OccupancyGrid 100 = lethal_cost) of every
+    /local_costmap of a bag, each with the /odom of the same stamp (else the latest before it), oldest first."""
     from nerf_nav.bag.reader import iter_messages
     from nerf_nav.planning.occupancy import occupancy_to_cost
 
-    LETHAL = 10.0  # the OccupancyGrid scale's 100 (planning/occupancy.py, config/*.yaml lethal_cost)
     grids, odoms = [], []
     for topic, _, m in iter_messages(bag, ["/local_costmap", "/odom"]):
         t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
@@ -75,7 +74,7 @@ def read_local_frames(bag) -> list[tuple[float, tuple[float, float, float], Grid
             info = m.info
             q = info.origin.orientation
             occ = np.asarray(m.data, dtype=np.int8).reshape(info.height, info.width)
-            grids.append((t, Grid2D(occupancy_to_cost(occ, LETHAL), float(info.resolution),
+            grids.append((t, Grid2D(occupancy_to_cost(occ, lethal_cost), float(info.resolution),
                                     float(info.origin.position.x), float(info.origin.position.y),
                                     2.0 * math.atan2(q.z, q.w))))
     odoms.sort(key=lambda o: o[0])

@@ -55,20 +55,15 @@ def node_argv(name: str, params: dict, params_dir: Path, extra_params_file: Path
     return argv
 
 
-def scenario_region_m(scenario_file: Path, seed: int | None) -> list[float]:
-    """[x_min, y_min, x_max, y_max] [m] of the scenario's region (the updater's region_m)."""
+def scenario_site(scenario_file: Path, seed: int | None) -> tuple[list[float], float]:
+    """What the launcher tells the nodes of the site, from one read of the scenario: its region
+    [x_min, y_min, x_max, y_max] [m] (the updater's region_m) and the sun's elevation [deg] (stereo's
+    sun_elevation_deg: a real rover computes it from the ephemeris, its position and the time)."""
     from nerf_nav.sim.scenario import load_scenario
 
-    r = load_scenario(scenario_file, seed=seed).region
-    return [float(r.x_min), float(r.y_min), float(r.x_max), float(r.y_max)]
-
-
-def scenario_sun_elevation_deg(scenario_file: Path, seed: int | None) -> float:
-    """The sun's elevation of the scenario [deg] (stereo's sun_elevation_deg: a real rover computes it
-    from the ephemeris, its position and the time)."""
-    from nerf_nav.sim.scenario import load_scenario
-
-    return float(load_scenario(scenario_file, seed=seed).sun.elevation_deg)
+    sc = load_scenario(scenario_file, seed=seed)
+    r = sc.region
+    return [float(r.x_min), float(r.y_min), float(r.x_max), float(r.y_max)], float(sc.sun.elevation_deg)
 
 
 def mission_nodes(bag_path: Path | None) -> tuple[str, ...]:
@@ -83,16 +78,17 @@ def graph_params(scenario_file: Path, map_path: Path, method: str, lockstep: boo
     seed_param = {} if seed is None else {"seed": seed}
     sim_time = {"use_sim_time": True}
     graph_nodes = {"graph_nodes": ",".join(mission_nodes(bag_path) if nodes is None else nodes)}
+    region_m, sun_elevation_deg = scenario_site(scenario_file, seed)
     return {
         # sim_node is the clock source: it runs on the wall clock.
         "sim_node": {"scenario_path": str(scenario_file), "lockstep": lockstep, **seed_param, **graph_nodes},
         "nerf_server": {**sim_time, "map_path": str(map_path)},
         # the global region: the site's (a real rover would be given its map's region)
-        "costmap_updater": {**sim_time, "method": method, "region_m": scenario_region_m(scenario_file, seed)},
+        "costmap_updater": {**sim_time, "method": method, "region_m": region_m},
         "global_planner": dict(sim_time),
         "arc_selector": {**sim_time, "lockstep": lockstep, **graph_nodes},
         # the light of the mission (the rock classifier's sun term)
         "stereo_costmap": {**sim_time, **graph_nodes,
-                           "sun_elevation_deg": scenario_sun_elevation_deg(scenario_file, seed)},
+                           "sun_elevation_deg": sun_elevation_deg},
         "recorder": {"bag_path": str(bag_path)},
     }
