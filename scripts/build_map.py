@@ -57,6 +57,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="override the finest elevation cell [m] (ModelConfig.height_cell_m)")
     p.add_argument("--max-height-params", type=int, default=None,
                    help="override the elevation grid's parameter budget (ModelConfig.max_height_params)")
+    p.add_argument("--detail-fraction", type=float, default=None,
+                   help="a detail patch of finer grid levels over the region's central part, half extents this "
+                        "fraction of the region's (ModelConfig.detail_fraction; default 0: none)")
+    p.add_argument("--detail-color-cell-m", type=float, default=None,
+                   help="colour cell of the detail patch [m] (ModelConfig.detail_color_cell_m)")
+    p.add_argument("--detail-height-cell-m", type=float, default=None,
+                   help="elevation cell of the detail patch [m] (ModelConfig.detail_height_cell_m)")
     p.add_argument("--point-prior-weight", type=float, default=None,
                    help="weight of the elevation prior from points triangulated from the training views "
                         "(TrainConfig.point_prior_weight; default 0: colour only)")
@@ -181,7 +188,10 @@ def main(argv: list[str] | None = None) -> int:
         overrides["threads"] = args.threads
     if args.point_prior_weight is not None:
         overrides["point_prior_weight"] = args.point_prior_weight
-    model = {k: v for k, v in (("height_cell_m", args.height_cell_m), ("max_height_params", args.max_height_params))
+    model = {k: v for k, v in (("height_cell_m", args.height_cell_m), ("max_height_params", args.max_height_params),
+                               ("detail_fraction", args.detail_fraction),
+                               ("detail_color_cell_m", args.detail_color_cell_m),
+                               ("detail_height_cell_m", args.detail_height_cell_m))
              if v is not None}
     if model:
         overrides["model"] = dataclasses.replace(preset(args.preset).model, **model)

@@ -1,6 +1,7 @@
 """Core hygiene and the metric helpers."""
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 
@@ -58,6 +59,32 @@ def test_far_field_levels_cover_margin():
     with torch.no_grad():
         out = field.render_rays(o, d, sharpness=50.0)
     assert bool(out.hit[0]) and float(out.depth[0]) == pytest.approx(20.0, abs=0.1)
+
+
+def test_detail_patch_adds_finer_levels_only_over_the_centre(tmp_path):
+    aabb = np.array([[0.0, 0.0, -1.0], [40.0, 20.0, 1.0]])
+    plain_cfg = ModelConfig(outer_margin_m=20.0, color_cell_m=1.0, height_cell_m=1.0)
+    plain = TerrainField(aabb, plain_cfg)
+    field = TerrainField(aabb, dataclasses.replace(plain_cfg, detail_fraction=0.5, detail_color_cell_m=0.25,
+                                                   detail_height_cell_m=0.5))
+    # one extra level of each, on the patch bounds (index 2), finest last; the footprint keeps the far field's
+    assert len(field.color_grids) == len(plain.color_grids) + 1 and field.color_bounds[-1] == 2
+    assert len(field.height_grids) == len(plain.height_grids) + 1 and field.height_bounds[-1] == 2
+    assert field.finest_color_cell_m == pytest.approx(0.25) and field.finest_height_cell_m == pytest.approx(0.5)
+    np.testing.assert_allclose(field.bounds[2].numpy(), [[10.0, 5.0], [30.0, 15.0]])
+    assert field.inside_xy(torch.tensor([[-15.0, 30.0]])).tolist() == [True]
+    # the patch's level moves the surface inside the patch and nowhere outside it
+    with torch.no_grad():
+        field.height_grids[-1].fill_(0.7)
+        field.color_grids[-1].fill_(2.0)
+        xy = torch.tensor([[20.0, 10.0], [12.0, 6.0], [5.0, 10.0], [35.0, 2.0]])
+        h, c = field.height(xy), field.color(xy)
+    np.testing.assert_allclose(h.numpy(), [0.7, 0.7, 0.0, 0.0], atol=1e-6)
+    assert bool((c[:2] > 0.8).all()) and np.allclose(c[2:].numpy(), 0.5)
+    # the default (no patch) is the model as before
+    assert TerrainField(aabb, plain_cfg).n_params() == plain.n_params() < field.n_params()
+    with pytest.raises(Exception, match="detail_fraction"):
+        ModelConfig(detail_fraction=1.5)
 
 
 def test_load_capture_errors(tmp_path):

@@ -146,3 +146,27 @@ def test_server_yaml_matches_config():
     path = Path(__file__).resolve().parents[3] / "ros_ws/src/nerf_nav/config/nerf_server.yaml"
     params = yaml.safe_load(path.read_text())["nerf_server"]["ros__parameters"]
     assert from_mapping(NerfServerConfig, params) == NerfServerConfig()  # defaults written once
+
+
+def test_detail_patch_round_trip_and_hash(known_map, tmp_path):
+    import dataclasses
+
+    from nerf_nav.nerf.model import TerrainField
+
+    # a patch's settings without a patch leave the hash alone (maps built before they existed keep theirs)
+    idle = dataclasses.replace(known_map.model.config, detail_color_cell_m=0.1)
+    same = TerrainField(AABB, idle)
+    same.load_state_dict(known_map.model.state_dict())
+    assert NerfMap(same, 200.0).map_hash == known_map.map_hash
+    # a map with a patch saves and loads with its extra levels, and hashes differently
+    field = TerrainField(AABB, dataclasses.replace(known_map.model.config, detail_fraction=0.5,
+                                                   detail_color_cell_m=0.25, detail_height_cell_m=0.25))
+    with torch.no_grad():
+        field.height_grids[-1].fill_(0.3)
+    patched = NerfMap(field, 200.0, metadata={"scenario": "known"}, device="cpu")
+    patched.save(tmp_path / "p.nerfmap")
+    loaded = NerfMap.load(tmp_path / "p.nerfmap", device="cpu")
+    assert loaded.map_hash == patched.map_hash != known_map.map_hash
+    assert loaded.model.bounds.shape == (3, 2, 2) and loaded.model.finest_height_cell_m == pytest.approx(0.25)
+    xy = np.array([[0.0, 0.0]])
+    np.testing.assert_allclose(loaded.features(xy), patched.features(xy), atol=1e-3)

@@ -218,7 +218,11 @@ class NerfMap:
 
     def _compute_hash(self) -> str:
         h = hashlib.sha256()
-        h.update(json.dumps(dataclasses.asdict(self.model.config), sort_keys=True).encode())
+        cfg = dataclasses.asdict(self.model.config)
+        if not cfg["detail_fraction"]:
+            # without a detail patch its settings change nothing: the hash of maps built before they existed holds
+            cfg = {k: v for k, v in cfg.items() if not k.startswith("detail_")}
+        h.update(json.dumps(cfg, sort_keys=True).encode())
         h.update(np.asarray(self._aabb, dtype=np.float32).tobytes())
         for k, v in sorted(self.model.state_dict().items()):
             h.update(k.encode())

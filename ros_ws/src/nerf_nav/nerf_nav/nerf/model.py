@@ -63,6 +63,11 @@ class ModelConfig:
     outer_margin_m: float = doc_field(0.0, "Coarse far-field grids extend this far beyond the AABB (horizon of aerial views) [m].")
     outer_cell_m: float = doc_field(2.0, "Finest far-field grid cell [m].")
     outer_levels: int = doc_field(4, "Far-field grid levels, each 2x coarser [-].")
+    detail_fraction: float = doc_field(0.0, "Detail patch: extra finer grid levels over the AABB's central part, "
+                                       "whose half extents are this fraction of the AABB's (where the low capture "
+                                       "rings look, and the rover drives); 0 = no patch [-].")
+    detail_color_cell_m: float = doc_field(0.2, "Colour cell of the detail patch's one extra level [m].")
+    detail_height_cell_m: float = doc_field(0.25, "Elevation cell of the detail patch's one extra level [m].")
     footprint_scale: float = doc_field(1.0, "Anti-aliasing: ray footprint multiplier (larger = blurrier far views) [-].")
     n_search_samples: int = doc_field(32, "No-grad samples per ray to find the surface crossing [-].")
     n_samples: int = doc_field(12, "Rendered samples per ray around the surface [-].")
@@ -87,6 +92,9 @@ class ModelConfig:
         require(self.outer_margin_m >= 0, n, "outer_margin_m", self.outer_margin_m, "must be >= 0")
         require(self.outer_cell_m > 0, n, "outer_cell_m", self.outer_cell_m, "must be > 0")
         require(1 <= self.outer_levels <= 16, n, "outer_levels", self.outer_levels, "must be in [1, 16]")
+        require(0.0 <= self.detail_fraction <= 1.0, n, "detail_fraction", self.detail_fraction, "must be in [0, 1]")
+        require(self.detail_color_cell_m > 0, n, "detail_color_cell_m", self.detail_color_cell_m, "must be > 0")
+        require(self.detail_height_cell_m > 0, n, "detail_height_cell_m", self.detail_height_cell_m, "must be > 0")
 
 
 @dataclasses.dataclass
@@ -160,7 +168,16 @@ class TerrainField(nn.Module):
                     break
                 c_levels.append((ox / (nx - 1), 1, (ny, nx)))
                 h_levels.append((ox / (nx - 1), 1, (ny, nx)))
-        self.register_buffer("bounds", torch.stack([torch.stack([lo, hi]), torch.stack([lo - m, hi + m])]))  # (2, 2, 2)
+        bounds = [torch.stack([lo, hi]), torch.stack([lo - m, hi + m])]
+        if cfg.detail_fraction > 0:
+            # bounds 2 = the detail patch: one finer level each, zero outside the patch
+            mid, half = (lo + hi) / 2, (hi - lo) / 2 * cfg.detail_fraction
+            px, py = float(2 * half[0]), float(2 * half[1])
+            for levels, cell in ((c_levels, cfg.detail_color_cell_m), (h_levels, cfg.detail_height_cell_m)):
+                nx, ny = int(math.ceil(px / cell)) + 1, int(math.ceil(py / cell)) + 1
+                levels.append((px / (nx - 1), 2, (ny, nx)))
+            bounds.append(torch.stack([mid - half, mid + half]))
+        self.register_buffer("bounds", torch.stack(bounds))  # (B, 2, 2): AABB, AABB + margin[, detail patch]
         # Stored coarsest first so "the first k levels" are the coarse-to-fine schedule.
         c_levels.sort(key=lambda t: -t[0])
         h_levels.sort(key=lambda t: -t[0])
@@ -202,8 +219,9 @@ class TerrainField(nn.Module):
         has_outer = self.config.outer_margin_m > 0
         out = None
         for grid, b, cell in list(zip(grids, bounds_idx, cells))[:n_active]:
-            # With a far field, AABB levels fade to zero outside the AABB; otherwise clamp.
-            pad = "zeros" if (b == 0 and has_outer) else "border"
+            # With a far field, AABB levels fade to zero outside the AABB; otherwise clamp. The detail
+            # patch's levels are zero outside the patch.
+            pad = "zeros" if (b == 0 and has_outer) or b == 2 else "border"
             v = F.grid_sample(grid, coords[b], mode="bilinear", padding_mode=pad, align_corners=True)
             if footprint is not None:
                 # anti-aliasing (mip-map like): levels finer than the ray footprint fade out,
@@ -233,7 +251,7 @@ class TerrainField(nn.Module):
 
     def inside_xy(self, xy: torch.Tensor, tol_m: float = 0.0) -> torch.Tensor:
         """(N,) bool: xy within the modelled footprint (AABB + outer margin, + tolerance)."""
-        lo, hi = self.bounds[-1, 0] - tol_m, self.bounds[-1, 1] + tol_m
+        lo, hi = self.bounds[1, 0] - tol_m, self.bounds[1, 1] + tol_m
         return ((xy >= lo) & (xy <= hi)).all(-1)
 
     # ------------------------------------------------------------- rendering
@@ -241,7 +259,7 @@ class TerrainField(nn.Module):
         m = self.config.z_margin_m
         lo = self.aabb[0].clone()
         hi = self.aabb[1].clone()
-        lo[:2], hi[:2] = self.bounds[-1, 0], self.bounds[-1, 1]
+        lo[:2], hi[:2] = self.bounds[1, 0], self.bounds[1, 1]
         lo[2] -= m
         hi[2] += m
         safe = torch.where(d.abs() < 1e-9, torch.full_like(d, 1e-9), d)
