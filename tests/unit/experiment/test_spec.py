@@ -77,10 +77,25 @@ def _raw(**kw):
     {"sites": {"report": [{"generate": 7, "rocks": "huge"}]}},
     {"colour": "blue"},
     {"record": "some"},
+    {"maps": {"seeds": [0], "detail_fraction": 1.5}},
+    {"maps": {"seeds": [0], "detail_fraction": "wide"}},
 ])
 def test_invalid_specs_are_refused(bad):
     with pytest.raises(SpecError):
         parse_spec(_raw(**bad))
+
+
+def test_detail_patch_maps_have_their_own_files_and_build_flag(tmp_path):
+    spec = parse_spec(_raw(out=str(tmp_path / "out"), maps={"seeds": [1], "detail_fraction": 0.45}))
+    maps = {m.key: m for m in spec.maps()}
+    assert set(maps) == {"tiny_seed1_detail45", "generated_7_small_seed1_detail45"}
+    m = maps["tiny_seed1_detail45"]
+    # the same capture as the plain map of that seed, another model
+    assert m.capture_dir == parse_spec(_raw(maps={"seeds": [1]})).maps()[0].capture_dir
+    cmd = build_map_command(m)
+    assert cmd[cmd.index("--detail-fraction") + 1] == "0.45"
+    assert {r.map_key for r in spec.runs()} == set(maps)
+    assert "--detail-fraction" not in build_map_command(parse_spec(_raw()).maps()[0])
 
 
 def test_generated_site_maps_and_runs_stay_in_the_checkout(tmp_path):

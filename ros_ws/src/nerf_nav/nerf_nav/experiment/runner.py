@@ -112,7 +112,8 @@ def ensure_scenario(scenario_file: Path, generate: tuple | None) -> Path:
 
 def build_map_command(job: MapJob) -> list[str]:
     return maps.build_map_command(job.scenario_file, job.path, job.preset, capture_dir=job.capture_dir, quiet=True,
-                                  seed=job.map_seed, threads=job.threads, steps=job.steps)
+                                  seed=job.map_seed, threads=job.threads, steps=job.steps,
+                                  detail_fraction=job.detail_fraction)
 
 
 def ensure_map(job: MapJob) -> dict:

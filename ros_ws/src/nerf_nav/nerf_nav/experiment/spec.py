@@ -62,6 +62,7 @@ class MapJob:
     threads: int | None = None
     steps: int | None = None
     generate: tuple | None = None
+    detail_fraction: float = 0.0  # the NeRF's detail patch (ModelConfig.detail_fraction); 0: none
 
     @property
     def key(self) -> str:
@@ -99,6 +100,7 @@ class Spec:
     map_preset: str | None = "default"  # None: tiny for the site `tiny`, else default
     map_threads: int | None = None
     map_steps: int | None = None
+    map_detail_fraction: float = 0.0  # maps with the NeRF's detail patch, in their own files (map_path)
     params: Path | None = None
     timeout_s: float = 900.0
     record: str = "none"  # one of RECORD
@@ -111,10 +113,12 @@ class Spec:
         for site in self.sites:
             preset = self.map_preset or ("tiny" if site.name == "tiny" else "default")
             for k in site.map_seeds:
-                jobs.append(MapJob(site=site.name, map_seed=k, path=map_path(site.name, k, self.maps_dir),
+                jobs.append(MapJob(site=site.name, map_seed=k,
+                                   path=map_path(site.name, k, self.maps_dir, self.map_detail_fraction),
                                    capture_dir=capture_dir(site.name, preset, k),
                                    scenario_file=site.scenario_file, preset=preset,
-                                   threads=self.map_threads, steps=self.map_steps, generate=site.generate))
+                                   threads=self.map_threads, steps=self.map_steps, generate=site.generate,
+                                   detail_fraction=self.map_detail_fraction))
         return jobs
 
     def runs(self) -> list[RunJob]:
@@ -123,7 +127,7 @@ class Spec:
         for seed in self.seeds:
             for site in self.sites:
                 for k in site.map_seeds:
-                    path = map_path(site.name, k, self.maps_dir)
+                    path = map_path(site.name, k, self.maps_dir, self.map_detail_fraction)
                     for method in self.methods:
                         jobs.append(RunJob(site=site.name, set=site.set, method=method, seed=seed, map_seed=k,
                                            map_key=path.stem, map_path=path,
@@ -134,9 +138,12 @@ class Spec:
         return jobs
 
 
-def map_path(site: str, map_seed: int | None, maps_dir: Path | None = None) -> Path:
-    """data/maps/<site>[_seed<k>].nerfmap in this checkout, wherever the scenario file is."""
+def map_path(site: str, map_seed: int | None, maps_dir: Path | None = None, detail_fraction: float = 0.0) -> Path:
+    """data/maps/<site>[_seed<k>][_detail<percent>].nerfmap in this checkout, wherever the scenario file is (a map
+    with the NeRF's detail patch has its own file: its capture is the plain map's, its model another)."""
     suffix = "" if map_seed is None else f"_seed{map_seed}"
+    if detail_fraction:
+        suffix += f"_detail{round(100 * detail_fraction):02d}"
     return (maps_dir or REPO_ROOT / "data" / "maps") / f"{site}{suffix}.nerfmap"
 
 
@@ -230,6 +237,10 @@ def parse_spec(raw: dict, source: Path | None = None) -> Spec:
     if not map_seeds or any(k is not None and not isinstance(k, int) for k in map_seeds) \
             or len(set(map_seeds)) != len(map_seeds):
         raise SpecError(f"maps.seeds: distinct integers (or null for the unseeded build), got {list(map_seeds)}")
+    detail = maps.get("detail_fraction", 0.0)
+    if not isinstance(detail, (int, float)) or isinstance(detail, bool) or not 0.0 <= detail < 1.0:
+        raise SpecError(f"maps.detail_fraction: a number in [0, 1) (0: no detail patch), got {detail!r}")
+    detail = float(detail)
     record = str(raw.get("record", "none"))
     if record not in RECORD:
         raise SpecError(f"record: one of {RECORD}, got {record!r}")
@@ -243,6 +254,6 @@ def parse_spec(raw: dict, source: Path | None = None) -> Spec:
     return Spec(name=str(raw.get("name", source.stem if source else "experiment")), sites=sites, methods=methods,
                 seeds=seeds, out=_repo_path(raw.get("out", "docs/results/experiment")),
                 map_preset=str(maps.get("preset", "default")), map_threads=maps.get("threads"),
-                map_steps=maps.get("steps"), params=_repo_path(raw["params"]) if raw.get("params") else None,
+                map_steps=maps.get("steps"), map_detail_fraction=detail, params=_repo_path(raw["params"]) if raw.get("params") else None,
                 timeout_s=float(raw.get("timeout_s", 900.0)), record=record,
                 workers=int(raw.get("workers", 2)), source=source)

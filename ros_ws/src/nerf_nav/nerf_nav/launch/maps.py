@@ -42,7 +42,8 @@ def default_preset(scenario_name: str) -> str:
 
 def build_map_command(scenario_file: Path, out: Path, preset: str, *, capture_dir: Path | None = None,
                       quiet: bool = False, seed: int | None = None, threads: int | None = None,
-                      steps: int | None = None, python: str | None = None) -> list[str]:
+                      steps: int | None = None, detail_fraction: float = 0.0,
+                      python: str | None = None) -> list[str]:
     """The scripts/build_map.py command line that builds `out` from `scenario_file`."""
     cmd = [python or sys.executable, str(BUILD_SCRIPT), "--scenario", str(scenario_file), "--out", str(out),
            "--preset", preset]
@@ -56,6 +57,8 @@ def build_map_command(scenario_file: Path, out: Path, preset: str, *, capture_di
         cmd += ["--threads", str(threads)]
     if steps:
         cmd += ["--steps", str(steps)]
+    if detail_fraction:
+        cmd += ["--detail-fraction", repr(float(detail_fraction))]
     return cmd
 
 
