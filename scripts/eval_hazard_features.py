@@ -38,6 +38,9 @@ def capture_of(map_path: Path) -> dict | None:
             "height_cell_m": m.get("finest_height_cell_m"),
             # builds before the option: colour only
             "point_prior_weight": ((m.get("build") or {}).get("train_config") or {}).get("point_prior_weight", 0.0),
+            # builds before the option: no detail patch
+            **{k: (((m.get("build") or {}).get("train_config") or {}).get("model") or {}).get(k, d)
+               for k, d in (("detail_fraction", 0.0), ("detail_color_cell_m", None), ("detail_height_cell_m", None))},
             "points_image_size": (m.get("points") or {}).get("image_size")}
 
 

@@ -850,9 +850,55 @@ def test_hazard_bands_capture_section_names_each_maps_rings_and_nerf_metrics(tmp
     (tmp_path / "docs" / "results" / "hazard_bands_capture.json").write_text(json.dumps([rec, {**rec, "capture": None}, prior]))
     out = render("hazard_bands_capture", tmp_path)
     # builds before the prior existed: weight 0; no depth error recorded: n/a
-    assert "| site_a | abc | grid, 25/50 | 0.25 | 0 | 30.52 | 0.807 | n/a | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
-    assert "| site_a | abc | n/a | n/a | 0 | n/a | n/a | n/a | 30 |" in out, out
-    assert "| site_a | def | grid, 25/50 | 0.25 | 0.001 (points from 1280x960 px) | 30.52 | 0.807 | 0.188 | 30 |" in out, out
+    assert "| site_a | abc | grid, 25/50 | none | 0.25 | 0 | 30.52 | 0.807 | n/a | 30 | 0.05-0.35 | 0.90 | n/a |" in out, out
+    assert "| site_a | abc | n/a | none | n/a | 0 | n/a | n/a | n/a | 30 |" in out, out
+    assert ("| site_a | def | grid, 25/50 | none | 0.25 | 0.001 (points from 1280x960 px) | 30.52 | 0.807 | 0.188 "
+            "| 30 |") in out, out
+
+
+def test_hazard_bands_detail_section_names_the_patch_and_shows_relief_band_by_band(tmp_path):
+    (tmp_path / "docs" / "results").mkdir(parents=True)
+    band = {"lo": 0.1, "hi": 0.2, "n_field": 20, "n_other": 40, "auc": {"rough_win": 0.7, "relief_win": 0.9},
+            "median_field": {"rough_win": 0.03, "relief_win": 0.2}, "median_other": {"rough_win": 0.02, "relief_win": 0.1}}
+    rec = {"site": "site_a", "map_hash": "abc", "n_field": 30, "n_field_matched": 20, "field_rho": [0.05, 0.35],
+           "bands": [band], "auc_all": {"rough_win": 0.9, "relief_win": 0.95},
+           "matched": {"rough_win": 0.7, "relief_win": 0.9},
+           "capture": {"pattern": "rings", "altitudes_m": [10.0, 25.0], "height_cell_m": 0.25, "detail_fraction": 0.45,
+                       "detail_color_cell_m": 0.2, "detail_height_cell_m": 0.25}}
+    (tmp_path / "docs" / "results" / "hazard_bands_detail.json").write_text(json.dumps([rec]))
+    out = render("hazard_bands_detail", tmp_path)
+    assert "| site_a | abc | rings, 10/25 | central 45 %, 0.2 m colour | 0.25 |" in out, out
+    assert "`relief_win` band by band" in out and "| site_a | abc | 0.1-0.2 | 20 / 40 | 0.90 | 0.200 | 0.100 | 2.0 |" in out
+
+
+def test_detail_patch_pilot_pairs_across_two_builds_of_each_map(tmp_path):
+    results = tmp_path / "docs" / "results"
+    base = [("site", "krr_nerf", s, 1, "reached" if s else "timeout", int(s > 0), 0, 100.0 + s, 500.0)
+            for s in range(5)]
+    _write_runs_csv(results / "experiment_perception" / "runs.csv", base)
+    assert "no result file `docs/results/experiment_detail_patch_pilot/runs.csv`" in render(
+        "detail_patch_pilot_vs_perception", tmp_path)
+    pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 90.0 + s, 480.0) for s in range(5)]
+    _write_runs_csv(results / "experiment_detail_patch_pilot" / "runs.csv", pilot)
+    # the two specs' maps are two builds of map 1, their hashes differ: paired by site, map seed and seed
+    for name, h in (("experiment_perception", "aaa"), ("experiment_detail_patch_pilot", "bbb")):
+        path = results / name / "runs.csv"
+        lines = path.read_text().splitlines()
+        path.write_text("\n".join([lines[0] + ",map_hash"] + [ln + f",{h}" for ln in lines[1:]]) + "\n")
+    out = render("detail_patch_pilot_vs_perception", tmp_path)
+    assert "| site | krr_nerf (detail patch) | krr_nerf | 5 | 5 / 4 |" in out, out
+    outcomes = render("detail_patch_pilot_outcomes", tmp_path)
+    assert "| krr_nerf | 5 | timeout | reached | 1 |" in outcomes and "another build of it" in outcomes, outcomes
+
+
+def test_without_map_hash_lets_two_builds_of_a_map_pair():
+    from nerf_nav.eval.report import _without_map_hash
+    from nerf_nav.experiment.stats import pair_key
+
+    a = {"scenario": "s", "map_seed": "1", "map_hash": "aaa", "seed": "3"}
+    b = {**a, "map_hash": "bbb"}
+    assert pair_key(a) != pair_key(b)
+    assert pair_key(_without_map_hash([a])[0]) == pair_key(_without_map_hash([b])[0])
 
 
 def test_surface_points_section_tables_sites_sigma_thresholds_and_altitudes(tmp_path):

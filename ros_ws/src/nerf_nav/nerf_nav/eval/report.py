@@ -128,13 +128,14 @@ def hazard_features(r) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _hazard_bands(r, with_capture: bool = False) -> str:
+def _hazard_bands(r, with_capture: bool = False, band_feature: str = "rough_win") -> str:
     """The roughness features' field vs outside AUC over all cells and within bands of the
-    capture's ring coordinate (`eval.hazard.capture_band_aucs`); with_capture: also each map's
-    capture rings and held-out NeRF metrics (from its build's metrics file)."""
+    capture's ring coordinate (`eval.hazard.capture_band_aucs`), and `band_feature` band by band;
+    with_capture: also each map's capture rings, detail patch and held-out NeRF metrics (from its
+    build's metrics file)."""
     names = list(r[0]["matched"]) if r else []
-    cap_head, cap_rule = (("capture: pattern, altitudes [m] | finest height cell [m] | point prior weight | PSNR [dB] | SSIM | "
-                           "median depth error [m] | ", "---|---|---|---|---|---|")
+    cap_head, cap_rule = (("capture: pattern, altitudes [m] | detail patch | finest height cell [m] | point prior weight | "
+                           "PSNR [dB] | SSIM | median depth error [m] | ", "---|---|---|---|---|---|---|")
                           if with_capture else ("", ""))
     lines = ["| site | map | " + cap_head + "field cells (in the matched bands) | field's ring coordinate | "
              + " | ".join(f"AUC {n}, all cells" for n in names)
@@ -150,7 +151,9 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
             prior = f"{c.get('point_prior_weight') or 0:g}"
             if c.get("points_image_size"):
                 prior += " (points from {}x{} px)".format(*c["points_image_size"])
-            cap = (f"{rings} | {cell} | {prior} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
+            detail = c.get("detail_fraction") or 0
+            detail = (f"central {100 * detail:.0f} %, {c['detail_color_cell_m']:g} m colour" if detail else "none")
+            cap = (f"{rings} | {detail} | {cell} | {prior} | " + ("n/a" if c.get("psnr_db") is None else f"{c['psnr_db']:.2f}") + " | "
                    + ("n/a" if c.get("ssim") is None else f"{c['ssim']:.3f}") + " | "
                    + ("n/a" if c.get("depth_median_ae_m") is None else f"{c['depth_median_ae_m']:.3f}") + " | ")
         rho = "n/a" if not m.get("field_rho") else f"{m['field_rho'][0]:.2f}-{m['field_rho'][1]:.2f}"
@@ -158,21 +161,27 @@ def _hazard_bands(r, with_capture: bool = False) -> str:
         lines.append(f"| {m['site']} | {m['map_hash']} | {cap}{m['n_field']}{inside} | {rho} | "
                      + " | ".join(f"{m['auc_all'][n]:.2f}" for n in names) + " | "
                      + " | ".join("n/a" if m["matched"][n] is None else f"{m['matched'][n]:.2f}" for n in names) + " |")
-    lines += ["", "`rough_win` band by band (medians in m):", "",
+    lines += ["", f"`{band_feature}` band by band (medians in m):", "",
               "| site | map | band | field / outside cells | AUC | median in the field | median outside | ratio |",
               "|---|---|---|---|---|---|---|---|"]
     for m in r:
         for b in m["bands"]:
-            f, o = b["median_field"]["rough_win"], b["median_other"]["rough_win"]
+            f, o = b["median_field"][band_feature], b["median_other"][band_feature]
             ratio = f"{f / o:.1f}" if o > 0 else "n/a"
             lines.append(f"| {m['site']} | {m['map_hash']} | {b['lo']:.1f}-{b['hi']:.1f} | {b['n_field']} / {b['n_other']} | "
-                         f"{b['auc']['rough_win']:.2f} | {f:.3f} | {o:.3f} | {ratio} |")
+                         f"{b['auc'][band_feature]:.2f} | {f:.3f} | {o:.3f} | {ratio} |")
     return "\n".join(lines) + "\n"
 
 
 @_section("docs/results/hazard_bands.json")
 def hazard_bands(r) -> str:
     return _hazard_bands(r)
+
+
+@_section("docs/results/hazard_bands_detail.json")
+def hazard_bands_detail(r) -> str:
+    """The same on a map with the NeRF's detail patch beside the plain map of its capture and training seed."""
+    return _hazard_bands(r, with_capture=True, band_feature="relief_win")
 
 
 @_section("docs/results/hazard_bands_capture.json")
@@ -604,9 +613,29 @@ def stop_views(r) -> str:
     return "\n".join(lines)
 
 
-def _outcome_pairs(a: str, b: str, label: str):
+def _without_map_hash(rows: list[dict]) -> list[dict]:
+    """Runs with their map hash dropped, so that two builds of one map seed pair (a spec whose maps are another
+    model of the same capture and training seed, e.g. the NeRF's detail patch, against the plain maps' runs)."""
+    return [{**r, "map_hash": ""} for r in rows]
+
+
+def _across_builds(rows_a: list[dict], rows_b: list[dict], label_b: str) -> list[dict]:
+    """`compare.across_specs` paired by site, map seed and seed across two builds of each map."""
+    from nerf_nav.experiment.compare import across_specs
+
+    return across_specs(_without_map_hash(rows_a), _without_map_hash(rows_b), label_b)
+
+
+def _across_builds_section(a: str, b: str, label: str):
+    def render_across_builds(root: Path) -> str:
+        return _across(root, f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv", label, pair=_across_builds)
+    return render_across_builds
+
+
+def _outcome_pairs(a: str, b: str, label: str, same_build: bool = True):
     """Each unit's outcome in spec `b` against its outcome in spec `a` (docs/results/<spec>/runs.csv, paired by
-    site, map build and seed, per method): a count per (a outcome, b outcome)."""
+    site, map build and seed, per method; with same_build False by site, map seed and seed, across two builds
+    of each map): a count per (a outcome, b outcome)."""
     def render_outcome_pairs(root: Path) -> str:
         from nerf_nav.experiment.aggregate import read_csv
         from nerf_nav.experiment.stats import pair_key
@@ -615,13 +644,17 @@ def _outcome_pairs(a: str, b: str, label: str):
         for rel in (rel_a, rel_b):
             if not (root / rel).is_file():
                 return _missing(rel)
-        base = {(r["method"], pair_key(r)): r["outcome"] for r in read_csv(root / rel_a)}
+        rows_a, rows_b = read_csv(root / rel_a), read_csv(root / rel_b)
+        if not same_build:
+            rows_a, rows_b = _without_map_hash(rows_a), _without_map_hash(rows_b)
+        base = {(r["method"], pair_key(r)): r["outcome"] for r in rows_a}
         pairs = collections.Counter()
-        for r in read_csv(root / rel_b):
+        for r in rows_b:
             k = (r["method"], pair_key(r))
             if k in base:
                 pairs[(r["method"], base[k], r["outcome"])] += 1
-        lines = [f"Each unit's outcome in `{b}` {label} against the same unit in `{a}` (same site, map build and "
+        unit = "map build" if same_build else "map seed, another build of it,"
+        lines = [f"Each unit's outcome in `{b}` {label} against the same unit in `{a}` (same site, {unit} and "
                  "seed): how many units went from each outcome to each.", "",
                  f"| method | pairs | outcome in `{a}` | outcome {label} | units |", "|---|---|---|---|---|"]
         for method in sorted({m for m, _, _ in pairs}):
@@ -1418,7 +1451,7 @@ def _table(rel: str):
     return render_table
 
 
-SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "field_pricing_price9": field_pricing_price9, "stop_views": stop_views, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "surface_points": surface_points,
+SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_pricing": field_pricing, "field_pricing_small": field_pricing_small, "field_pricing_price9": field_pricing_price9, "stop_views": stop_views, "exit_failures": exit_failures, "perception": perception, "lethal_rule": lethal_rule, "field_marks": field_marks, "rock_model": rock_model, "hazard_features": hazard_features, "hazard_bands": hazard_bands, "hazard_bands_capture": hazard_bands_capture, "hazard_bands_detail": hazard_bands_detail, "surface_points": surface_points,
             "route_breakdown": route_breakdown, "nerf": nerf,
             "clusters": clusters, "fresh_clone": fresh_clone, "throughput": throughput, "experiment_targets": experiment_targets,
             "experiment": _table("docs/results/experiment/table.md"),
@@ -1447,6 +1480,12 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "field_price_map0": _table("docs/results/experiment_field_price_map0/table.md"),
             "lethal_memory_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
                                                              "experiment_lethal_memory_heldout", "(lethal memory)"),
+            "detail_patch_pilot": _table_against("docs/results/experiment_detail_patch_pilot/runs.csv",
+                                                 ("krr_position",)),
+            "detail_patch_pilot_vs_perception": _across_builds_section(
+                "experiment_perception", "experiment_detail_patch_pilot", "(detail patch)"),
+            "detail_patch_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_detail_patch_pilot",
+                                                          "(detail patch)", same_build=False),
             "lethal_memory_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_lethal_memory_pilot",
                                                            "(lethal memory)"),
             "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
