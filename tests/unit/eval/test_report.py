@@ -871,23 +871,26 @@ def test_hazard_bands_detail_section_names_the_patch_and_shows_relief_band_by_ba
     assert "`relief_win` band by band" in out and "| site_a | abc | 0.1-0.2 | 20 / 40 | 0.90 | 0.200 | 0.100 | 2.0 |" in out
 
 
-def test_detail_patch_pilot_pairs_across_two_builds_of_each_map(tmp_path):
+@pytest.mark.parametrize("base_dir, pilot_dir, section", [
+    ("experiment_perception", "experiment_detail_patch_pilot", "detail_patch_pilot"),
+    ("experiment_perception_heldout", "experiment_detail_patch_heldout", "detail_patch_heldout")])
+def test_detail_patch_specs_pair_across_two_builds_of_each_map(tmp_path, base_dir, pilot_dir, section):
     results = tmp_path / "docs" / "results"
     base = [("site", "krr_nerf", s, 1, "reached" if s else "timeout", int(s > 0), 0, 100.0 + s, 500.0)
             for s in range(5)]
-    _write_runs_csv(results / "experiment_perception" / "runs.csv", base)
-    assert "no result file `docs/results/experiment_detail_patch_pilot/runs.csv`" in render(
-        "detail_patch_pilot_vs_perception", tmp_path)
+    _write_runs_csv(results / base_dir / "runs.csv", base)
+    assert f"no result file `docs/results/{pilot_dir}/runs.csv`" in render(
+        f"{section}_vs_{base_dir.removeprefix('experiment_')}", tmp_path)
     pilot = [("site", "krr_nerf", s, 1, "reached", 1, 0, 90.0 + s, 480.0) for s in range(5)]
-    _write_runs_csv(results / "experiment_detail_patch_pilot" / "runs.csv", pilot)
+    _write_runs_csv(results / pilot_dir / "runs.csv", pilot)
     # the two specs' maps are two builds of map 1, their hashes differ: paired by site, map seed and seed
-    for name, h in (("experiment_perception", "aaa"), ("experiment_detail_patch_pilot", "bbb")):
+    for name, h in ((base_dir, "aaa"), (pilot_dir, "bbb")):
         path = results / name / "runs.csv"
         lines = path.read_text().splitlines()
         path.write_text("\n".join([lines[0] + ",map_hash"] + [ln + f",{h}" for ln in lines[1:]]) + "\n")
-    out = render("detail_patch_pilot_vs_perception", tmp_path)
+    out = render(f"{section}_vs_{base_dir.removeprefix('experiment_')}", tmp_path)
     assert "| site | krr_nerf (detail patch) | krr_nerf | 5 | 5 / 4 |" in out, out
-    outcomes = render("detail_patch_pilot_outcomes", tmp_path)
+    outcomes = render(f"{section}_outcomes", tmp_path)
     assert "| krr_nerf | 5 | timeout | reached | 1 |" in outcomes and "another build of it" in outcomes, outcomes
 
 

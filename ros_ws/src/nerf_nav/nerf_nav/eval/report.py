@@ -1486,6 +1486,13 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
                 "experiment_perception", "experiment_detail_patch_pilot", "(detail patch)"),
             "detail_patch_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_detail_patch_pilot",
                                                           "(detail patch)", same_build=False),
+            "detail_patch_heldout": _table_against("docs/results/experiment_detail_patch_heldout/runs.csv",
+                                                   ("krr_position",)),
+            "detail_patch_heldout_vs_perception_heldout": _across_builds_section(
+                "experiment_perception_heldout", "experiment_detail_patch_heldout", "(detail patch)"),
+            "detail_patch_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
+                                                            "experiment_detail_patch_heldout", "(detail patch)",
+                                                            same_build=False),
             "lethal_memory_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_lethal_memory_pilot",
                                                            "(lethal memory)"),
             "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
