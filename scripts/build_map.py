@@ -28,6 +28,16 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
+#: The preset's model settings a flag overrides: (ModelConfig field, type, help); flag = --field-with-dashes
+MODEL_FLAGS = (
+    ("height_cell_m", float, "override the finest elevation cell [m]"),
+    ("max_height_params", int, "override the elevation grid's parameter budget"),
+    ("detail_fraction", float, "a detail patch of finer grid levels over the region's central part, half extents "
+                               "this fraction of the region's (default 0: none)"),
+    ("detail_color_cell_m", float, "colour cell of the detail patch [m]"),
+    ("detail_height_cell_m", float, "elevation cell of the detail patch [m]"),
+)
+
 #: Capture settings per preset: images, width, height [px].
 CAPTURE = {"tiny": (80, 160, 120), "default": (200, 320, 240)}
 #: Targets of the map build (required, aim).
@@ -53,17 +63,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--width", type=int, default=None, help="image width [px] (preset default)")
     p.add_argument("--height", type=int, default=None, help="image height [px] (preset default)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's training steps")
-    p.add_argument("--height-cell-m", type=float, default=None,
-                   help="override the finest elevation cell [m] (ModelConfig.height_cell_m)")
-    p.add_argument("--max-height-params", type=int, default=None,
-                   help="override the elevation grid's parameter budget (ModelConfig.max_height_params)")
-    p.add_argument("--detail-fraction", type=float, default=None,
-                   help="a detail patch of finer grid levels over the region's central part, half extents this "
-                        "fraction of the region's (ModelConfig.detail_fraction; default 0: none)")
-    p.add_argument("--detail-color-cell-m", type=float, default=None,
-                   help="colour cell of the detail patch [m] (ModelConfig.detail_color_cell_m)")
-    p.add_argument("--detail-height-cell-m", type=float, default=None,
-                   help="elevation cell of the detail patch [m] (ModelConfig.detail_height_cell_m)")
+    for field, kind, text in MODEL_FLAGS:
+        p.add_argument(f"--{field.replace('_', '-')}", type=kind, default=None, help=f"{text} (ModelConfig.{field})")
     p.add_argument("--point-prior-weight", type=float, default=None,
                    help="weight of the elevation prior from points triangulated from the training views "
                         "(TrainConfig.point_prior_weight; default 0: colour only)")
@@ -188,11 +189,7 @@ def main(argv: list[str] | None = None) -> int:
         overrides["threads"] = args.threads
     if args.point_prior_weight is not None:
         overrides["point_prior_weight"] = args.point_prior_weight
-    model = {k: v for k, v in (("height_cell_m", args.height_cell_m), ("max_height_params", args.max_height_params),
-                               ("detail_fraction", args.detail_fraction),
-                               ("detail_color_cell_m", args.detail_color_cell_m),
-                               ("detail_height_cell_m", args.detail_height_cell_m))
-             if v is not None}
+    model = {f: getattr(args, f) for f, _, _ in MODEL_FLAGS if getattr(args, f) is not None}
     if model:
         overrides["model"] = dataclasses.replace(preset(args.preset).model, **model)
     cfg = preset(args.preset, **overrides)
