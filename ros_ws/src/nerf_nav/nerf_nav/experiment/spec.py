@@ -238,8 +238,9 @@ def parse_spec(raw: dict, source: Path | None = None) -> Spec:
             or len(set(map_seeds)) != len(map_seeds):
         raise SpecError(f"maps.seeds: distinct integers (or null for the unseeded build), got {list(map_seeds)}")
     detail = maps.get("detail_fraction", 0.0)
-    if not isinstance(detail, (int, float)) or isinstance(detail, bool) or not 0.0 <= detail < 1.0:
-        raise SpecError(f"maps.detail_fraction: a number in [0, 1) (0: no detail patch), got {detail!r}")
+    if not isinstance(detail, (int, float)) or isinstance(detail, bool) or not 0.0 <= detail <= 1.0:
+        raise SpecError(f"maps.detail_fraction: a number in [0, 1] (ModelConfig.detail_fraction; 0: no detail "
+                        f"patch), got {detail!r}")
     detail = float(detail)
     record = str(raw.get("record", "none"))
     if record not in RECORD:

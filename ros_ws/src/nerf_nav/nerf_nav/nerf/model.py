@@ -135,6 +135,10 @@ def level_shapes(size_x_m: float, size_y_m: float, cell_m: float, n_levels: int,
         cell *= math.sqrt(2.0)
 
 
+#: rows of TerrainField.bounds: the AABB, the AABB grown by the far-field margin, the detail patch (if any)
+AABB_BOUNDS, OUTER_BOUNDS, DETAIL_BOUNDS = 0, 1, 2
+
+
 class TerrainField(nn.Module):
     """Elevation + colour grids over the AABB, and the volume renderer.
 
@@ -155,9 +159,9 @@ class TerrainField(nn.Module):
         c_shapes = level_shapes(size_x, size_y, cfg.color_cell_m, cfg.color_levels, cfg.max_color_params, 3)
         h_shapes = level_shapes(size_x, size_y, cfg.height_cell_m, cfg.height_levels, cfg.max_height_params, 1)
         lo, hi = aabb_t[0, :2].float(), aabb_t[1, :2].float()
-        # level = (cell size, bounds index, shape); bounds 0 = AABB, 1 = AABB + outer margin
-        c_levels = [(size_x / (nx - 1), 0, (ny, nx)) for ny, nx in c_shapes]
-        h_levels = [(size_x / (nx - 1), 0, (ny, nx)) for ny, nx in h_shapes]
+        # level = (cell size, row of bounds, shape)
+        c_levels = [(size_x / (nx - 1), AABB_BOUNDS, (ny, nx)) for ny, nx in c_shapes]
+        h_levels = [(size_x / (nx - 1), AABB_BOUNDS, (ny, nx)) for ny, nx in h_shapes]
         m = cfg.outer_margin_m
         if m > 0:
             ox, oy = size_x + 2 * m, size_y + 2 * m
@@ -166,16 +170,16 @@ class TerrainField(nn.Module):
                 nx, ny = int(math.ceil(ox / c)) + 1, int(math.ceil(oy / c)) + 1
                 if nx < 3 or ny < 3:
                     break
-                c_levels.append((ox / (nx - 1), 1, (ny, nx)))
-                h_levels.append((ox / (nx - 1), 1, (ny, nx)))
+                c_levels.append((ox / (nx - 1), OUTER_BOUNDS, (ny, nx)))
+                h_levels.append((ox / (nx - 1), OUTER_BOUNDS, (ny, nx)))
         bounds = [torch.stack([lo, hi]), torch.stack([lo - m, hi + m])]
         if cfg.detail_fraction > 0:
-            # bounds 2 = the detail patch: one finer level each, zero outside the patch
+            # the detail patch: one finer level each, zero outside the patch
             mid, half = (lo + hi) / 2, (hi - lo) / 2 * cfg.detail_fraction
             px, py = float(2 * half[0]), float(2 * half[1])
             for levels, cell in ((c_levels, cfg.detail_color_cell_m), (h_levels, cfg.detail_height_cell_m)):
                 nx, ny = int(math.ceil(px / cell)) + 1, int(math.ceil(py / cell)) + 1
-                levels.append((px / (nx - 1), 2, (ny, nx)))
+                levels.append((px / (nx - 1), DETAIL_BOUNDS, (ny, nx)))
             bounds.append(torch.stack([mid - half, mid + half]))
         self.register_buffer("bounds", torch.stack(bounds))  # (B, 2, 2): AABB, AABB + margin[, detail patch]
         # Stored coarsest first so "the first k levels" are the coarse-to-fine schedule.
@@ -221,7 +225,7 @@ class TerrainField(nn.Module):
         for grid, b, cell in list(zip(grids, bounds_idx, cells))[:n_active]:
             # With a far field, AABB levels fade to zero outside the AABB; otherwise clamp. The detail
             # patch's levels are zero outside the patch.
-            pad = "zeros" if (b == 0 and has_outer) or b == 2 else "border"
+            pad = "zeros" if (b == AABB_BOUNDS and has_outer) or b == DETAIL_BOUNDS else "border"
             v = F.grid_sample(grid, coords[b], mode="bilinear", padding_mode=pad, align_corners=True)
             if footprint is not None:
                 # anti-aliasing (mip-map like): levels finer than the ray footprint fade out,
@@ -251,7 +255,7 @@ class TerrainField(nn.Module):
 
     def inside_xy(self, xy: torch.Tensor, tol_m: float = 0.0) -> torch.Tensor:
         """(N,) bool: xy within the modelled footprint (AABB + outer margin, + tolerance)."""
-        lo, hi = self.bounds[1, 0] - tol_m, self.bounds[1, 1] + tol_m
+        lo, hi = self.bounds[OUTER_BOUNDS, 0] - tol_m, self.bounds[OUTER_BOUNDS, 1] + tol_m
         return ((xy >= lo) & (xy <= hi)).all(-1)
 
     # ------------------------------------------------------------- rendering
@@ -259,7 +263,7 @@ class TerrainField(nn.Module):
         m = self.config.z_margin_m
         lo = self.aabb[0].clone()
         hi = self.aabb[1].clone()
-        lo[:2], hi[:2] = self.bounds[1, 0], self.bounds[1, 1]
+        lo[:2], hi[:2] = self.bounds[OUTER_BOUNDS, 0], self.bounds[OUTER_BOUNDS, 1]
         lo[2] -= m
         hi[2] += m
         safe = torch.where(d.abs() < 1e-9, torch.full_like(d, 1e-9), d)
