@@ -416,6 +416,10 @@ def _across(root: Path, rel_a: str, rel_b: str, label_b: str, pair=None) -> str:
     return comparison_markdown((pair or across_specs)(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
 
 
+#: The detail patch's held-out specs on generated_102_medium, one per sitting: map 0, then maps 1-2 (disjoint
+#: units of one design, read together as the site's three maps).
+DETAIL_PATCH_HELDOUT = ("experiment_detail_patch_heldout", "experiment_detail_patch_heldout_maps12")
+
 #: Cross-spec sections: name -> (A, B, B's label), each B's runs against A's per method on the same site, map
 #: and seed (docs/results/<A>/runs.csv and docs/results/<B>/runs.csv). A pilot is read against the spec or
 #: pilot whose values it changes one step from.
@@ -481,17 +485,33 @@ ACROSS_SECTIONS = {
 }
 
 
-def _table_against(rel: str, baselines: tuple[str, ...]):
-    """A spec's headline table (its runs.csv at rel) with each method paired against each of `baselines`
-    present (a pilot of a new variant read against the paper's method as well as the control), per site
-    and pooled over each set of several sites."""
-    def render_table_against(root: Path) -> str:
-        from nerf_nav.experiment import stats
-        from nerf_nav.experiment.aggregate import aggregate, comparison_groups, markdown_table, read_csv, terminal
+def _read_runs(root: Path, rels: tuple[str, ...]) -> list[dict] | str:
+    """The rows of the runs.csv files at `rels` (under root) in one list: several specs that cover disjoint
+    units of one design (e.g. one site's maps run in two sittings) read as one; a missing file's notice
+    instead when one is absent."""
+    from nerf_nav.experiment.aggregate import read_csv
 
+    rows = []
+    for rel in rels:
         if not (root / rel).is_file():
             return _missing(rel)
-        rows = read_csv(root / rel)
+        rows += read_csv(root / rel)
+    return rows
+
+
+def _table_against(rel: str | tuple[str, ...], baselines: tuple[str, ...]):
+    """A spec's headline table (its runs.csv at rel, or the runs of several at a tuple of them, read as one)
+    with each method paired against each of `baselines` present (a pilot of a new variant read against the
+    paper's method as well as the control), per site and pooled over each set of several sites."""
+    rels = (rel,) if isinstance(rel, str) else tuple(rel)
+
+    def render_table_against(root: Path) -> str:
+        from nerf_nav.experiment import stats
+        from nerf_nav.experiment.aggregate import aggregate, comparison_groups, markdown_table, terminal
+
+        rows = _read_runs(root, rels)
+        if isinstance(rows, str):
+            return rows
         return markdown_table(aggregate(rows), [c.as_dict() for c in stats.comparisons(
             terminal(rows), baselines, groups=comparison_groups(rows))])
     return render_table_against
@@ -626,9 +646,19 @@ def _across_builds(rows_a: list[dict], rows_b: list[dict], label_b: str) -> list
     return across_specs(_without_map_hash(rows_a), _without_map_hash(rows_b), label_b)
 
 
-def _across_builds_section(a: str, b: str, label: str):
+def _across_builds_section(a: str, b: str | tuple[str, ...], label: str):
+    """docs/results/<b>'s runs (or those of several specs b, read as one) against docs/results/<a>'s on the
+    same site, map seed and seed, across two builds of each map."""
+    rels_b = tuple(f"docs/results/{name}/runs.csv" for name in ((b,) if isinstance(b, str) else b))
+
     def render_across_builds(root: Path) -> str:
-        return _across(root, f"docs/results/{a}/runs.csv", f"docs/results/{b}/runs.csv", label, pair=_across_builds)
+        from nerf_nav.experiment.aggregate import comparison_markdown
+
+        rows_a, rows_b = _read_runs(root, (f"docs/results/{a}/runs.csv",)), _read_runs(root, rels_b)
+        for rows in (rows_a, rows_b):
+            if isinstance(rows, str):
+                return rows
+        return comparison_markdown(_across_builds(rows_a, rows_b, label))
     return render_across_builds
 
 
@@ -1493,6 +1523,17 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "detail_patch_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
                                                             "experiment_detail_patch_heldout", "(detail patch)",
                                                             same_build=False),
+            "detail_patch_heldout_maps12": _table_against(
+                "docs/results/experiment_detail_patch_heldout_maps12/runs.csv", ("krr_position",)),
+            "detail_patch_heldout_maps12_vs_perception_heldout": _across_builds_section(
+                "experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "(detail patch)"),
+            "detail_patch_heldout_maps12_outcomes": _outcome_pairs(
+                "experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "(detail patch)",
+                same_build=False),
+            "detail_patch_heldout_three_maps": _table_against(
+                tuple(f"docs/results/{name}/runs.csv" for name in DETAIL_PATCH_HELDOUT), ("krr_position",)),
+            "detail_patch_heldout_three_maps_vs_perception_heldout": _across_builds_section(
+                "experiment_perception_heldout", DETAIL_PATCH_HELDOUT, "(detail patch)"),
             "lethal_memory_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_lethal_memory_pilot",
                                                            "(lethal memory)"),
             "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
