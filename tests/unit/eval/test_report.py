@@ -874,7 +874,8 @@ def test_hazard_bands_detail_section_names_the_patch_and_shows_relief_band_by_ba
 @pytest.mark.parametrize("base_dir, pilot_dir, section", [
     ("experiment_perception", "experiment_detail_patch_pilot", "detail_patch_pilot"),
     ("experiment_perception_heldout", "experiment_detail_patch_heldout", "detail_patch_heldout"),
-    ("experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "detail_patch_heldout_maps12")])
+    ("experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "detail_patch_heldout_maps12"),
+    ("experiment_perception", "experiment_detail_patch_pilot_map0", "detail_patch_pilot_map0")])
 def test_detail_patch_specs_pair_across_two_builds_of_each_map(tmp_path, base_dir, pilot_dir, section):
     results = tmp_path / "docs" / "results"
     base = [("site", "krr_nerf", s, 1, "reached" if s else "timeout", int(s > 0), 0, 100.0 + s, 500.0)
@@ -895,23 +896,28 @@ def test_detail_patch_specs_pair_across_two_builds_of_each_map(tmp_path, base_di
     assert "| krr_nerf | 5 | timeout | reached | 1 |" in outcomes and "another build of it" in outcomes, outcomes
 
 
-def test_detail_patch_three_maps_read_both_sittings_as_one_site(tmp_path):
+@pytest.mark.parametrize("base_dir, first, second, section", [
+    ("experiment_perception_heldout", "experiment_detail_patch_heldout", "experiment_detail_patch_heldout_maps12",
+     "detail_patch_heldout_three_maps"),
+    ("experiment_perception", "experiment_detail_patch_pilot_map0", "experiment_detail_patch_pilot",
+     "detail_patch_pilot_three_maps")])
+def test_detail_patch_three_maps_read_both_sittings_as_one_site(tmp_path, base_dir, first, second, section):
     results = tmp_path / "docs" / "results"
     # plain maps: map 0 stopped on seeds 0-2, maps 1-2 reached; the patch reached everything
     plain = [("site", "krr_nerf", s, k, "stuck" if k == 0 and s < 3 else "reached", int(not (k == 0 and s < 3)), 0,
               100.0, 500.0) for k in range(3) for s in range(4)]
-    _write_runs_csv(results / "experiment_perception_heldout" / "runs.csv", plain)
-    _write_runs_csv(results / "experiment_detail_patch_heldout" / "runs.csv",
+    _write_runs_csv(results / base_dir / "runs.csv", plain)
+    _write_runs_csv(results / first / "runs.csv",
                     [("site", "krr_nerf", s, 0, "reached", 1, 0, 90.0, 480.0) for s in range(4)])
     # the second sitting is missing: the pooled sections say so, not a one-map reading
-    for section in ("detail_patch_heldout_three_maps", "detail_patch_heldout_three_maps_vs_perception_heldout"):
-        assert "no result file `docs/results/experiment_detail_patch_heldout_maps12/runs.csv`" in render(
-            section, tmp_path)
-    _write_runs_csv(results / "experiment_detail_patch_heldout_maps12" / "runs.csv",
+    versus = f"{section}_vs_{base_dir.removeprefix('experiment_')}"
+    for name in (section, versus):
+        assert f"no result file `docs/results/{second}/runs.csv`" in render(name, tmp_path)
+    _write_runs_csv(results / second / "runs.csv",
                     [("site", "krr_nerf", s, k, "reached", 1, 0, 90.0, 480.0) for k in (1, 2) for s in range(4)])
-    table = render("detail_patch_heldout_three_maps", tmp_path)
+    table = render(section, tmp_path)
     assert "| site | krr_nerf | 12 | 100% |" in table, table
-    out = render("detail_patch_heldout_three_maps_vs_perception_heldout", tmp_path)
+    out = render(versus, tmp_path)
     assert "| site | krr_nerf (detail patch) | krr_nerf | 12 | 12 / 9 |" in out, out
 
 

@@ -416,9 +416,11 @@ def _across(root: Path, rel_a: str, rel_b: str, label_b: str, pair=None) -> str:
     return comparison_markdown((pair or across_specs)(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
 
 
-#: The detail patch's held-out specs on generated_102_medium, one per sitting: map 0, then maps 1-2 (disjoint
-#: units of one design, read together as the site's three maps).
+#: The detail patch's specs per site, one per sitting (disjoint units of one design, read together as the
+#: site's three maps): on the held-out generated_102_medium map 0, then maps 1-2; on the tune site
+#: medium_rocks maps 1-2, then map 0.
 DETAIL_PATCH_HELDOUT = ("experiment_detail_patch_heldout", "experiment_detail_patch_heldout_maps12")
+DETAIL_PATCH_PILOT = ("experiment_detail_patch_pilot", "experiment_detail_patch_pilot_map0")
 
 #: Cross-spec sections: name -> (A, B, B's label), each B's runs against A's per method on the same site, map
 #: and seed (docs/results/<A>/runs.csv and docs/results/<B>/runs.csv). A pilot is read against the spec or
@@ -1523,6 +1525,16 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "detail_patch_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
                                                             "experiment_detail_patch_heldout", "(detail patch)",
                                                             same_build=False),
+            "detail_patch_pilot_map0": _table_against("docs/results/experiment_detail_patch_pilot_map0/runs.csv",
+                                                      ("krr_position",)),
+            "detail_patch_pilot_map0_vs_perception": _across_builds_section(
+                "experiment_perception", "experiment_detail_patch_pilot_map0", "(detail patch)"),
+            "detail_patch_pilot_map0_outcomes": _outcome_pairs(
+                "experiment_perception", "experiment_detail_patch_pilot_map0", "(detail patch)", same_build=False),
+            "detail_patch_pilot_three_maps": _table_against(
+                tuple(f"docs/results/{name}/runs.csv" for name in DETAIL_PATCH_PILOT), ("krr_position",)),
+            "detail_patch_pilot_three_maps_vs_perception": _across_builds_section(
+                "experiment_perception", DETAIL_PATCH_PILOT, "(detail patch)"),
             "detail_patch_heldout_maps12": _table_against(
                 "docs/results/experiment_detail_patch_heldout_maps12/runs.csv", ("krr_position",)),
             "detail_patch_heldout_maps12_vs_perception_heldout": _across_builds_section(
