@@ -416,11 +416,18 @@ def _across(root: Path, rel_a: str, rel_b: str, label_b: str, pair=None) -> str:
     return comparison_markdown((pair or across_specs)(read_csv(root / rel_a), read_csv(root / rel_b), label_b))
 
 
-#: The detail patch's specs per site, one per sitting (disjoint units of one design, read together as the
-#: site's three maps): on the held-out generated_102_medium map 0, then maps 1-2; on the tune site
-#: medium_rocks maps 1-2, then map 0.
-DETAIL_PATCH_HELDOUT = ("experiment_detail_patch_heldout", "experiment_detail_patch_heldout_maps12")
-DETAIL_PATCH_PILOT = ("experiment_detail_patch_pilot", "experiment_detail_patch_pilot_map0")
+#: The detail patch's specs (docs/results/experiment_<spec>), each read against the plain maps' spec whose
+#: units it re-runs on patched builds of the same maps.
+DETAIL_PATCH_SPECS = {"detail_patch_pilot": "experiment_perception",
+                      "detail_patch_pilot_map0": "experiment_perception",
+                      "detail_patch_heldout": "experiment_perception_heldout",
+                      "detail_patch_heldout_maps12": "experiment_perception_heldout"}
+#: Per site, its plain maps' spec and its detail-patch specs, one per sitting (disjoint units of one design,
+#: read together as the site's three maps): the tune site medium_rocks maps 1-2, then map 0; the held-out
+#: generated_102_medium map 0, then maps 1-2.
+DETAIL_PATCH_SITES = {"pilot": ("experiment_perception", ("detail_patch_pilot", "detail_patch_pilot_map0")),
+                      "heldout": ("experiment_perception_heldout",
+                                  ("detail_patch_heldout", "detail_patch_heldout_maps12"))}
 
 #: Cross-spec sections: name -> (A, B, B's label), each B's runs against A's per method on the same site, map
 #: and seed (docs/results/<A>/runs.csv and docs/results/<B>/runs.csv). A pilot is read against the spec or
@@ -662,6 +669,23 @@ def _across_builds_section(a: str, b: str | tuple[str, ...], label: str):
                 return rows
         return comparison_markdown(_across_builds(rows_a, rows_b, label))
     return render_across_builds
+
+
+def _detail_patch_sections(spec: str, base: str) -> dict:
+    """A detail-patch spec's sections: its table within itself (`krr_nerf` against `krr_position` on the same
+    patched maps), its runs against `base`'s across the two builds of each map, and unit by unit."""
+    b = f"experiment_{spec}"
+    return {spec: _table_against(f"docs/results/{b}/runs.csv", ("krr_position",)),
+            f"{spec}_vs_{base.removeprefix('experiment_')}": _across_builds_section(base, b, "(detail patch)"),
+            f"{spec}_outcomes": _outcome_pairs(base, b, "(detail patch)", same_build=False)}
+
+
+def _three_map_sections(base: str, specs: tuple[str, ...]) -> dict:
+    """One site's detail-patch specs read as one (its three maps): the table within itself and against
+    `base`'s runs, keyed by the suffix of the section name."""
+    names = tuple(f"experiment_{spec}" for spec in specs)
+    return {"": _table_against(tuple(f"docs/results/{n}/runs.csv" for n in names), ("krr_position",)),
+            f"_vs_{base.removeprefix('experiment_')}": _across_builds_section(base, names, "(detail patch)")}
 
 
 def _outcome_pairs(a: str, b: str, label: str, same_build: bool = True):
@@ -1512,40 +1536,11 @@ SECTIONS = {"bench_sim": bench_sim, "bench_mission": bench_mission, "field_prici
             "field_price_map0": _table("docs/results/experiment_field_price_map0/table.md"),
             "lethal_memory_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
                                                              "experiment_lethal_memory_heldout", "(lethal memory)"),
-            "detail_patch_pilot": _table_against("docs/results/experiment_detail_patch_pilot/runs.csv",
-                                                 ("krr_position",)),
-            "detail_patch_pilot_vs_perception": _across_builds_section(
-                "experiment_perception", "experiment_detail_patch_pilot", "(detail patch)"),
-            "detail_patch_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_detail_patch_pilot",
-                                                          "(detail patch)", same_build=False),
-            "detail_patch_heldout": _table_against("docs/results/experiment_detail_patch_heldout/runs.csv",
-                                                   ("krr_position",)),
-            "detail_patch_heldout_vs_perception_heldout": _across_builds_section(
-                "experiment_perception_heldout", "experiment_detail_patch_heldout", "(detail patch)"),
-            "detail_patch_heldout_outcomes": _outcome_pairs("experiment_perception_heldout",
-                                                            "experiment_detail_patch_heldout", "(detail patch)",
-                                                            same_build=False),
-            "detail_patch_pilot_map0": _table_against("docs/results/experiment_detail_patch_pilot_map0/runs.csv",
-                                                      ("krr_position",)),
-            "detail_patch_pilot_map0_vs_perception": _across_builds_section(
-                "experiment_perception", "experiment_detail_patch_pilot_map0", "(detail patch)"),
-            "detail_patch_pilot_map0_outcomes": _outcome_pairs(
-                "experiment_perception", "experiment_detail_patch_pilot_map0", "(detail patch)", same_build=False),
-            "detail_patch_pilot_three_maps": _table_against(
-                tuple(f"docs/results/{name}/runs.csv" for name in DETAIL_PATCH_PILOT), ("krr_position",)),
-            "detail_patch_pilot_three_maps_vs_perception": _across_builds_section(
-                "experiment_perception", DETAIL_PATCH_PILOT, "(detail patch)"),
-            "detail_patch_heldout_maps12": _table_against(
-                "docs/results/experiment_detail_patch_heldout_maps12/runs.csv", ("krr_position",)),
-            "detail_patch_heldout_maps12_vs_perception_heldout": _across_builds_section(
-                "experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "(detail patch)"),
-            "detail_patch_heldout_maps12_outcomes": _outcome_pairs(
-                "experiment_perception_heldout", "experiment_detail_patch_heldout_maps12", "(detail patch)",
-                same_build=False),
-            "detail_patch_heldout_three_maps": _table_against(
-                tuple(f"docs/results/{name}/runs.csv" for name in DETAIL_PATCH_HELDOUT), ("krr_position",)),
-            "detail_patch_heldout_three_maps_vs_perception_heldout": _across_builds_section(
-                "experiment_perception_heldout", DETAIL_PATCH_HELDOUT, "(detail patch)"),
+            **{name: section for spec, base in DETAIL_PATCH_SPECS.items()
+               for name, section in _detail_patch_sections(spec, base).items()},
+            **{f"detail_patch_{site}_three_maps{suffix}": section
+               for site, (base, specs) in DETAIL_PATCH_SITES.items()
+               for suffix, section in _three_map_sections(base, specs).items()},
             "lethal_memory_pilot_outcomes": _outcome_pairs("experiment_perception", "experiment_lethal_memory_pilot",
                                                            "(lethal memory)"),
             "field_price_map0_stops": _stop_places(("experiment_perception_heldout", "experiment_nerf_risk_heldout",
